@@ -1,10 +1,10 @@
 //! Checkpoints of a path-following run: `OUT/checkpoint.bin`, rewritten atomically after
 //! every converged step, holds everything needed to continue exactly where the run stood —
 //! the stepper's [`Cursor`] (state u, λ, histories, energies, step size and bounds, control,
-//! counters, peak so far, the last step direction) and the recorder's [`Recorded`] outputs
+//! counters, peak so far, the state before the last step) and the recorder's [`Recorded`] outputs
 //! (curve.csv and crack_state.csv text, the .pvd entries, the peak step with its state).
 //!
-//! Format (little endian, compact, exact): the magic `FPZCKPT1`, then a sequence of fields;
+//! Format (little endian, compact, exact): the magic `FPZCKPT2`, then a sequence of fields;
 //! every f64 is stored as its IEEE-754 bits, so a resumed run starts from bit-identical
 //! numbers and reproduces the uninterrupted run's curve rows. Lengths are u64 and are checked
 //! against the bytes that remain before anything is allocated: a truncated or corrupted file
@@ -19,7 +19,7 @@ use crate::solver::newton::State;
 use crate::solver::path::StepRecord;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"FPZCKPT1";
+const MAGIC: &[u8; 8] = b"FPZCKPT2";
 /// File name inside the output directory.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -35,8 +35,8 @@ pub struct Cursor {
     pub max_step: f64,
     /// Largest |λ| so far.
     pub peak: f64,
-    /// Δu of the last converged step (arc-length predictor direction).
-    pub previous_du: Option<Vec<f64>>,
+    /// The committed state before the last step (the arc-length direction is their Δu).
+    pub previous: Option<State>,
     pub steps: usize,
     pub newton_iterations: usize,
     pub cutbacks: usize,
@@ -104,6 +104,8 @@ impl W {
         }
         self.f64(s.dissipated);
         self.f64(s.stored_interface);
+        self.u64(s.pending.is_some() as u64);
+        self.vec(s.pending.as_deref().unwrap_or(&[]));
     }
     fn rec(&mut self, r: &StepRecord) {
         self.u64(r.step as u64);
@@ -153,8 +155,10 @@ pub fn encode(ck: &Checkpoint) -> Vec<u8> {
     for v in [c.step_size, c.min_step, c.max_step, c.peak] {
         w.f64(v);
     }
-    w.u64(c.previous_du.is_some() as u64);
-    w.vec(c.previous_du.as_deref().unwrap_or(&[]));
+    w.u64(c.previous.is_some() as u64);
+    if let Some(p) = &c.previous {
+        w.state(p);
+    }
     for v in [c.steps, c.newton_iterations, c.cutbacks] {
         w.u64(v as u64);
     }
@@ -266,12 +270,16 @@ impl R<'_> {
             }
             history.push(pair);
         }
+        let (dissipated, stored_interface) = (self.f64()?, self.f64()?);
+        let has_pending = self.flag()?;
+        let g = self.vec()?;
         Ok(State {
             u,
             lambda,
             history,
-            dissipated: self.f64()?,
-            stored_interface: self.f64()?,
+            dissipated,
+            stored_interface,
+            pending: has_pending.then_some(g),
         })
     }
     fn rec(&mut self) -> Result<StepRecord> {
@@ -303,7 +311,7 @@ impl R<'_> {
 pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
     if bytes.get(..8) != Some(MAGIC.as_slice()) {
         return Err(Error::input(
-            "checkpoint: not an fpz checkpoint (bad magic; expected FPZCKPT1)",
+            "checkpoint: not an fpz checkpoint (bad magic; expected FPZCKPT2)",
         ));
     }
     let mut r = R { b: bytes, at: 8 };
@@ -313,9 +321,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
     let rec = r.rec()?;
     let control = r.control()?;
     let (step_size, min_step, max_step, peak) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-    let has_du = r.flag()?;
-    let du = r.vec()?;
-    let previous_du = has_du.then_some(du);
+    let previous = if r.flag()? { Some(r.state()?) } else { None };
     let (steps, newton_iterations, cutbacks) = (r.usize()?, r.usize()?, r.usize()?);
     let curve_csv = r.str()?;
     let crack_csv = r.str()?;
@@ -351,7 +357,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
             min_step,
             max_step,
             peak,
-            previous_du,
+            previous,
             steps,
             newton_iterations,
             cutbacks,

@@ -378,6 +378,62 @@ impl Model {
         }
     }
 
+    /// [`Model::expand`] on the nodes of the interface cells only (all that `cohesive`
+    /// reads), for solvers whose unknowns are the interface dofs.
+    pub fn expand_interface(&self, u: &[f64], u_full: &mut [f64]) {
+        for ic in &self.interfaces {
+            for d in cell_dofs(&self.mesh.cells[ic.cell].nodes) {
+                let e = self.dofs.eq[d];
+                u_full[d] = if e == FIXED {
+                    self.dofs.prescribed[d]
+                } else {
+                    u[e]
+                };
+            }
+        }
+        if self.symmetry {
+            for ic in &self.interfaces {
+                let m = mirror(ic.geometry.normal);
+                let n = &self.mesh.cells[ic.cell].nodes;
+                for k in 0..2 {
+                    let (x, y) = (u_full[2 * n[k]], u_full[2 * n[k] + 1]);
+                    u_full[2 * n[2 + k]] = m[0][0] * x + m[0][1] * y;
+                    u_full[2 * n[2 + k] + 1] = m[1][0] * x + m[1][1] * y;
+                }
+            }
+        }
+    }
+
+    /// The gradient g on the free dofs of the linear functional Σ w·u_full[2·node + comp]
+    /// over `terms` (node, comp, w), so that gᵀu = the functional of `expand(u)` when the
+    /// prescribed values are zero; a mirrored node of a half model counts through its partner
+    /// (u⁺ = M u⁻).
+    pub fn functional_gradient(&self, terms: &[(usize, usize, f64)]) -> Vec<f64> {
+        let mut partner = std::collections::HashMap::new();
+        if self.symmetry {
+            for ic in &self.interfaces {
+                let n = &self.mesh.cells[ic.cell].nodes;
+                for k in 0..2 {
+                    partner.insert(n[2 + k], (n[k], mirror(ic.geometry.normal)));
+                }
+            }
+        }
+        let mut g = vec![0.0; self.dofs.n_free];
+        let mut add = |node: usize, comp: usize, w: f64| {
+            let e = self.dofs.eq[2 * node + comp];
+            if e != FIXED {
+                g[e] += w;
+            }
+        };
+        for &(node, comp, w) in terms {
+            match partner.get(&node) {
+                Some(&(p, m)) => (0..2).for_each(|c| add(p, c, w * m[comp][c])),
+                None => add(node, comp, w),
+            }
+        }
+        g
+    }
+
     /// Cohesive forces added into `f_free` for the full displacement `u_full` and the
     /// committed histories; when `tangent` is given it receives each interface cell's 8×8
     /// tangent (cell index in `interfaces`, local dof order of `cell_dofs`).
@@ -488,22 +544,29 @@ impl Model {
     /// The CMOD as a linear functional c·u_free (its gradient on the free dofs).
     pub fn cmod_gradient(&self) -> Option<Vec<f64>> {
         let [l, r] = self.probes.cmod.as_ref()?;
-        let mut c = vec![0.0; self.dofs.n_free];
-        let mirrored = [(r, 2.0)];
-        let both = [(l, -1.0), (r, 1.0)];
-        for &(nodes, sign) in if l.is_empty() {
-            &mirrored[..]
+        let mut terms = Vec::new();
+        let sides: &[(&Vec<usize>, f64)] = if l.is_empty() {
+            &[(r, 2.0)]
         } else {
-            &both[..]
-        } {
-            for &n in nodes {
-                let e = self.dofs.eq[2 * n];
-                if e != FIXED {
-                    c[e] += sign / nodes.len() as f64;
-                }
-            }
+            &[(l, -1.0), (r, 1.0)]
+        };
+        for &(nodes, sign) in sides {
+            terms.extend(nodes.iter().map(|&n| (n, 0, sign / nodes.len() as f64)));
         }
-        Some(c)
+        Some(self.functional_gradient(&terms))
+    }
+
+    /// The load-point deflection ([`Model::deflection`]) as a linear functional d·u_free.
+    pub fn deflection_gradient(&self) -> Option<Vec<f64>> {
+        let (lp, [s1, s2]) = (
+            self.probes.load_point.as_ref()?,
+            self.probes.supports.as_ref()?,
+        );
+        let mut terms = Vec::new();
+        for (nodes, w) in [(s1, 0.5), (s2, 0.5), (lp, -1.0)] {
+            terms.extend(nodes.iter().map(|&n| (n, 1, w / nodes.len() as f64)));
+        }
+        Some(self.functional_gradient(&terms))
     }
 
     /// Element size along the interface (mean cell length), mm.

@@ -142,6 +142,7 @@ fn run_linear(
         history: Vec::new(),
         dissipated: 0.0,
         stored_interface: 0.0,
+        pending: None,
     };
     let mut u_full = vec![0.0; model.dofs.n_total()];
     model.expand(&state.u, &mut u_full);
@@ -190,7 +191,18 @@ fn run_path(
     let energy_scale = if model.symmetry { 2.0 } else { 1.0 };
     let kj = 1e-3 * energy_scale;
     // κ₂ of the initial tangent (power / inverse power iteration, src/solver/condition.rs).
-    let condition = crate::solver::condition::estimate(model, threads, CONDITION_ITERATIONS).ok();
+    let mut corrector = path::Corrector::new(model, &scene.analysis, threads)?;
+    // κ₂ of K₀ (src/solver/condition.rs): on the condensed solver's factorization of K₀ and,
+    // with more than one thread, beside the path following; otherwise first, on its own.
+    use crate::solver::condition::{estimate, estimate_factored};
+    let (beside, condition_first) = match corrector.take_factored_k0() {
+        Some(f) if threads > 1 => (Some(f), None),
+        Some((solver, k0)) => (
+            None,
+            estimate_factored(&model.pattern, &k0, &solver, CONDITION_ITERATIONS).ok(),
+        ),
+        None => (None, estimate(model, threads, CONDITION_ITERATIONS).ok()),
+    };
     // Created when the first field is written, so an input error found by the solver's setup
     // leaves no output behind.
     let steps_dir = out.join("steps");
@@ -218,100 +230,115 @@ fn run_path(
     }
     let progress = crate::progress::Progress::new();
     let mut last_checkpoint: Option<Instant> = None;
-    let mut pending_checkpoint: Option<crate::checkpoint::Checkpoint> = None;
+    let mut unsaved = false;
     let mut first_rows = true;
     let (spec, c0) = (&scene.analysis, resume.map(|c| c.cursor));
-    let stats = path::run_resumable(model, spec, threads, c0, |rec, state, cursor| {
-        let (csv_len, crack_len) = (csv.len(), crack_csv.len());
-        curve::row(rec, scale, energy_scale, &mut csv);
-        let cs = crack_state(model, state);
-        let is_peak = peak
-            .as_ref()
-            .is_none_or(|(p, _, _)| rec.lambda.abs() > p.lambda.abs());
-        if is_peak {
-            peak = Some((rec.clone(), cs.clone(), state.clone()));
-        }
-        if every > 0 && rec.step % every == 0 {
-            let name = format!("steps/step_{:05}.vtu", rec.step);
-            let (pf, cf) = fields(model, state)?;
-            std::fs::create_dir_all(&steps_dir).map_err(|e| Error::io(&steps_dir, e))?;
-            vtk::write_vtu(&out.join(&name), &model.mesh, &pf, &cf)?;
-            pvd.push((rec.step as f64, name));
-            vtk::write_pvd(&out.join("fields.pvd"), &pvd)?;
-        }
-        crack_csv.push_str(&format!(
-            "{},{:.9e},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}\n",
-            rec.step,
-            rec.lambda * scale,
-            rec.cmod.map_or(String::new(), |v| format!("{v:.9e}")),
-            cs.traction_free_length_mm,
-            cs.process_zone_length_mm,
-            cs.crack_tip_mm,
-            cs.real_crack_tip_mm,
-            cs.crack_tip_xy[1],
-            cs.ctod_mm
-        ));
-        // The first write of a run replaces the files whole (header and, on resume, the rows
-        // so far); later steps append their row, so a stopped run keeps every converged row.
-        for (name, text, old) in [
-            ("curve.csv", &csv, csv_len),
-            ("crack_state.csv", &crack_csv, crack_len),
-        ] {
-            let path = out.join(name);
-            if first_rows {
-                atomic::write_replace(&path, text.as_bytes())?;
-            } else {
-                append(&path, &text.as_bytes()[old..])?;
-            }
-        }
-        first_rows = false;
-        progress.step(rec.step, rec.lambda * scale, rec.cmod.unwrap_or(0.0));
-        records.push((rec.clone(), cs));
-        last = Some(state.clone());
-        if let Some(c) = cursor {
-            // Everything needed to continue from this step (src/checkpoint.rs).
-            let ck = crate::checkpoint::Checkpoint {
-                free_dofs: model.dofs.n_free,
-                interface_cells: model.interfaces.len(),
-                cursor: c.clone(),
-                recorded: crate::checkpoint::Recorded {
-                    curve_csv: csv.clone(),
-                    crack_csv: crack_csv.clone(),
-                    pvd: pvd.clone(),
-                    peak: peak.clone(),
-                    last_crack: records.last().map(|r| r.1.clone()).unwrap_or_default(),
-                },
-            };
-            // At most one checkpoint a second while running (each is a rename over the last,
-            // which the file system flushes); the newest one is always written at the end.
-            if last_checkpoint.is_none_or(|t| t.elapsed().as_secs_f64() >= CHECKPOINT_EVERY_S) {
-                crate::checkpoint::write(out, &ck)?;
-                last_checkpoint = Some(Instant::now());
-                pending_checkpoint = None;
-            } else {
-                pending_checkpoint = Some(ck);
-            }
-        }
-        Ok(())
+    let (stats, condition) = std::thread::scope(|scope| {
+        let job = beside.map(|(solver, k0)| {
+            let pattern = &model.pattern;
+            scope.spawn(move || estimate_factored(pattern, &k0, &solver, CONDITION_ITERATIONS))
+        });
+        let stats = path::run_resumable(
+            model,
+            spec,
+            &mut corrector,
+            c0,
+            |rec, state, cursor, corrector| {
+                let (csv_len, crack_len) = (csv.len(), crack_csv.len());
+                curve::row(rec, scale, energy_scale, &mut csv);
+                let cs = crack_state(model, state);
+                let is_peak = peak
+                    .as_ref()
+                    .is_none_or(|(p, _, _)| rec.lambda.abs() > p.lambda.abs());
+                if is_peak {
+                    peak = Some((rec.clone(), cs.clone(), state.clone()));
+                }
+                if every > 0 && rec.step % every == 0 {
+                    let name = format!("steps/step_{:05}.vtu", rec.step);
+                    let (pf, cf) = fields(model, &corrector.whole(model, state)?)?;
+                    std::fs::create_dir_all(&steps_dir).map_err(|e| Error::io(&steps_dir, e))?;
+                    vtk::write_vtu(&out.join(&name), &model.mesh, &pf, &cf)?;
+                    pvd.push((rec.step as f64, name));
+                    vtk::write_pvd(&out.join("fields.pvd"), &pvd)?;
+                }
+                crack_csv.push_str(&format!(
+                    "{},{:.9e},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}\n",
+                    rec.step,
+                    rec.lambda * scale,
+                    rec.cmod.map_or(String::new(), |v| format!("{v:.9e}")),
+                    cs.traction_free_length_mm,
+                    cs.process_zone_length_mm,
+                    cs.crack_tip_mm,
+                    cs.real_crack_tip_mm,
+                    cs.crack_tip_xy[1],
+                    cs.ctod_mm
+                ));
+                // The first write of a run replaces the files whole (header and, on resume, the rows
+                // so far); later steps append their row, so a stopped run keeps every converged row.
+                for (name, text, old) in [
+                    ("curve.csv", &csv, csv_len),
+                    ("crack_state.csv", &crack_csv, crack_len),
+                ] {
+                    let path = out.join(name);
+                    if first_rows {
+                        atomic::write_replace(&path, text.as_bytes())?;
+                    } else {
+                        append(&path, &text.as_bytes()[old..])?;
+                    }
+                }
+                first_rows = false;
+                progress.step(rec.step, rec.lambda * scale, rec.cmod.unwrap_or(0.0));
+                records.push((rec.clone(), cs));
+                match cursor {
+                    None => last = Some(state.clone()),
+                    // At most one checkpoint a second while running (each is a rename over the
+                    // last, which the file system flushes); the newest one is always written at
+                    // the end.
+                    Some(make) => {
+                        if last_checkpoint
+                            .is_none_or(|t| t.elapsed().as_secs_f64() >= CHECKPOINT_EVERY_S)
+                        {
+                            let recorded = recorded(&csv, &crack_csv, &pvd, &peak, &records);
+                            crate::checkpoint::write(out, &checkpoint(model, make(), recorded))?;
+                            last_checkpoint = Some(Instant::now());
+                            unsaved = false;
+                        } else {
+                            unsaved = true;
+                        }
+                    }
+                }
+                Ok(())
+            },
+        );
+        let condition = match job {
+            Some(h) => h.join().ok().and_then(|r| r.ok()),
+            None => condition_first,
+        };
+        (stats, condition)
     });
-    if let Some(ck) = pending_checkpoint.take() {
-        crate::checkpoint::write(out, &ck)?;
-    }
     let stats = stats?;
+    if let (true, Some(c)) = (unsaved, &stats.cursor) {
+        let recorded = recorded(&csv, &crack_csv, &pvd, &peak, &records);
+        crate::checkpoint::write(out, &checkpoint(model, c.clone(), recorded))?;
+    }
+    let last = stats
+        .cursor
+        .as_ref()
+        .map(|c| &c.committed)
+        .or(last.as_ref());
     progress.finish();
     // The peak and the last state always get fields.
     if every > 0 {
         for (step, st) in [
             peak.as_ref().map(|(r, _, s)| (r.step, s)),
-            last.as_ref()
-                .map(|s| (records.last().map_or(0, |r| r.0.step), s)),
+            last.map(|s| (records.last().map_or(0, |r| r.0.step), s)),
         ]
         .into_iter()
         .flatten()
         {
             if step % every != 0 {
                 let name = format!("steps/step_{step:05}.vtu");
-                let (pf, cf) = fields(model, st)?;
+                let (pf, cf) = fields(model, &corrector.whole(model, st)?)?;
                 vtk::write_vtu(&out.join(&name), &model.mesh, &pf, &cf)?;
                 pvd.push((step as f64, name));
             }
@@ -390,6 +417,37 @@ fn run_path(
     write_summary(out, &summary)?;
     crate::output::report::write_run_report(out, &scene.title, &scene.source, &summary)?;
     Ok(RunOutcome { summary, failed })
+}
+
+/// What the recorder has written so far, for a checkpoint.
+fn recorded(
+    csv: &str,
+    crack_csv: &str,
+    pvd: &[(f64, String)],
+    peak: &Option<(StepRecord, CrackState, State)>,
+    records: &[(StepRecord, CrackState)],
+) -> crate::checkpoint::Recorded {
+    crate::checkpoint::Recorded {
+        curve_csv: csv.to_string(),
+        crack_csv: crack_csv.to_string(),
+        pvd: pvd.to_vec(),
+        peak: peak.clone(),
+        last_crack: records.last().map(|r| r.1.clone()).unwrap_or_default(),
+    }
+}
+
+/// Everything needed to continue from a step (src/checkpoint.rs).
+fn checkpoint(
+    model: &Model,
+    cursor: crate::checkpoint::Cursor,
+    recorded: crate::checkpoint::Recorded,
+) -> crate::checkpoint::Checkpoint {
+    crate::checkpoint::Checkpoint {
+        free_dofs: model.dofs.n_free,
+        interface_cells: model.interfaces.len(),
+        cursor,
+        recorded,
+    }
 }
 
 /// Fewer than 3 interface cells across the process zone at the peak: the cohesive stresses are

@@ -162,7 +162,9 @@ impl Forward {
         a.max_cmod = extent.max_cmod.map(Quantity);
         let mut points = Vec::new();
         let scale = self.scale;
-        let stats = path::run(&self.model, &a, self.threads, |rec, _| {
+        // Only the load–CMOD points are needed: the states stay pending (no field recovery).
+        let mut corrector = path::Corrector::new(&self.model, &a, self.threads)?;
+        let stats = path::run_resumable(&self.model, &a, &mut corrector, None, |rec, _, _, _| {
             if let Some(c) = rec.cmod {
                 points.push((c, rec.lambda.abs() * scale));
             }

@@ -33,7 +33,7 @@ pub fn crack_state(model: &Model, state: &State) -> CrackState {
         return cs;
     };
     let mut u_full = vec![0.0; model.dofs.n_total()];
-    model.expand(&state.u, &mut u_full);
+    model.expand_interface(&state.u, &mut u_full);
     let points = icell::integration_points(model.rule);
     let mut s0 = 0.0; // arc length at the start of the cell
     for (i, ic) in model.interfaces.iter().enumerate() {

@@ -1,61 +1,68 @@
-//! The condensed interface solver: the bulk is linear elastic, so its interior is factored
+//! The condensed interface solver: the bulk is linear elastic, so the structure is factored
 //! once and condensed onto the interface dofs I; every Newton iteration is then a small dense
-//! solve on I.
+//! solve on I, and the whole field is recovered only where it is asked for.
 //!
-//! Split the free dofs into the interface dofs I and the rest B. The bulk equations
-//! K_BB u_B + K_BI u_I = λ q_B give u_B = K_BB⁻¹(λ q_B − K_BI u_I), and the interface equations
-//! become the Schur-complement system
-//!   S u_I + f_coh(u_I) = λ q̃,   S = K_II − K_IB K_BB⁻¹ K_BI,   q̃ = q_I − K_IB K_BB⁻¹ q_B.
-//! K_BB is regular even when the split mesh falls apart into pieces held only by the
-//! interface, because every piece touches I. A linear functional of the whole field
-//! (CMOD, qᵀu, a displacement) reduces exactly:
-//!   ℓᵀu = ℓ̃ᵀu_I + ℓ_λ λ,   ℓ̃ = ℓ_I − K_IB K_BB⁻¹ ℓ_B,   ℓ_λ = ℓ_Bᵀ K_BB⁻¹ q_B,
-//! so every linear path constraint keeps its form. The bordered dense system
-//!   [S + K_coh  −q̃     ] [δu_I]     [r_I]
-//!   [c̃ᵀ         c_λ+ℓ_λ] [δλ]   = −[g]
-//! is solved by two solves on one dense LU. The whole field is recovered by one sparse solve
-//! per converged step. This is Petersson's influence method, exact for the FE model.
+//! Split the free dofs into the interface dofs I and the rest B, and add the elastic
+//! (undamaged) interface tangent K_e to the bulk stiffness: K₀ = K_bulk + K_e, SPD whenever
+//! the supported, uncracked beam is. Its LLᵀ with I ordered last,
+//!   K₀ = [K_BB K_BI; K_IB K_II + K_e] = L Lᵀ,   L = [L_BB 0; L_IB L_II],
+//! costs about one ordinary factorization (I separates the beam), and its trailing block is
+//! the Cholesky factor of the condensed elastic stiffness
+//!   A₀ = L_II L_IIᵀ = S + K_e,   S = K_II − K_IB K_BB⁻¹ K_BI.
+//! Writing the cohesive forces as f_coh = K_e u_I + g(u_I) (g ≠ 0 only where a point left the
+//! elastic state), equilibrium K_bulk u + f_coh = λ q is K₀ u = λ q − g, so
+//!   u = K₀⁻¹(λ q − g),   and on I:   A₀ u_I + g(u_I) = λ q̃,   q̃ = A₀ x_I,  x = K₀⁻¹ q.
+//! A linear functional of the whole field (CMOD, qᵀu, a deflection) reduces exactly:
+//!   ℓᵀu = ℓ̃ᵀu_I + ℓ_λ λ,   ℓ̃ = A₀ y_I,  y = K₀⁻¹ ℓ,   ℓ_λ = ℓᵀx − ℓ̃ᵀx_I,
+//! so every linear path constraint keeps its form, and the energies need no field:
+//!   ½ uᵀK_bulk u = ½ (λ qᵀu − f_cohᵀu_I)   at equilibrium.
+//! The bordered Newton system on (u_I, λ)
+//!   [A₀ + (K_coh − K_e)  −q̃ ] [δu_I]     [r_I]
+//!   [c̃ᵀ                  c_λ] [δλ]   = −[g_c]
+//! is solved by two solves with A₀ changed on the softening points only (`low_rank.rs`).
+//! This is Petersson's influence method, exact for the FE model.
 
 use crate::dofs::FIXED;
+use crate::element::cohesive::InterfaceRule;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::solver::condition;
 use crate::solver::linear::{SparseSolver, Structure};
-use crate::solver::low_rank::LowRank;
-use crate::solver::newton::{converged, Constraint, Outcome, State};
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use crate::solver::low_rank::{Direction, LowRank, NONE};
+use crate::solver::newton::{converged, step_energy, Constraint, Functional, Outcome, State};
+use faer::sparse::SparseColMatRef;
 use faer::Mat;
+use std::sync::Arc;
 
-/// A functional ℓ reduced to the interface, cached by direction.
+/// A functional ℓ reduced to the interface, cached by identity and by direction (ℓ by its
+/// non-zeros).
 struct Reduced {
-    full: Vec<f64>,
+    key: Functional,
+    non_zeros: Vec<(usize, f64)>,
     tilde: Vec<f64>,
     lambda: f64,
 }
 
 pub struct Condensed {
-    /// Factorization of K_BB.
-    solver: SparseSolver,
-    /// Free-dof index of each interface unknown / each bulk unknown, and the inverse map
-    /// (position in I or in B).
+    /// LLᵀ of K₀ = K_bulk + K_e, interface dofs last, and K₀ until the condition estimate
+    /// has used it.
+    solver: Arc<SparseSolver>,
+    k0: Option<Vec<f64>>,
+    /// Free-dof index of each interface unknown, and free dof → position in I.
     dofs: Vec<usize>,
-    bulk: Vec<usize>,
     local: Vec<usize>,
-    /// K_BI by columns: for interface unknown i, the (B position, value) pairs.
-    k_bi: Vec<Vec<(usize, f64)>>,
-    /// Schur complement S and the condensed load q̃; K_BB⁻¹ q_B.
-    s: Mat<f64>,
+    /// x = K₀⁻¹ q (whole field) and q̃ = A₀ x_I.
+    x_q: Vec<f64>,
     q_tilde: Vec<f64>,
-    q_b_solved: Vec<f64>,
     reduced: Vec<Reduced>,
-    /// The elastic (undamaged) tangent of every interface cell, and the low-rank solver of
-    /// S + K_coh = (S + K_e) + (K_coh − K_e) (None: S + K_e not SPD → dense LU each iteration).
+    /// The elastic tangent of every interface cell (K_e by cells).
     k_elastic: Vec<[[f64; 8]; 8]>,
-    low_rank: Option<LowRank>,
-    // Work arrays.
+    /// Solves with A₀ + (K_coh − K_e), A₀ = L_II L_IIᵀ.
+    low_rank: LowRank,
+    // Work arrays (only their interface entries are used).
+    u_free: Vec<f64>,
     f_free: Vec<f64>,
     u_full: Vec<f64>,
-    jac: Mat<f64>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -63,10 +70,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Condensed {
-    /// Factor K_BB and build the Schur complement on the interface dofs.
+    /// Factor K₀ with the interface last and take A₀'s factor from it.
     pub fn new(model: &Model, threads: usize) -> Result<Self> {
         let n = model.dofs.n_free;
-        const NONE: usize = usize::MAX;
         let mut is_i = vec![false; n];
         for ic in &model.interfaces {
             for d in crate::assembly::cell_dofs(&model.mesh.cells[ic.cell].nodes) {
@@ -76,135 +82,90 @@ impl Condensed {
             }
         }
         let dofs: Vec<usize> = (0..n).filter(|&e| is_i[e]).collect();
-        let bulk: Vec<usize> = (0..n).filter(|&e| !is_i[e]).collect();
         let mut local = vec![NONE; n];
         for (k, &e) in dofs.iter().enumerate() {
             local[e] = k;
         }
-        for (k, &e) in bulk.iter().enumerate() {
-            local[e] = k;
-        }
-        // Split the assembled bulk matrix into K_BB (sparse), K_BI (columns) and K_II (dense).
-        let (cp, ri) = (
-            model.pattern.symbolic.col_ptr(),
-            model.pattern.symbolic.row_idx(),
-        );
-        let k = &model.k_bulk;
         let ni = dofs.len();
-        let mut s = Mat::<f64>::zeros(ni, ni);
-        let mut k_bi: Vec<Vec<(usize, f64)>> = vec![Vec::new(); ni];
-        let mut col_ptr = vec![0usize];
-        let mut row_idx = Vec::new();
-        let mut bb_values = Vec::new();
-        for j in 0..n {
-            if is_i[j] {
-                for p in cp[j]..cp[j + 1] {
-                    let r = ri[p];
-                    if is_i[r] {
-                        s[(local[r], local[j])] += k[p];
-                    } else {
-                        k_bi[local[j]].push((local[r], k[p]));
-                    }
-                }
-            } else {
-                for p in cp[j]..cp[j + 1] {
-                    let r = ri[p];
-                    if !is_i[r] {
-                        row_idx.push(local[r]);
-                        bb_values.push(k[p]);
-                    }
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let nb = bulk.len();
-        let bb = SymbolicSparseColMat::new_checked(nb, nb, col_ptr, None, row_idx);
-        let mut solver = SparseSolver::new(bb.as_ref(), threads)?;
-        solver.factor(
-            SparseColMatRef::new(bb.as_ref(), &bb_values),
-            Structure::Spd,
-        )?;
-
-        // S = K_II − K_IB K_BB⁻¹ K_BI, by blocks of interface columns.
-        const BLOCK: usize = 64;
-        let mut x = vec![0.0; nb * BLOCK];
-        for start in (0..ni).step_by(BLOCK) {
-            let cols = BLOCK.min(ni - start);
-            let block = &mut x[..nb * cols];
-            block.iter_mut().for_each(|v| *v = 0.0);
-            for j in 0..cols {
-                for &(b, v) in &k_bi[start + j] {
-                    block[j * nb + b] = v;
-                }
-            }
-            solver.solve_in_place(block, cols)?;
-            for j in 0..cols {
-                let xj = &block[j * nb..(j + 1) * nb];
-                for (i, col) in k_bi.iter().enumerate() {
-                    let kx: f64 = col.iter().map(|&(b, v)| v * xj[b]).sum();
-                    s[(i, start + j)] -= kx;
-                }
-            }
-        }
-        // q̃ = q_I − K_IB K_BB⁻¹ q_B
-        let mut q_b_solved: Vec<f64> = bulk.iter().map(|&e| model.q[e]).collect();
-        solver.solve_in_place(&mut q_b_solved, 1)?;
-        let q_tilde: Vec<f64> = (0..ni)
-            .map(|i| {
-                model.q[dofs[i]] - k_bi[i].iter().map(|&(b, v)| v * q_b_solved[b]).sum::<f64>()
-            })
-            .collect();
-        // A₀ = S + K_e with the interface tangents at zero jump and no damage.
+        // K₀ = K_bulk + K_e: the interface tangents at zero jump and no damage.
         let mut k_elastic = vec![[[0.0; 8]; 8]; model.interfaces.len()];
-        let mut a0 = s.clone();
-        {
-            let zero_u = vec![0.0; model.dofs.n_total()];
-            let fresh = vec![Default::default(); model.interfaces.len()];
-            let mut f = vec![0.0; n];
-            let mut keep = |i: usize, k: &[[f64; 8]; 8]| {
-                k_elastic[i] = *k;
-                let nodes = &model.mesh.cells[model.interfaces[i].cell].nodes;
-                add_local(&mut a0, &local, &model.dofs.eq, nodes, k);
-            };
-            model.cohesive(&zero_u, &fresh, &mut f, Some(&mut keep));
-        }
-        let low_rank = LowRank::new(&a0);
+        let values = condition::initial_tangent(model, |i, k| k_elastic[i] = *k);
+        let pattern = model.pattern.symbolic.as_ref();
+        let mut solver = SparseSolver::with_last(pattern, threads, &dofs)?;
+        solver.factor(SparseColMatRef::new(pattern, &values), Structure::Spd)?;
+        let l = solver
+            .trailing_factor(ni)
+            .ok_or_else(|| Error::Numerical("no LLᵀ factor of the elastic structure".into()))?;
+        let low_rank = LowRank::new(l);
+        let mut x_q = model.q.clone();
+        solver.solve_in_place(&mut x_q, 1)?;
+        let mut q_tilde = vec![0.0; ni];
+        let x_i: Vec<f64> = dofs.iter().map(|&e| x_q[e]).collect();
+        low_rank.apply_a0(&x_i, &mut q_tilde);
         Ok(Condensed {
-            solver,
+            solver: Arc::new(solver),
+            k0: Some(values),
+            dofs,
+            local,
+            x_q,
+            q_tilde,
+            reduced: Vec::new(),
             k_elastic,
             low_rank,
-            dofs,
-            bulk,
-            local,
-            k_bi,
-            s,
-            q_tilde,
-            q_b_solved,
-            reduced: Vec::new(),
+            u_free: vec![0.0; n],
             f_free: vec![0.0; n],
             u_full: vec![0.0; model.dofs.n_total()],
-            jac: Mat::zeros(ni, ni),
         })
+    }
+
+    /// K₀ and its factorization, for the condition estimate (once; K₀ is then released).
+    pub fn take_factored_k0(&mut self) -> Option<(Arc<SparseSolver>, Vec<f64>)> {
+        Some((self.solver.clone(), self.k0.take()?))
     }
 
     pub fn interface_unknowns(&self) -> usize {
         self.dofs.len()
     }
 
-    /// ℓ reduced to (ℓ̃, ℓ_λ), cached by direction (ℓ = α ℓ_cached reuses the solve).
-    fn reduce(&mut self, l: &[f64]) -> Result<(Vec<f64>, f64)> {
-        let imax = (0..l.len()).max_by(|&i, &j| l[i].abs().total_cmp(&l[j].abs()));
-        let Some(imax) = imax.filter(|&i| l[i] != 0.0) else {
+    fn interface_part(&self, u: &[f64]) -> Vec<f64> {
+        self.dofs.iter().map(|&e| u[e]).collect()
+    }
+
+    /// ℓ reduced to (ℓ̃, ℓ_λ), cached by direction (ℓ = α ℓ_cached reuses the solve: ℓ has
+    /// as many non-zeros as ℓ_cached and matches α ℓ_cached on them).
+    fn reduce(&mut self, func: &Functional) -> Result<(Vec<f64>, f64)> {
+        if let Some(r) = self
+            .reduced
+            .iter()
+            .find(|r| Functional::ptr_eq(&r.key, func))
+        {
+            return Ok((r.tilde.clone(), r.lambda));
+        }
+        let l: &[f64] = func;
+        let (mut imax, mut nnz) = (0, 0);
+        for (i, &v) in l.iter().enumerate() {
+            if v != 0.0 {
+                nnz += 1;
+                if v.abs() > l[imax].abs() {
+                    imax = i;
+                }
+            }
+        }
+        if nnz == 0 {
             return Ok((vec![0.0; self.dofs.len()], 0.0));
-        };
+        }
+        let tol = 1e-14 * l[imax].abs();
         for r in &self.reduced {
-            if r.full[imax] == 0.0 {
+            if r.non_zeros.len() != nnz {
                 continue;
             }
-            let alpha = l[imax] / r.full[imax];
-            if l.iter()
-                .zip(&r.full)
-                .all(|(a, b)| (a - alpha * b).abs() <= 1e-14 * l[imax].abs())
+            let Ok(at) = r.non_zeros.binary_search_by_key(&imax, |&(i, _)| i) else {
+                continue;
+            };
+            let alpha = l[imax] / r.non_zeros[at].1;
+            if r.non_zeros
+                .iter()
+                .all(|&(i, v)| (l[i] - alpha * v).abs() <= tol)
             {
                 return Ok((
                     r.tilde.iter().map(|v| alpha * v).collect(),
@@ -212,48 +173,104 @@ impl Condensed {
                 ));
             }
         }
-        // ℓ̃ = ℓ_I − K_IB K_BB⁻¹ ℓ_B,  ℓ_λ = ℓ_Bᵀ (K_BB⁻¹ q_B)
-        let mut y: Vec<f64> = self.bulk.iter().map(|&e| l[e]).collect();
-        self.solver.solve_in_place(&mut y, 1)?;
-        let tilde: Vec<f64> = (0..self.dofs.len())
-            .map(|i| l[self.dofs[i]] - self.k_bi[i].iter().map(|&(b, v)| v * y[b]).sum::<f64>())
-            .collect();
-        let lambda: f64 = self
-            .bulk
-            .iter()
-            .zip(&self.q_b_solved)
-            .map(|(&e, qb)| l[e] * qb)
-            .sum();
-        self.reduced.push(Reduced {
-            full: l.to_vec(),
-            tilde: tilde.clone(),
-            lambda,
-        });
-        Ok((tilde, lambda))
+        self.prepare(&[func])?;
+        let r = self.reduced.last().expect("just reduced");
+        Ok((r.tilde.clone(), r.lambda))
     }
 
-    /// u_B = K_BB⁻¹(λ q_B − K_BI u_I): the whole free-dof field from the interface state.
-    fn recover(&self, c: &State, lambda: f64, u_i: &[f64]) -> Result<Vec<f64>> {
-        let nb = self.bulk.len();
-        let mut rhs = vec![0.0; nb];
-        for (i, col) in self.k_bi.iter().enumerate() {
-            for &(b, v) in col {
-                rhs[b] -= v * u_i[i];
+    /// Reduce the functionals not yet cached, by one block solve:
+    ///   ℓ̃ = A₀ y_I, y = K₀⁻¹ℓ;  ℓ_λ = ℓᵀx − ℓ̃ᵀx_I.
+    pub fn prepare(&mut self, funcs: &[&Functional]) -> Result<()> {
+        let new: Vec<&Functional> = funcs
+            .iter()
+            .copied()
+            .filter(|f| !self.reduced.iter().any(|r| Functional::ptr_eq(&r.key, f)))
+            .collect();
+        if new.is_empty() {
+            return Ok(());
+        }
+        let n = self.x_q.len();
+        let mut y: Vec<f64> = new.iter().flat_map(|f| f.iter().copied()).collect();
+        self.solver.solve_in_place(&mut y, new.len())?;
+        let x_i = self.interface_part(&self.x_q);
+        for (k, func) in new.into_iter().enumerate() {
+            let mut tilde = vec![0.0; self.dofs.len()];
+            self.low_rank
+                .apply_a0(&self.interface_part(&y[k * n..(k + 1) * n]), &mut tilde);
+            let lambda = dot(func, &self.x_q) - dot(&tilde, &x_i);
+            self.reduced.push(Reduced {
+                key: func.clone(),
+                non_zeros: func
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &v)| v != 0.0)
+                    .map(|(i, &v)| (i, v))
+                    .collect(),
+                tilde,
+                lambda,
+            });
+        }
+        Ok(())
+    }
+
+    /// ℓᵀu of a state, whole or not.
+    pub fn functional(&mut self, l: &Functional, s: &State) -> Result<f64> {
+        if s.pending.is_none() {
+            return Ok(dot(l, &s.u));
+        }
+        let (tilde, lambda) = self.reduce(l)?;
+        Ok(dot(&tilde, &self.interface_part(&s.u)) + lambda * s.lambda)
+    }
+
+    /// K_e u_I (cell by cell).
+    fn k_e_times(&self, model: &Model, u_i: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, ke) in self.k_elastic.iter().enumerate() {
+            let loc = cell_positions(model, &self.local, i);
+            for a in 0..8 {
+                if loc[a] == NONE {
+                    continue;
+                }
+                for b in 0..8 {
+                    if loc[b] != NONE {
+                        out[loc[a]] += ke[a][b] * u_i[loc[b]];
+                    }
+                }
             }
         }
-        self.solver.solve_in_place(&mut rhs, 1)?;
-        let mut u = c.u.clone();
-        for (k, &e) in self.bulk.iter().enumerate() {
-            u[e] = rhs[k] + lambda * self.q_b_solved[k];
-        }
-        for (k, &e) in self.dofs.iter().enumerate() {
-            u[e] = u_i[k];
-        }
-        Ok(u)
     }
 
-    /// Newton iterations on (u_I, λ) from the committed state `c` (whose `u` is the whole
-    /// free-dof field).
+    /// ½ uᵀK_bulk u of a pending state: ½ (λ qᵀu − f_cohᵀu_I), f_coh = K_e u_I + g (`q`: the
+    /// model's reference load).
+    pub fn bulk_energy(&mut self, model: &Model, s: &State, q: &Functional) -> Result<f64> {
+        let g = s.pending.as_ref().expect("a pending state");
+        let u_i = self.interface_part(&s.u);
+        let mut f_coh = vec![0.0; u_i.len()];
+        self.k_e_times(model, &u_i, &mut f_coh);
+        f_coh.iter_mut().zip(g).for_each(|(f, g)| *f += g);
+        let qu = self.functional(q, s)?;
+        Ok(0.5 * (s.lambda * qu - dot(&f_coh, &u_i)))
+    }
+
+    /// The whole field of a pending state: u = K₀⁻¹(λ q − g), keeping the interface dofs the
+    /// Newton iterations converged to.
+    pub fn recover(&self, model: &Model, s: &mut State) -> Result<()> {
+        let Some(g) = s.pending.take() else {
+            return Ok(());
+        };
+        let mut u: Vec<f64> = model.q.iter().map(|q| s.lambda * q).collect();
+        for (k, &e) in self.dofs.iter().enumerate() {
+            u[e] -= g[k];
+        }
+        self.solver.solve_in_place(&mut u, 1)?;
+        for &e in &self.dofs {
+            u[e] = s.u[e];
+        }
+        s.u = u;
+        Ok(())
+    }
+
+    /// Newton iterations on (u_I, λ) from the committed state `c` (whole or pending).
     pub fn correct(
         &mut self,
         model: &Model,
@@ -269,69 +286,67 @@ impl Condensed {
         };
         let (c_tilde, c_lam) = self.reduce(cv)?;
         let ni = self.dofs.len();
-        let u0: Vec<f64> = self.dofs.iter().map(|&e| c.u[e]).collect();
-        // g = c̃ᵀΔu_I + (ℓ_λ + c_λ) Δλ − s
+        let u0 = self.interface_part(&c.u);
+        // g_c = c̃ᵀΔu_I + (ℓ_λ + c_λ) Δλ − s
         let c_l = c_lam + c_lambda;
         let mut u_i = u0.clone();
-        let mut u_free = c.u.clone();
         let mut dlambda = 0.0;
         let mut energy0: f64 = 0.0;
         let mut last_energy = f64::INFINITY;
-        let mut r = vec![0.0; ni];
-        let mut f_coh = vec![0.0; ni];
-        let mut su = vec![0.0; ni];
+        let (mut r, mut f_coh, mut v, mut keu) =
+            (vec![0.0; ni], vec![0.0; ni], vec![0.0; ni], vec![0.0; ni]);
+        let x_i = self.interface_part(&self.x_q);
         let mut rhs = Mat::<f64>::zeros(ni, 2);
-        let mut delta: Vec<(usize, usize, f64)> = Vec::new();
+        let mut delta: Vec<(Direction, Direction, f64)> = Vec::new();
         let q_norm = dot(&self.q_tilde, &self.q_tilde).sqrt();
         for it in 0..=max_iterations {
             let lambda = c.lambda + dlambda;
             // f_coh depends on the interface dofs only.
             for (k, &e) in self.dofs.iter().enumerate() {
-                u_free[e] = u_i[k];
+                self.u_free[e] = u_i[k];
+                self.f_free[e] = 0.0;
             }
-            model.expand(&u_free, &mut self.u_full);
-            self.f_free.iter_mut().for_each(|v| *v = 0.0);
-            // The tangent change K_coh − K_e, entry by entry on interface positions (only the
-            // points that left the elastic state contribute); the dense Jacobian only when the
-            // low-rank solver is not available.
+            model.expand_interface(&self.u_free, &mut self.u_full);
+            // The tangent change K_coh − K_e, entry by entry on interface positions: only the
+            // points that left the elastic state contribute.
             delta.clear();
-            let dense = self.low_rank.is_none();
-            if dense {
-                self.jac.copy_from(&self.s);
-            }
-            let (jac, local, eq, ke) =
-                (&mut self.jac, &self.local, &model.dofs.eq, &self.k_elastic);
+            let (k_elastic, local) = (&self.k_elastic, &self.local);
+            let lobatto = model.rule == InterfaceRule::Lobatto;
             let mut add = |i: usize, k: &[[f64; 8]; 8]| {
-                let nodes = &model.mesh.cells[model.interfaces[i].cell].nodes;
-                if dense {
-                    add_local(jac, local, eq, nodes, k);
-                    return;
-                }
-                let scale = ke[i].iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-                let mut loc = [usize::MAX; 8];
-                for (slot, d) in loc.iter_mut().zip(crate::assembly::cell_dofs(nodes)) {
-                    if eq[d] != FIXED {
-                        *slot = local[eq[d]];
-                    }
-                }
+                let ke = &k_elastic[i];
+                let mut dk = [[0.0; 8]; 8];
                 for a in 0..8 {
                     for b in 0..8 {
-                        let dk = k[a][b] - ke[i][a][b];
-                        if loc[a] != usize::MAX && loc[b] != usize::MAX && dk.abs() > 1e-13 * scale
-                        {
-                            delta.push((loc[a], loc[b], dk));
-                        }
+                        dk[a][b] = k[a][b] - ke[a][b];
                     }
                 }
+                let scale = ke.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                tangent_change(
+                    &dk,
+                    &cell_positions(model, local, i),
+                    lobatto,
+                    scale,
+                    &mut delta,
+                );
             };
             let sums = model.cohesive(&self.u_full, &c.history, &mut self.f_free, Some(&mut add));
             for (k, &e) in self.dofs.iter().enumerate() {
                 f_coh[k] = self.f_free[e];
             }
-            // r_I = S u_I + f_coh − λ q̃
-            mat_vec(&self.s, &u_i, &mut su);
+            // r_I = S u_I + f_coh − λ q̃ = A₀ (u_I − λ x_I) + g,  g = f_coh − K_e u_I (the
+            // second form keeps round-off at the size of the forces, not of A₀ u_I).
+            self.k_e_times(model, &u_i, &mut keu);
             for k in 0..ni {
-                r[k] = su[k] + f_coh[k] - lambda * self.q_tilde[k];
+                v[k] = u_i[k] - lambda * x_i[k];
+            }
+            self.low_rank.apply_a0(&v, &mut r);
+            let mut su_norm2 = 0.0;
+            for k in 0..ni {
+                let g = f_coh[k] - keu[k];
+                // S u_I = r + λ q̃ − f_coh (for the residual's reference scale only)
+                let su = r[k] + g + lambda * self.q_tilde[k] - f_coh[k];
+                su_norm2 += su * su;
+                r[k] += g;
             }
             let res = dot(&r, &r).sqrt();
             if !res.is_finite() {
@@ -340,10 +355,14 @@ impl Condensed {
                 )));
             }
             let reference = (lambda.abs() * q_norm)
-                .max(1e-3 * dot(&su, &su).sqrt())
+                .max(1e-3 * su_norm2.sqrt())
                 .max(1e-300);
             if converged(it, res, reference, last_energy, energy0, tol) {
-                let u = self.recover(c, lambda, &u_i)?;
+                let mut u = c.u.clone();
+                for (k, &e) in self.dofs.iter().enumerate() {
+                    u[e] = u_i[k];
+                }
+                let g: Vec<f64> = (0..ni).map(|k| f_coh[k] - keu[k]).collect();
                 return Ok(Outcome {
                     state: State {
                         u,
@@ -351,6 +370,7 @@ impl Condensed {
                         history: sums.trial,
                         dissipated: sums.dissipated,
                         stored_interface: sums.stored,
+                        pending: Some(g),
                     },
                     iterations: it,
                 });
@@ -362,15 +382,7 @@ impl Condensed {
                 rhs[(k, 0)] = self.q_tilde[k];
                 rhs[(k, 1)] = -r[k];
             }
-            let finite = match self.low_rank.as_mut() {
-                Some(lr) => lr.solve(&delta, &mut rhs),
-                None => {
-                    let lu = self.jac.as_ref().partial_piv_lu();
-                    lu.solve_in_place(rhs.as_mut());
-                    (0..ni).all(|k| rhs[(k, 0)].is_finite() && rhs[(k, 1)].is_finite())
-                }
-            };
-            if !finite {
+            if !self.low_rank.solve(&delta, &mut rhs) {
                 return Err(Error::Numerical("the condensed tangent is singular".into()));
             }
             let mut g = c_l * dlambda - s;
@@ -387,17 +399,16 @@ impl Condensed {
                 ));
             }
             let dl = -(g + cb) / denom;
-            let mut energy = 0.0;
+            let (mut energy, mut load_work) = (0.0, 0.0);
             for k in 0..ni {
                 let d = rhs[(k, 1)] + dl * rhs[(k, 0)];
                 energy += d * r[k];
+                load_work += d * self.q_tilde[k];
                 u_i[k] += d;
             }
             dlambda += dl;
             last_energy = energy.abs();
-            // Reference energy: the largest correction energy of this step (the first
-            // iteration starts from equilibrium, so its own energy can be tiny).
-            energy0 = energy0.max(last_energy);
+            energy0 = step_energy(energy0, last_energy, dl * load_work);
         }
         Err(Error::Numerical(format!(
             "Newton did not converge in {max_iterations} iterations"
@@ -405,36 +416,66 @@ impl Condensed {
     }
 }
 
-/// Add a cell's 8×8 interface matrix into the dense interface matrix (free dofs only).
-fn add_local(m: &mut Mat<f64>, local: &[usize], eq: &[usize], nodes: &[usize], k: &[[f64; 8]; 8]) {
-    let mut loc = [usize::MAX; 8];
-    for (slot, d) in loc.iter_mut().zip(crate::assembly::cell_dofs(nodes)) {
-        if eq[d] != FIXED {
-            *slot = local[eq[d]];
+/// A cell's tangent change ΔK (8×8, cell dofs [m0, m1, p0, p1]) as entries along directions
+/// of I. With Lobatto points ΔK = Σ_p T_pᵀ d_p T_p, T_p the jump u_pp − u_mp of node pair p,
+/// so when both faces are free it enters as the 2×2 d_p on the pair's jump directions
+/// e_plus − e_minus (rank 2 per pair instead of 4); otherwise dof by dof.
+fn tangent_change(
+    dk: &[[f64; 8]; 8],
+    loc: &[usize; 8],
+    lobatto: bool,
+    scale: f64,
+    out: &mut Vec<(Direction, Direction, f64)>,
+) {
+    let small = 1e-13 * scale;
+    // dof a: node a / 2 (0 m0, 1 m1, 2 p0, 3 p1), pair (a / 2) % 2, component a % 2
+    let pair_form = lobatto && loc.iter().all(|&l| l != NONE) && {
+        (0..8).all(|a| {
+            (0..8).all(|b| {
+                let (pa, pb) = ((a / 2) % 2, (b / 2) % 2);
+                let sign = |x: usize| if x / 2 < 2 { -1.0 } else { 1.0 };
+                let expected = if pa == pb {
+                    sign(a) * sign(b) * dk[4 + 2 * pa + a % 2][4 + 2 * pa + b % 2]
+                } else {
+                    0.0
+                };
+                (dk[a][b] - expected).abs() <= 1e-10 * scale
+            })
+        })
+    };
+    if pair_form {
+        for p in 0..2 {
+            let dir = |c: usize| (loc[4 + 2 * p + c], loc[2 * p + c]);
+            for c in 0..2 {
+                for c2 in 0..2 {
+                    let d = dk[4 + 2 * p + c][4 + 2 * p + c2];
+                    if d.abs() > small {
+                        out.push((dir(c), dir(c2), d));
+                    }
+                }
+            }
         }
+        return;
     }
     for a in 0..8 {
-        if loc[a] == usize::MAX {
-            continue;
-        }
         for b in 0..8 {
-            if loc[b] != usize::MAX {
-                m[(loc[a], loc[b])] += k[a][b];
+            if loc[a] != NONE && loc[b] != NONE && dk[a][b].abs() > small {
+                out.push(((loc[a], NONE), (loc[b], NONE), dk[a][b]));
             }
         }
     }
 }
 
-/// y = M x (dense).
-fn mat_vec(m: &Mat<f64>, x: &[f64], y: &mut [f64]) {
-    y.iter_mut().for_each(|v| *v = 0.0);
-    for (j, &xj) in x.iter().enumerate() {
-        if xj != 0.0 {
-            for (i, yi) in y.iter_mut().enumerate() {
-                *yi += m[(i, j)] * xj;
-            }
+/// Positions in I of an interface cell's 8 dofs (NONE for fixed ones).
+fn cell_positions(model: &Model, local: &[usize], i: usize) -> [usize; 8] {
+    let nodes = &model.mesh.cells[model.interfaces[i].cell].nodes;
+    let mut loc = [NONE; 8];
+    for (slot, d) in loc.iter_mut().zip(crate::assembly::cell_dofs(nodes)) {
+        if model.dofs.eq[d] != FIXED {
+            *slot = local[model.dofs.eq[d]];
         }
     }
+    loc
 }
 
 /// Whether the condensed solver fits a model: a path-following model whose interface is a

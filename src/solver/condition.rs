@@ -11,6 +11,7 @@
 //! start vector. The ratio of the extreme diagonal entries max K_ii / min K_ii is reported
 //! alongside (a cheaper, cruder indicator of the penalty's scale).
 
+use crate::assembly::Pattern;
 use crate::error::Result;
 use crate::model::Model;
 use crate::solver::linear::{SparseSolver, Structure};
@@ -31,26 +32,42 @@ fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// Estimate κ₂(K₀); costs one factorization and 2 × `iterations` products / solves.
-pub fn estimate(model: &Model, threads: usize, iterations: usize) -> Result<ConditionEstimate> {
-    let n = model.dofs.n_free;
+/// The values of K₀ = K_bulk + K_coh(⟦u⟧ = 0) on the model's pattern; `each` also receives
+/// every interface cell's 8×8 tangent.
+pub fn initial_tangent(model: &Model, mut each: impl FnMut(usize, &[[f64; 8]; 8])) -> Vec<f64> {
     let mut values = model.k_bulk.clone();
     let u_full = vec![0.0; model.dofs.n_total()];
     let history = vec![Default::default(); model.interfaces.len()];
-    let mut f = vec![0.0; n];
+    let mut f = vec![0.0; model.dofs.n_free];
     let mut scatter = |i: usize, k: &[[f64; 8]; 8]| {
+        each(i, k);
         let flat: [f64; 64] = std::array::from_fn(|j| k[j / 8][j % 8]);
         model
             .pattern
             .scatter(&mut values, model.interfaces[i].cell, &flat);
     };
     model.cohesive(&u_full, &history, &mut f, Some(&mut scatter));
+    values
+}
 
+/// Estimate κ₂(K₀); costs one factorization and 2 × `iterations` products / solves.
+pub fn estimate(model: &Model, threads: usize, iterations: usize) -> Result<ConditionEstimate> {
+    let values = initial_tangent(model, |_, _| {});
+    let mut solver = SparseSolver::new(model.pattern.symbolic.as_ref(), threads)?;
+    solver.factor(model.pattern.matrix(&values), Structure::Symmetric)?;
+    estimate_factored(&model.pattern, &values, &solver, iterations)
+}
+
+/// [`estimate`] with K₀ (`values` on `pattern`) already factored by `solver`.
+pub fn estimate_factored(
+    pattern: &Pattern,
+    values: &[f64],
+    solver: &SparseSolver,
+    iterations: usize,
+) -> Result<ConditionEstimate> {
+    let n = pattern.symbolic.nrows();
     // Diagonal entries (both triangles are stored: the diagonal is where row == column).
-    let (cp, ri) = (
-        model.pattern.symbolic.col_ptr(),
-        model.pattern.symbolic.row_idx(),
-    );
+    let (cp, ri) = (pattern.symbolic.col_ptr(), pattern.symbolic.row_idx());
     let mut diag = vec![0.0; n];
     for j in 0..n {
         for k in cp[j]..cp[j + 1] {
@@ -72,7 +89,7 @@ pub fn estimate(model: &Model, threads: usize, iterations: usize) -> Result<Cond
     let mut y = vec![0.0; n];
     let mut lambda_max = 0.0;
     for _ in 0..iterations {
-        crate::assembly::mat_vec(&model.pattern, &values, &x, &mut y);
+        crate::assembly::mat_vec(pattern, values, &x, &mut y);
         lambda_max = x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>();
         let ny = norm(&y);
         if ny == 0.0 || !ny.is_finite() {
@@ -81,8 +98,6 @@ pub fn estimate(model: &Model, threads: usize, iterations: usize) -> Result<Cond
         x.iter_mut().zip(&y).for_each(|(a, b)| *a = b / ny);
     }
 
-    let mut solver = SparseSolver::new(model.pattern.symbolic.as_ref(), threads)?;
-    solver.factor(model.pattern.matrix(&values), Structure::Symmetric)?;
     let mut x: Vec<f64> = start.iter().map(|v| v / s).collect();
     let mut lambda_min = f64::INFINITY;
     for _ in 0..iterations {

@@ -9,12 +9,15 @@
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, Par, Side};
+use faer::{Conj, Mat, Par, Side};
 
 /// Which factorization the last `factor` call used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -72,11 +75,54 @@ fn singular(detail: &str) -> Error {
 
 impl SparseSolver {
     pub fn new(pattern: SymbolicSparseColMatRef<'_, usize>, threads: usize) -> Result<Self> {
+        Self::with_ordering(pattern, threads, SymmetricOrdering::Amd)
+    }
+
+    /// As [`SparseSolver::new`], with the unknowns `last` eliminated after all others, in the
+    /// order given; the others keep their order in AMD of the whole matrix. With
+    /// K = [K_BB K_BI; K_IB K_II] (I = `last`) the factor is L = [L_BB 0; L_IB L_II] and
+    ///   L_II L_IIᵀ = K_II − K_IB K_BB⁻¹ K_BI,
+    /// the Schur complement on I, which [`SparseSolver::trailing_factor`] returns. When I
+    /// separates the mesh (the interface cuts the beam in two) this order costs about what
+    /// AMD's does.
+    pub fn with_last(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        threads: usize,
+        last: &[usize],
+    ) -> Result<Self> {
+        let n = pattern.nrows();
+        let (mut amd, mut amd_inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut buf = MemBuffer::new(faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<
+            usize,
+        >(n, pattern.compute_nnz()));
+        faer::sparse::linalg::amd::order_maybe_unsorted(
+            &mut amd,
+            &mut amd_inv,
+            pattern,
+            Default::default(),
+            MemStack::new(&mut buf),
+        )
+        .map_err(|e| Error::Numerical(format!("AMD ordering failed: {e:?}")))?;
+        let mut is_last = vec![false; n];
+        last.iter().for_each(|&i| is_last[i] = true);
+        let mut fwd: Vec<usize> = amd.into_iter().filter(|&i| !is_last[i]).collect();
+        fwd.extend_from_slice(last);
+        let mut inv = vec![0usize; n];
+        fwd.iter().enumerate().for_each(|(k, &i)| inv[i] = k);
+        let perm = PermRef::new_checked(&fwd, &inv, n);
+        Self::with_ordering(pattern, threads, SymmetricOrdering::Custom(perm))
+    }
+
+    fn with_ordering(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        threads: usize,
+        ordering: SymmetricOrdering<'_, usize>,
+    ) -> Result<Self> {
         let par = parallelism(threads);
         let cholesky = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
-            Default::default(),
+            ordering,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| Error::Numerical(format!("symbolic Cholesky analysis failed: {e:?}")))?;
@@ -193,6 +239,58 @@ impl SparseSolver {
             .map_err(|e| singular(&format!("LU factorization failed: {e:?}")))?;
         self.numeric = Numeric::Lu(Box::new(lu));
         Ok(())
+    }
+
+    /// The last `m` rows and columns of the LLᵀ factor in the elimination order, as a dense
+    /// lower triangle (for a solver made by [`SparseSolver::with_last`]: L_II, rows and
+    /// columns in the order of `last`). None unless the last factorization was LLᵀ.
+    pub fn trailing_factor(&self, m: usize) -> Option<Mat<f64>> {
+        let (
+            Numeric::Cholesky {
+                values,
+                ldlt: false,
+            },
+            Some(sym),
+        ) = (&self.numeric, &self.cholesky)
+        else {
+            return None;
+        };
+        let first = self.n - m;
+        let mut l = Mat::<f64>::zeros(m, m);
+        match sym.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let (cp, ri) = (s.col_ptr(), s.row_idx());
+                for j in first..self.n {
+                    for p in cp[j]..cp[j + 1] {
+                        if ri[p] >= j {
+                            l[(ri[p] - first, j - first)] = values[p];
+                        }
+                    }
+                }
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let factor = SupernodalLltRef::<usize, f64>::new(s, values);
+                for k in 0..s.n_supernodes() {
+                    let (start, end) = (s.supernode_begin()[k], s.supernode_end()[k]);
+                    if end <= first {
+                        continue;
+                    }
+                    // Rows of a supernode: its diagonal block start..end, then `pattern`.
+                    let node = factor.supernode(k);
+                    let (val, pattern) = (node.val(), node.pattern());
+                    for j in start.max(first)..end {
+                        let c = j - start;
+                        for r in j..end {
+                            l[(r - first, j - first)] = val[(r - start, c)];
+                        }
+                        for (t, &r) in pattern.iter().enumerate() {
+                            l[(r - first, j - first)] = val[(end - start + t, c)];
+                        }
+                    }
+                }
+            }
+        }
+        Some(l)
     }
 
     /// Solve A x = b in place for each column of `rhs` (n × k, column-major).

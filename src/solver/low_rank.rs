@@ -1,77 +1,142 @@
-//! Solves with J = A₀ + E_P D E_Pᵀ, a fixed SPD matrix changed on a few rows and columns P,
-//! by the Sherman–Morrison–Woodbury identity:
-//!   J⁻¹B = Y − Z (I + D Z_P)⁻¹ D Y_P,   Y = A₀⁻¹B,   Z = A₀⁻¹E_P,
-//! with A₀ factored once (LLᵀ) and the columns of Z computed once per dof and kept.
+//! Solves with J = A₀ + V D Vᵀ, a fixed SPD matrix A₀ = L Lᵀ (L given) changed along a few
+//! sparse directions V = [v_1 … v_k], by the Sherman–Morrison–Woodbury identity:
+//!   J⁻¹B = Y − Z (I + D VᵀZ)⁻¹ D VᵀY,   Y = A₀⁻¹B,   Z = A₀⁻¹V,
+//! with the columns of Z computed once per direction and kept.
 //!
-//! For the condensed interface: A₀ = S + K_e (the elastic interface), and with Lobatto points
-//! only the softening, contact or broken points change their tangent, so k = |P| stays a
-//! small multiple of the process-zone cells while n is the whole interface.
+//! For the condensed interface: A₀ = S + K_e (the elastic interface), and only the softening,
+//! contact or broken points change their tangent. With Lobatto points a point's tangent acts
+//! on the jump of its node pair only, so its directions are v = e_plus − e_minus (x and y):
+//! k = 2 per changed point (the cost of a solve grows like k³), while n is the whole interface.
 
-use faer::linalg::solvers::{Llt, Solve};
-use faer::{Mat, Side};
+use faer::linalg::solvers::Solve;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Mat, MatMut, Par};
 use std::collections::HashMap;
 
+/// A direction of the change: v = e_i − e_j, or v = e_i when j is [`NONE`].
+pub type Direction = (usize, usize);
+pub const NONE: usize = usize::MAX;
+
+/// vᵀx.
+fn along(v: Direction, x: &[f64]) -> f64 {
+    if v.1 == NONE {
+        x[v.0]
+    } else {
+        x[v.0] - x[v.1]
+    }
+}
+
 pub struct LowRank {
-    a0: Llt<f64>,
+    /// Lower-triangular L with A₀ = L Lᵀ.
+    l: Mat<f64>,
     n: usize,
-    /// Column p of A₀⁻¹, for every dof p that has been in P.
-    columns: HashMap<usize, Vec<f64>>,
+    /// A₀⁻¹v for every direction v that has been used.
+    columns: HashMap<Direction, Vec<f64>>,
 }
 
 impl LowRank {
-    /// `None` when A₀ is not numerically SPD (then the caller factors J itself).
-    pub fn new(a0: &Mat<f64>) -> Option<Self> {
-        let llt = a0.as_ref().llt(Side::Lower).ok()?;
-        Some(LowRank {
-            a0: llt,
-            n: a0.nrows(),
+    pub fn new(l: Mat<f64>) -> Self {
+        LowRank {
+            n: l.nrows(),
+            l,
             columns: HashMap::new(),
-        })
+        }
     }
 
-    /// Overwrites `b` (n × m) with J⁻¹b, J = A₀ + Δ, Δ given as (row, col, value) entries
-    /// (repeats add up). Returns false when the result is not finite (J singular).
-    pub fn solve(&mut self, delta: &[(usize, usize, f64)], b: &mut Mat<f64>) -> bool {
+    /// b ← A₀⁻¹ b = L⁻ᵀ L⁻¹ b.
+    fn solve_a0(&self, mut b: MatMut<'_, f64>) {
+        solve_lower_triangular_in_place(self.l.as_ref(), b.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(self.l.transpose(), b, Par::Seq);
+    }
+
+    /// y = A₀ x = L (Lᵀ x), by columns of L (contiguous).
+    pub fn apply_a0(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        // t_j = Σ_{i≥j} L_ij x_i
+        let t: Vec<f64> = (0..n)
+            .map(|j| {
+                let col = &self.l.col_as_slice(j)[j..];
+                col.iter().zip(&x[j..]).map(|(l, x)| l * x).sum()
+            })
+            .collect();
+        // y = Σ_j t_j L_{·j}
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for (j, &tj) in t.iter().enumerate() {
+            let col = &self.l.col_as_slice(j)[j..];
+            for (yi, l) in y[j..].iter_mut().zip(col) {
+                *yi += tj * l;
+            }
+        }
+    }
+
+    /// Overwrites `b` (n × m) with J⁻¹b, J = A₀ + Δ, Δ = Σ d v_a v_bᵀ given as (v_a, v_b, d)
+    /// entries (repeats add up). Returns false when the result is not finite (J singular).
+    pub fn solve(&mut self, delta: &[(Direction, Direction, f64)], b: &mut Mat<f64>) -> bool {
         let m = b.ncols();
-        // P: the rows and columns Δ touches.
-        let mut p: Vec<usize> = delta.iter().flat_map(|&(i, j, _)| [i, j]).collect();
+        // P: the directions Δ uses.
+        let mut p: Vec<Direction> = delta.iter().flat_map(|&(u, v, _)| [u, v]).collect();
         p.sort_unstable();
         p.dedup();
         let k = p.len();
-        self.a0.solve_in_place(b.as_mut());
+        self.solve_a0(b.as_mut());
         if k == 0 {
             return b.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
         }
-        let index: HashMap<usize, usize> = p.iter().enumerate().map(|(a, &d)| (d, a)).collect();
+        let index: HashMap<Direction, usize> = p.iter().enumerate().map(|(a, &d)| (d, a)).collect();
         let mut d = Mat::<f64>::zeros(k, k);
-        for &(i, j, v) in delta {
-            d[(index[&i], index[&j])] += v;
+        for &(u, v, x) in delta {
+            d[(index[&u], index[&v])] += x;
         }
-        for &dof in &p {
-            if !self.columns.contains_key(&dof) {
-                let mut e = Mat::<f64>::zeros(self.n, 1);
-                e[(dof, 0)] = 1.0;
-                self.a0.solve_in_place(e.as_mut());
-                self.columns
-                    .insert(dof, (0..self.n).map(|r| e[(r, 0)]).collect());
+        // A₀⁻¹v for the new directions, in one block solve (one pass over L for all).
+        let new: Vec<Direction> = p
+            .iter()
+            .copied()
+            .filter(|d| !self.columns.contains_key(d))
+            .collect();
+        if !new.is_empty() {
+            let mut e = Mat::<f64>::zeros(self.n, new.len());
+            for (c, &(i, j)) in new.iter().enumerate() {
+                e[(i, c)] = 1.0;
+                if j != NONE {
+                    e[(j, c)] = -1.0;
+                }
+            }
+            self.solve_a0(e.as_mut());
+            for (c, &dir) in new.iter().enumerate() {
+                self.columns.insert(dir, e.col_as_slice(c).to_vec());
             }
         }
-        // M = I + D Z_P,  R = D Y_P
-        let z: Vec<&Vec<f64>> = p.iter().map(|dof| &self.columns[dof]).collect();
+        let z: Vec<&Vec<f64>> = p.iter().map(|dir| &self.columns[dir]).collect();
+        // G = VᵀZ (k × k), VᵀY (k × m)
+        let mut g = Mat::<f64>::zeros(k, k);
+        for (j, zj) in z.iter().enumerate() {
+            for (c, &v) in p.iter().enumerate() {
+                g[(c, j)] = along(v, zj);
+            }
+        }
+        let mut vy = Mat::<f64>::zeros(k, m);
+        for col in 0..m {
+            let y = b.col_as_slice(col);
+            for (c, &v) in p.iter().enumerate() {
+                vy[(c, col)] = along(v, y);
+            }
+        }
+        // M = I + D G,  R = D VᵀY
         let mut mm = Mat::<f64>::identity(k, k);
         let mut rr = Mat::<f64>::zeros(k, m);
-        for a in 0..k {
-            for c in 0..k {
+        for c in 0..k {
+            for a in 0..k {
                 let dac = d[(a, c)];
                 if dac == 0.0 {
                     continue;
                 }
-                // (Z_P)_{c,j} = (A₀⁻¹)_{p_c, p_j} = z[j][p_c]
                 for j in 0..k {
-                    mm[(a, j)] += dac * z[j][p[c]];
+                    mm[(a, j)] += dac * g[(c, j)];
                 }
                 for col in 0..m {
-                    rr[(a, col)] += dac * b[(p[c], col)];
+                    rr[(a, col)] += dac * vy[(c, col)];
                 }
             }
         }
@@ -82,8 +147,8 @@ impl LowRank {
             for col in 0..m {
                 let w = rr[(j, col)];
                 if w != 0.0 {
-                    for (r, zr) in zj.iter().enumerate() {
-                        b[(r, col)] -= w * zr;
+                    for (bi, zr) in b.col_as_slice_mut(col).iter_mut().zip(zj.iter()) {
+                        *bi -= w * zr;
                     }
                 }
             }

@@ -13,19 +13,27 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::solver::linear::{SparseSolver, Structure};
 
+/// A linear functional of the free dofs, ℓ·u (shared, so a solver can cache what it derives
+/// from it by identity).
+pub type Functional = std::sync::Arc<[f64]>;
+
 /// The path constraint g(Δu, Δλ) = 0 of one step.
 #[derive(Clone, Debug)]
 pub enum Constraint {
     /// g = c·Δu + c_λ Δλ − s. Load control: c = 0, c_λ = 1; CMOD / displacement control:
     /// c = ∂CMOD/∂u, c_λ = 0; dissipation control: c = ½λ₀q, c_λ = −½qᵀu₀, s = Δτ.
-    Linear { c: Vec<f64>, c_lambda: f64, s: f64 },
+    Linear {
+        c: Functional,
+        c_lambda: f64,
+        s: f64,
+    },
     /// Crisfield's cylindrical arc length ‖Δu‖ = Δl; `previous` is the last step's Δu (picks
     /// the forward root).
     Arc { dl: f64, previous: Option<Vec<f64>> },
 }
 
 /// A converged (or committed) state.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct State {
     /// Free-dof displacements.
     pub u: Vec<f64>,
@@ -34,6 +42,11 @@ pub struct State {
     /// Dissipated energy (N·mm) and recoverable interface energy (N·mm) at this state.
     pub dissipated: f64,
     pub stored_interface: f64,
+    /// Set by the condensed corrector, which solves for the interface dofs only: then only the
+    /// interface entries of `u` are current, and this holds the interface forces
+    /// g = f_coh − K_e u_I from which the whole field is recovered (one sparse solve,
+    /// `Corrector::whole`). None: `u` is whole.
+    pub pending: Option<Vec<f64>>,
 }
 
 pub struct Outcome {
@@ -82,6 +95,14 @@ pub fn converged(
     tol: f64,
 ) -> bool {
     it > 0 && res <= tol * reference && (it == 1 || last_energy <= tol * energy0.max(1e-300))
+}
+
+/// The reference energy of a step for [`converged`]: the largest correction energy |δuᵀr| or
+/// load-increment work |δλ qᵀδu| of its iterations so far. (The first iteration starts from
+/// equilibrium, so its |δuᵀr| is round-off; the work of the load increment is the step's
+/// energy scale.)
+pub fn step_energy(energy0: f64, correction: f64, load_work: f64) -> f64 {
+    energy0.max(correction.abs()).max(load_work.abs())
 }
 
 /// Newton iterations from the committed state `c` under `constraint`.
@@ -136,6 +157,7 @@ pub fn correct(
                     history: sums.trial,
                     dissipated: sums.dissipated,
                     stored_interface: sums.stored,
+                    pending: None,
                 },
                 iterations: it,
             });
@@ -228,18 +250,17 @@ pub fn correct(
                 })
             }
         };
-        let mut energy = 0.0;
+        let (mut energy, mut load_work) = (0.0, 0.0);
         for i in 0..n {
             let d = b[i] + dl * a[i];
             energy += d * ws.r[i];
+            load_work += d * model.q[i];
             du[i] += d;
             u[i] += d;
         }
         dlambda += dl;
         last_energy = energy.abs();
-        // Reference energy: the largest correction energy of this step (the first iteration
-        // of a step starts from equilibrium, so its own energy can be tiny).
-        energy0 = energy0.max(last_energy);
+        energy0 = step_energy(energy0, last_energy, dl * load_work);
     }
     Err(Error::Numerical(format!(
         "Newton did not converge in {max_iterations} iterations"

@@ -9,17 +9,67 @@ use crate::model::Model;
 use crate::scene::Solver;
 use crate::scene::{AnalysisSpec, Component, Control};
 use crate::solver::condensed::{self, Condensed};
-use crate::solver::newton::{correct, Constraint, Outcome, State, Workspace};
+use crate::solver::linear::SparseSolver;
+use crate::solver::newton::{correct, Constraint, Functional, Outcome, State, Workspace};
+use std::sync::Arc;
 
 /// The correctors: Newton on the condensed interface when it fits, the full sparse Newton
-/// otherwise and for arc-length steps (created when first needed).
-struct Corrector {
+/// otherwise and for arc-length steps (created when first needed). States of condensed steps
+/// are pending (interface dofs only) until [`Corrector::whole`] recovers them.
+pub struct Corrector {
     condensed: Option<Box<Condensed>>,
+    /// The reference load q as a functional (qᵀu: the work).
+    q: Functional,
     full: Option<Box<Workspace>>,
     threads: usize,
 }
 
 impl Corrector {
+    /// The corrector `spec.solver` asks for (auto: condensed when it fits and the control is
+    /// not arc length; it falls back to the full one if the condensation cannot be built).
+    pub fn new(model: &Model, spec: &AnalysisSpec, threads: usize) -> Result<Self> {
+        let condense = match spec.solver {
+            Solver::Full => false,
+            Solver::Condensed => {
+                if spec.control == Control::ArcLength {
+                    return Err(Error::input(
+                        "analysis.solver = \"condensed\" does not support control = \"arc_length\" (use \"dissipation\", or solver = \"full\")",
+                    ));
+                }
+                true
+            }
+            Solver::Auto => spec.control != Control::ArcLength && condensed::fits(model),
+        };
+        let condensed = match condense {
+            true => match Condensed::new(model, threads) {
+                Ok(c) => Some(Box::new(c)),
+                Err(_) if spec.solver == Solver::Auto => None,
+                Err(e) => return Err(e),
+            },
+            false => None,
+        };
+        Ok(Corrector {
+            condensed,
+            q: model.q.clone().into(),
+            full: None,
+            threads,
+        })
+    }
+
+    /// K₀ = K_bulk + K_e and its factorization, when the condensed solver made one (once).
+    pub fn take_factored_k0(&mut self) -> Option<(Arc<SparseSolver>, Vec<f64>)> {
+        self.condensed.as_mut()?.take_factored_k0()
+    }
+
+    /// "condensed" or "full".
+    pub fn kind(&self) -> &'static str {
+        if self.condensed.is_some() {
+            "condensed"
+        } else {
+            "full"
+        }
+    }
+
     fn correct(
         &mut self,
         model: &Model,
@@ -31,13 +81,74 @@ impl Corrector {
         match (&mut self.condensed, constraint) {
             (Some(cs), Constraint::Linear { .. }) => cs.correct(model, c, constraint, tol, it),
             _ => {
+                let c = self.whole(model, c)?;
                 if self.full.is_none() {
                     self.full = Some(Box::new(Workspace::new(model, self.threads)?));
                 }
                 let ws = self.full.as_mut().expect("just created");
-                correct(model, ws, c, constraint, tol, it)
+                correct(model, ws, &c, constraint, tol, it)
             }
         }
+    }
+
+    /// The state with its whole field (one sparse solve when it is pending).
+    pub fn whole(&self, model: &Model, s: &State) -> Result<State> {
+        let mut w = s.clone();
+        if let Some(cs) = &self.condensed {
+            cs.recover(model, &mut w)?;
+        }
+        Ok(w)
+    }
+
+    /// ℓᵀu (reduced to the interface for a pending state).
+    fn functional(&mut self, l: &Functional, s: &State) -> Result<f64> {
+        match &mut self.condensed {
+            Some(cs) => cs.functional(l, s),
+            None => Ok(dot(l, &s.u)),
+        }
+    }
+
+    /// [`elastic_energy`], also of a pending state.
+    fn elastic_energy(&mut self, model: &Model, s: &State) -> Result<f64> {
+        match (&mut self.condensed, &s.pending) {
+            (Some(cs), Some(_)) => Ok(cs.bulk_energy(model, s, &self.q)? + s.stored_interface),
+            _ => Ok(elastic_energy(model, s)),
+        }
+    }
+
+    /// CMOD and load-point deflection of a state (`grad`: their gradients, for pending states).
+    fn probes(
+        &mut self,
+        model: &Model,
+        s: &State,
+        grad: &[Option<Functional>; 2],
+        u_full: &mut [f64],
+    ) -> Result<[Option<f64>; 2]> {
+        if s.pending.is_none() {
+            model.expand(&s.u, u_full);
+            return Ok([model.cmod(u_full), model.deflection(u_full)]);
+        }
+        let mut v = [None, None];
+        for (v, g) in v.iter_mut().zip(grad) {
+            if let Some(g) = g {
+                *v = Some(self.functional(g, s)?);
+            }
+        }
+        Ok(v)
+    }
+
+    /// Δu from `previous` to `committed` (both made whole).
+    fn increment(
+        &self,
+        model: &Model,
+        committed: &State,
+        previous: &Option<State>,
+    ) -> Result<Option<Vec<f64>>> {
+        let Some(p) = previous else {
+            return Ok(None);
+        };
+        let (a, b) = (self.whole(model, committed)?, self.whole(model, p)?);
+        Ok(Some(a.u.iter().zip(&b.u).map(|(x, y)| x - y).collect()))
     }
 }
 
@@ -75,6 +186,39 @@ pub struct RunStats {
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub status: Status,
+    /// The stepper's cursor after the last converged step of this call (None if none converged).
+    pub cursor: Option<Cursor>,
+}
+
+/// The stepper's scalars after a converged step: a [`Cursor`] without its states.
+struct Position {
+    rec: StepRecord,
+    control: Control,
+    step_size: f64,
+    min_step: f64,
+    max_step: f64,
+    peak: f64,
+    steps: usize,
+    newton_iterations: usize,
+    cutbacks: usize,
+}
+
+impl Position {
+    fn cursor(&self, committed: &State, previous: &Option<State>) -> Cursor {
+        Cursor {
+            committed: committed.clone(),
+            rec: self.rec.clone(),
+            control: self.control,
+            step_size: self.step_size,
+            min_step: self.min_step,
+            max_step: self.max_step,
+            peak: self.peak,
+            previous: previous.clone(),
+            steps: self.steps,
+            newton_iterations: self.newton_iterations,
+            cutbacks: self.cutbacks,
+        }
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -116,62 +260,57 @@ fn default_step(model: &Model, control: Control) -> f64 {
 }
 
 /// Run the path-following analysis, calling `record` after every converged step (step 0 is
-/// the unloaded state). Never panics on a numerical failure: the status says what happened and
-/// everything recorded so far stands.
+/// the unloaded state) with the whole state. Never panics on a numerical failure: the status
+/// says what happened and everything recorded so far stands.
 pub fn run(
     model: &Model,
     spec: &AnalysisSpec,
     threads: usize,
     mut record: impl FnMut(&StepRecord, &State) -> Result<()>,
 ) -> Result<RunStats> {
-    run_resumable(model, spec, threads, None, |r, s, _| record(r, s))
+    let mut corrector = Corrector::new(model, spec, threads)?;
+    run_resumable(model, spec, &mut corrector, None, |r, s, _, c| {
+        record(r, &c.whole(model, s)?)
+    })
 }
 
 /// [`run`], optionally continuing from a checkpoint's cursor (no step-0 record then); `record`
-/// also receives the cursor after each converged step (None for step 0) for checkpointing.
+/// also receives, after each converged step (None for step 0), a maker of the cursor for
+/// checkpointing (the states are copied only when it is called), and the corrector, whose
+/// [`Corrector::whole`] recovers the field of a pending state. The cursor after the last
+/// converged step is returned in [`RunStats::cursor`].
 pub fn run_resumable(
     model: &Model,
     spec: &AnalysisSpec,
-    threads: usize,
+    corrector: &mut Corrector,
     resume: Option<Cursor>,
-    mut record: impl FnMut(&StepRecord, &State, Option<&Cursor>) -> Result<()>,
+    mut record: impl FnMut(&StepRecord, &State, Option<&dyn Fn() -> Cursor>, &Corrector) -> Result<()>,
 ) -> Result<RunStats> {
     let n = model.dofs.n_free;
-    let condense = match spec.solver {
-        Solver::Full => false,
-        Solver::Condensed => {
-            if spec.control == Control::ArcLength {
-                return Err(Error::input(
-                    "analysis.solver = \"condensed\" does not support control = \"arc_length\" (use \"dissipation\", or solver = \"full\")",
-                ));
-            }
-            true
-        }
-        Solver::Auto => spec.control != Control::ArcLength && condensed::fits(model),
-    };
-    let condensed = match condense {
-        true => match Condensed::new(model, threads) {
-            Ok(c) => Some(Box::new(c)),
-            // Auto falls back to the full solver if the condensation cannot be built.
-            Err(_) if spec.solver == Solver::Auto => None,
-            Err(e) => return Err(e),
-        },
-        false => None,
-    };
-    let mut corrector = Corrector {
-        condensed,
-        full: None,
-        threads,
-    };
-    let condense = corrector.condensed.is_some();
     let mut committed = State {
         u: vec![0.0; n],
         lambda: 0.0,
         history: vec![Default::default(); model.interfaces.len()],
         dissipated: 0.0,
         stored_interface: 0.0,
+        pending: None,
     };
-    let cmod_c = model.cmod_gradient();
+    let cmod_c: Option<Functional> = model.cmod_gradient().map(Into::into);
+    let probe_gradients = [cmod_c.clone(), model.deflection_gradient().map(Into::into)];
+    let q = corrector.q.clone();
+    if let Some(cs) = corrector.condensed.as_mut() {
+        // The functionals every step evaluates, reduced to the interface in one block solve.
+        let funcs: Vec<&Functional> = [
+            Some(&q),
+            probe_gradients[0].as_ref(),
+            probe_gradients[1].as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        cs.prepare(&funcs)?;
+    }
+    let no_c: Functional = vec![0.0; n].into();
     let disp_c = match &spec.displacement {
         Some(d) => {
             let nodes = model.mesh.group_nodes(&d.group).ok_or_else(|| {
@@ -189,7 +328,7 @@ pub fn run_resumable(
                     c[e] += 1.0 / nodes.len() as f64;
                 }
             }
-            Some(c)
+            Some(Functional::from(c))
         }
         None => None,
     };
@@ -224,7 +363,7 @@ pub fn run_resumable(
     // otherwise sample the curve past its peak in one go).
     step_size = step_size.clamp(min_step.min(max_step), max_step);
     // Direction of the control: the CMOD opens, the displacement follows the load.
-    let sign = |c: &Vec<f64>| if dot(c, &model.q) < 0.0 { -1.0 } else { 1.0 };
+    let sign = |c: &[f64]| if dot(c, &model.q) < 0.0 { -1.0 } else { 1.0 };
 
     let mut rec = StepRecord {
         step: 0,
@@ -238,10 +377,10 @@ pub fn run_resumable(
         control,
     };
     if resume.is_none() {
-        record(&rec, &committed, None)?;
+        record(&rec, &committed, None, corrector)?;
     }
     let mut stats = RunStats {
-        solver: if condense { "condensed" } else { "full" },
+        solver: corrector.kind(),
         interface_unknowns: corrector
             .condensed
             .as_ref()
@@ -250,13 +389,16 @@ pub fn run_resumable(
         newton_iterations: 0,
         cutbacks: 0,
         status: Status::Completed(String::new()),
+        cursor: None,
     };
+    let mut position: Option<Position> = None;
     let mut peak = 0.0f64;
-    let mut previous_du: Option<Vec<f64>> = None;
+    // The committed state before the last step (for the arc-length direction).
+    let mut previous: Option<State> = None;
     let mut u_full = vec![0.0; model.dofs.n_total()];
     if let Some(c) = resume {
-        (committed, rec, control, peak, previous_du) =
-            (c.committed, c.rec, c.control, c.peak, c.previous_du);
+        (committed, rec, control, peak, previous) =
+            (c.committed, c.rec, c.control, c.peak, c.previous);
         (step_size, min_step, max_step) = (c.step_size, c.min_step, c.max_step);
         (stats.steps, stats.newton_iterations, stats.cutbacks) =
             (c.steps, c.newton_iterations, c.cutbacks);
@@ -264,7 +406,7 @@ pub fn run_resumable(
     while stats.steps < spec.max_steps {
         let constraint = match control {
             Control::Load => Constraint::Linear {
-                c: vec![0.0; n],
+                c: no_c.clone(),
                 c_lambda: 1.0,
                 s: step_size,
             },
@@ -288,12 +430,12 @@ pub fn run_resumable(
             Control::Dissipation => Constraint::Linear {
                 // ΔD = ½(λ₀ qᵀΔu − Δλ qᵀu₀) = Δτ
                 c: model.q.iter().map(|q| 0.5 * committed.lambda * q).collect(),
-                c_lambda: -0.5 * dot(&model.q, &committed.u),
+                c_lambda: -0.5 * corrector.functional(&q, &committed)?,
                 s: step_size,
             },
             Control::ArcLength => Constraint::Arc {
                 dl: step_size,
-                previous: previous_du.clone(),
+                previous: corrector.increment(model, &committed, &previous)?,
             },
         };
         match corrector.correct(model, &committed, &constraint, spec) {
@@ -303,8 +445,8 @@ pub fn run_resumable(
                 let work = rec.external_work
                     + 0.5
                         * (committed.lambda + s.lambda)
-                        * (dot(&model.q, &s.u) - dot(&model.q, &committed.u));
-                let elastic = elastic_energy(model, &s);
+                        * (corrector.functional(&q, &s)? - corrector.functional(&q, &committed)?);
+                let elastic = corrector.elastic_energy(model, &s)?;
                 let d_step = s.dissipated - committed.dissipated;
                 let imbalance =
                     (work - rec.external_work) - (elastic - rec.elastic_energy) - d_step;
@@ -321,7 +463,8 @@ pub fn run_resumable(
                     if spec.control == Control::Dissipation {
                         // Still in the CMOD phase of dissipation control: go on by arc length.
                         control = Control::ArcLength;
-                        (step_size, min_step, max_step) = arc_length_steps(model, &previous_du);
+                        let du = corrector.increment(model, &committed, &previous)?;
+                        (step_size, min_step, max_step) = arc_length_steps(model, &du);
                         continue;
                     }
                     let what = match control {
@@ -335,15 +478,15 @@ pub fn run_resumable(
                     ));
                     break;
                 }
-                previous_du = Some(s.u.iter().zip(&committed.u).map(|(a, b)| a - b).collect());
                 stats.steps += 1;
                 stats.newton_iterations += out.iterations;
-                model.expand(&s.u, &mut u_full);
+                let [cmod, deflection] =
+                    corrector.probes(model, &s, &probe_gradients, &mut u_full)?;
                 rec = StepRecord {
                     step: stats.steps,
                     lambda: s.lambda,
-                    cmod: model.cmod(&u_full),
-                    deflection: model.deflection(&u_full),
+                    cmod,
+                    deflection,
                     external_work: work,
                     elastic_energy: elastic,
                     dissipated: s.dissipated,
@@ -360,27 +503,27 @@ pub fn run_resumable(
                     min_step = step_size * 1e-4;
                     max_step = spec.max_step.unwrap_or(step_size * 50.0);
                 }
-                committed = s;
+                previous = Some(std::mem::replace(&mut committed, s));
                 peak = peak.max(committed.lambda.abs());
                 if out.iterations <= 4 {
                     step_size = (step_size * 1.5).min(max_step);
                 } else if out.iterations > 10 {
                     step_size = (step_size * 0.7).max(min_step);
                 }
-                let cursor = Cursor {
-                    committed: committed.clone(),
+                let at = Position {
                     rec: rec.clone(),
                     control,
                     step_size,
                     min_step,
                     max_step,
                     peak,
-                    previous_du: previous_du.clone(),
                     steps: stats.steps,
                     newton_iterations: stats.newton_iterations,
                     cutbacks: stats.cutbacks,
                 };
-                record(&rec, &committed, Some(&cursor))?;
+                let cursor = || at.cursor(&committed, &previous);
+                record(&rec, &committed, Some(&cursor), corrector)?;
+                position = Some(at);
                 // Stop criteria.
                 let lam = committed.lambda.abs();
                 if peak > 0.0
@@ -411,7 +554,8 @@ pub fn run_resumable(
                 // point): continue by arc length until the interface dissipates.
                 if spec.control == Control::Dissipation && control == Control::Cmod {
                     control = Control::ArcLength;
-                    (step_size, min_step, max_step) = arc_length_steps(model, &previous_du);
+                    let du = corrector.increment(model, &committed, &previous)?;
+                    (step_size, min_step, max_step) = arc_length_steps(model, &du);
                     continue;
                 }
                 let hint = match control {
@@ -433,5 +577,10 @@ pub fn run_resumable(
     if stats.steps >= spec.max_steps && stats.status == Status::Completed(String::new()) {
         stats.status = Status::Completed(format!("reached max_steps = {}", spec.max_steps));
     }
+    stats.cursor = position.map(|at| Cursor {
+        committed,
+        previous,
+        ..at.cursor(&State::default(), &None)
+    });
     Ok(stats)
 }
