@@ -335,3 +335,71 @@ impl SparseSolver {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::SymbolicSparseColMat;
+
+    /// TEST GOAL: the trailing block of the LLᵀ factor with `last` eliminated last is the
+    /// Cholesky factor of the Schur complement on `last`.
+    /// REFERENCE: S = K_II − K_IB K_BB⁻¹ K_BI formed densely (faer dense LU of K_BB).
+    #[test]
+    fn trailing_factor_is_the_schur_complement_factor() {
+        // A 5 × 4 grid Laplacian plus a varying diagonal: SPD, sparse, both triangles stored.
+        let (nx, ny) = (5, 4);
+        let n = nx * ny;
+        let mut dense = Mat::<f64>::zeros(n, n);
+        for j in 0..ny {
+            for i in 0..nx {
+                let a = j * nx + i;
+                dense[(a, a)] = 4.5 + 0.1 * a as f64;
+                for (di, dj) in [(1, 0), (0, 1)] {
+                    let (i2, j2) = (i + di, j + dj);
+                    if i2 < nx && j2 < ny {
+                        let b = j2 * nx + i2;
+                        dense[(a, b)] = -1.0;
+                        dense[(b, a)] = -1.0;
+                    }
+                }
+            }
+        }
+        let (mut col_ptr, mut row_idx, mut values) = (vec![0], Vec::new(), Vec::new());
+        for c in 0..n {
+            for r in 0..n {
+                if dense[(r, c)] != 0.0 {
+                    row_idx.push(r);
+                    values.push(dense[(r, c)]);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let sym = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        // The middle column of the grid, in a scrambled order.
+        let last = [17, 2, 12, 7];
+        let mut solver = SparseSolver::with_last(sym.as_ref(), 1, &last).unwrap();
+        solver
+            .factor(SparseColMatRef::new(sym.as_ref(), &values), Structure::Spd)
+            .unwrap();
+        let l = solver.trailing_factor(last.len()).unwrap();
+        let a0 = &l * l.transpose();
+        let rest: Vec<usize> = (0..n).filter(|i| !last.contains(i)).collect();
+        let sub = |rows: &[usize], cols: &[usize]| {
+            Mat::<f64>::from_fn(rows.len(), cols.len(), |r, c| dense[(rows[r], cols[c])])
+        };
+        let (k_bb, k_bi, k_ii) = (sub(&rest, &rest), sub(&rest, &last), sub(&last, &last));
+        use faer::linalg::solvers::Solve;
+        let x = k_bb.partial_piv_lu().solve(&k_bi);
+        let s = &k_ii - k_bi.transpose() * &x;
+        for r in 0..last.len() {
+            for c in 0..last.len() {
+                assert!(
+                    (a0[(r, c)] - s[(r, c)]).abs() <= 1e-12 * s[(r, r)].abs(),
+                    "({r}, {c}): {} vs {}",
+                    a0[(r, c)],
+                    s[(r, c)]
+                );
+            }
+        }
+    }
+}

@@ -156,3 +156,73 @@ impl LowRank {
         b.col_iter().all(|c| c.iter().all(|v| v.is_finite()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// TEST GOAL: the Woodbury solve with jump directions e_i − e_j and unit directions e_i
+    /// equals a direct solve of J = A₀ + Σ d v_a v_bᵀ (also an unsymmetric change).
+    /// REFERENCE: faer dense LU of J assembled entry by entry.
+    #[test]
+    fn woodbury_matches_the_direct_solve() {
+        let n = 10;
+        let a0 = Mat::<f64>::from_fn(n, n, |i, j| {
+            if i == j {
+                6.0 + i as f64
+            } else {
+                1.0 / (1.0 + (i as f64 - j as f64).abs())
+            }
+        });
+        let l = a0.as_ref().llt(faer::Side::Lower).unwrap().L().to_owned();
+        let mut lr = LowRank::new(l);
+        let delta = vec![
+            ((7, 2), (7, 2), -3.5),
+            ((7, 2), (8, 3), 0.7),
+            ((8, 3), (7, 2), 0.4),
+            ((8, 3), (8, 3), -1.2),
+            ((5, NONE), (5, NONE), 2.0),
+            ((7, 2), (5, NONE), 0.3),
+        ];
+        let mut j = a0.clone();
+        let v = |d: Direction| {
+            let mut x = vec![0.0; n];
+            x[d.0] = 1.0;
+            if d.1 != NONE {
+                x[d.1] = -1.0;
+            }
+            x
+        };
+        for &(a, b, d) in &delta {
+            let (va, vb) = (v(a), v(b));
+            for r in 0..n {
+                for c in 0..n {
+                    j[(r, c)] += d * va[r] * vb[c];
+                }
+            }
+        }
+        let b = Mat::<f64>::from_fn(n, 2, |i, c| {
+            (i as f64 + 1.0) * if c == 0 { 1.0 } else { -0.5 }
+        });
+        let mut x = b.clone();
+        for _ in 0..2 {
+            // twice: the second solve reuses the kept columns of Z
+            x.copy_from(&b);
+            assert!(lr.solve(&delta, &mut x));
+        }
+        let reference = j.partial_piv_lu().solve(&b);
+        for r in 0..n {
+            for c in 0..2 {
+                assert!((x[(r, c)] - reference[(r, c)]).abs() <= 1e-12, "({r}, {c})");
+            }
+        }
+        // A₀ x by the factor
+        let xs: Vec<f64> = (0..n).map(|i| i as f64 - 3.0).collect();
+        let mut y = vec![0.0; n];
+        lr.apply_a0(&xs, &mut y);
+        for r in 0..n {
+            let e: f64 = (0..n).map(|c| a0[(r, c)] * xs[c]).sum();
+            assert!((y[r] - e).abs() <= 1e-12 * e.abs().max(1.0));
+        }
+    }
+}
