@@ -2,7 +2,9 @@
 //! default scene's law and steps, no VTK output) with the full sparse Newton and with the
 //! condensed interface solver, next to one sparse factorization plus solve of the same mesh,
 //! at about 50 k, 200 k and 1 M dofs. Prints a Markdown table with the ratios
-//! curve / (one factorization + solve) and full / condensed.
+//! curve wall / (one factorization + solve), (curve − model build) / (symbolic analysis + one
+//! factorization + solve) — like for like: both include an ordering, a factorization and
+//! solves — and full / condensed.
 //!
 //! ```sh
 //! cargo bench --bench cn5_1_curve                     # 50 k, 200 k, 1 M dofs
@@ -160,20 +162,20 @@ fn main() {
         sizes.extend([0.315, 0.1414]);
     }
     println!("CN5-1 curve to 20 % post-peak, {threads} threads\n");
-    println!("| h (mm) | free dofs (elastic / fracture) | symbolic (s) | one factorization + solve (s) | solver | steps | Newton its | curve wall (s) | curve − build (s) | curve / factorization | peak (N) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| h (mm) | free dofs (elastic / fracture) | symbolic (s) | one factorization + solve (s) | solver | steps | Newton its | curve wall (s) | curve − build (s) | curve wall / (factorization + solve) | (curve − build) / (symbolic + factorization + solve) | peak (N) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut ratio_rows = Vec::new();
     for &h in &sizes {
         let f = one_factorization(h, threads);
         let mut times = Vec::new();
         for kind in ["condensed", "full"] {
             if kind == "full" && f.dofs > 100_000 && !force_full {
-                println!("| {h} | {} | | | full | skipped above 100 k dofs (FPZ_BENCH_FULL=1 runs it) | | | | | |", f.dofs);
+                println!("| {h} | {} | | | full | skipped above 100 k dofs (FPZ_BENCH_FULL=1 runs it) | | | | | | |", f.dofs);
                 continue;
             }
             let c = curve(h, kind, threads);
             println!(
-                "| {h} | {} / {} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {:.1} |",
+                "| {h} | {} / {} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {:.1} | {:.1} |",
                 f.dofs,
                 c.dofs,
                 f.symbolic_s,
@@ -184,6 +186,7 @@ fn main() {
                 c.wall_s,
                 c.solve_s,
                 c.wall_s / f.factor_solve_s,
+                c.solve_s / (f.symbolic_s + f.factor_solve_s),
                 c.peak_n
             );
             times.push((kind, c.wall_s));
