@@ -252,6 +252,39 @@ impl RefSubset {
         }
     }
 
+    /// The Gauss–Newton projection of a small displacement field onto the affine warp: the
+    /// parameters `H⁻¹ Σ J (∇f · u(c + ξ))` that IC-GN converges to, to first order in `u`, for
+    /// a current image `g(x) = f(X)`, `x = X + u(X)`, without noise or interpolation error.
+    /// `None` if H is singular.
+    pub fn project(&self, u: impl Fn([f64; 2]) -> [f64; 2]) -> Option<[f64; 6]> {
+        let hinv = self.hinv?;
+        let mut b = Vector6::<f64>::zeros();
+        for (o, j) in self.offsets.iter().zip(&self.jac) {
+            let d = u([self.centre[0] + o[0], self.centre[1] + o[1]]);
+            let s = j[0] * d[0] + j[3] * d[1];
+            for a in 0..6 {
+                b[a] += j[a] * s;
+            }
+        }
+        let p = hinv * b;
+        Some([p[0], p[1], p[2], p[3], p[4], p[5]])
+    }
+
+    /// The sensitivity of `e · p` to the grey level of each subset pixel,
+    /// `eᵀ H⁻¹ J_k` (in the order of `offsets`): with independent noise, the covariance of two
+    /// such combinations is `2σ²` times the sum of their sensitivities' products over shared
+    /// pixels. `None` if H is singular.
+    pub fn sensitivities(&self, e: &[f64; 6]) -> Option<Vec<f64>> {
+        let hinv = self.hinv?;
+        let w = hinv * Vector6::from_column_slice(e);
+        Some(
+            self.jac
+                .iter()
+                .map(|j| (0..6).map(|a| w[a] * j[a]).sum())
+                .collect(),
+        )
+    }
+
     /// The predicted std (px) of the centre displacement (the larger of u and v) for image
     /// noise of std `sigma` grey levels: `σ √(2 max([H⁻¹]_uu, [H⁻¹]_vv))`; infinite if H is
     /// singular.
