@@ -61,7 +61,7 @@ impl Default for DicSettings {
             search: 20,
             method: Method::Icgn,
             gate: QualityGate::default(),
-            tol: 1e-5,
+            tol: 1e-4,
             roi: None,
             mask: None,
             block: 16,
