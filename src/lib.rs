@@ -30,6 +30,12 @@
 //! | g | constraint | path constraint g(Δu, Δλ) = 0 | – |
 //! | B | `thickness` | out-of-plane thickness | mm |
 //! | CMOD | `cmod` | crack mouth opening: u_x(right mouth) − u_x(left mouth) | mm |
+//! | I, B | `dofs`, rest | interface dofs (of the cohesive cells) and the others | – |
+//! | K_e | `k_elastic` | undamaged interface tangent (penalty branch) | N/mm |
+//! | K₀ | `k0` | K_bulk + K_e, factored once by the condensed solver | N/mm |
+//! | S, A₀ | — , `low_rank` | Schur complement of the bulk on I; A₀ = S + K_e = L_II L_IIᵀ | N/mm |
+//! | g (condensed) | `pending` | f_coh − K_e u_I: the interface forces of a pending state | N |
+//! | ℓ̃, ℓ_λ | `Reduced` | a linear functional ℓᵀu reduced to ℓ̃ᵀu_I + ℓ_λ λ | – |
 //!
 //! Units throughout: mm, N, MPa (N/mm²); energies internally in N·mm, reported in J.
 

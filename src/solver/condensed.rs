@@ -51,7 +51,8 @@ pub struct Condensed {
     /// Free-dof index of each interface unknown, and free dof → position in I.
     dofs: Vec<usize>,
     local: Vec<usize>,
-    /// x = K₀⁻¹ q (whole field) and q̃ = A₀ x_I.
+    /// The reference load q, x = K₀⁻¹ q (whole field) and q̃ = A₀ x_I.
+    q: Functional,
     x_q: Vec<f64>,
     q_tilde: Vec<f64>,
     reduced: Vec<Reduced>,
@@ -102,6 +103,14 @@ impl Condensed {
         let mut q_tilde = vec![0.0; ni];
         let x_i: Vec<f64> = dofs.iter().map(|&e| x_q[e]).collect();
         low_rank.apply_a0(&x_i, &mut q_tilde);
+        // q itself reduces to (q̃, qᵀx − q̃ᵀx_I) without a further solve.
+        let q: Functional = model.q.clone().into();
+        let reduced = vec![Reduced {
+            non_zeros: non_zeros(&q),
+            tilde: q_tilde.clone(),
+            lambda: dot(&q, &x_q) - dot(&q_tilde, &x_i),
+            key: q.clone(),
+        }];
         Ok(Condensed {
             solver: Arc::new(solver),
             k0: Some(values),
@@ -109,7 +118,8 @@ impl Condensed {
             local,
             x_q,
             q_tilde,
-            reduced: Vec::new(),
+            reduced,
+            q,
             k_elastic,
             low_rank,
             u_free: vec![0.0; n],
@@ -200,12 +210,7 @@ impl Condensed {
             let lambda = dot(func, &self.x_q) - dot(&tilde, &x_i);
             self.reduced.push(Reduced {
                 key: func.clone(),
-                non_zeros: func
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, &v)| v != 0.0)
-                    .map(|(i, &v)| (i, v))
-                    .collect(),
+                non_zeros: non_zeros(func),
                 tilde,
                 lambda,
             });
@@ -240,15 +245,19 @@ impl Condensed {
         }
     }
 
-    /// ½ uᵀK_bulk u of a pending state: ½ (λ qᵀu − f_cohᵀu_I), f_coh = K_e u_I + g (`q`: the
-    /// model's reference load).
-    pub fn bulk_energy(&mut self, model: &Model, s: &State, q: &Functional) -> Result<f64> {
+    /// The reference load q as a functional (its reduction is cached).
+    pub fn load(&self) -> &Functional {
+        &self.q
+    }
+
+    /// ½ uᵀK_bulk u of a pending state: ½ (λ qᵀu − f_cohᵀu_I), f_coh = K_e u_I + g.
+    pub fn bulk_energy(&mut self, model: &Model, s: &State) -> Result<f64> {
         let g = s.pending.as_ref().expect("a pending state");
         let u_i = self.interface_part(&s.u);
         let mut f_coh = vec![0.0; u_i.len()];
         self.k_e_times(model, &u_i, &mut f_coh);
         f_coh.iter_mut().zip(g).for_each(|(f, g)| *f += g);
-        let qu = self.functional(q, s)?;
+        let qu = self.functional(&self.q.clone(), s)?;
         Ok(0.5 * (s.lambda * qu - dot(&f_coh, &u_i)))
     }
 
@@ -464,6 +473,15 @@ fn tangent_change(
             }
         }
     }
+}
+
+/// The non-zero entries (index, value) of a functional.
+fn non_zeros(l: &[f64]) -> Vec<(usize, f64)> {
+    l.iter()
+        .enumerate()
+        .filter(|(_, &v)| v != 0.0)
+        .map(|(i, &v)| (i, v))
+        .collect()
 }
 
 /// Positions in I of an interface cell's 8 dofs (NONE for fixed ones).

@@ -45,10 +45,15 @@ impl LowRank {
         }
     }
 
-    /// b ← A₀⁻¹ b = L⁻ᵀ L⁻¹ b.
+    /// b ← A₀⁻¹ b = L⁻ᵀ L⁻¹ b (blocks of many columns on all threads).
     fn solve_a0(&self, mut b: MatMut<'_, f64>) {
-        solve_lower_triangular_in_place(self.l.as_ref(), b.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(self.l.transpose(), b, Par::Seq);
+        let par = if b.ncols() > 8 {
+            faer::get_global_parallelism()
+        } else {
+            Par::Seq
+        };
+        solve_lower_triangular_in_place(self.l.as_ref(), b.as_mut(), par);
+        solve_upper_triangular_in_place(self.l.transpose(), b, par);
     }
 
     /// y = A₀ x = L (Lᵀ x), by columns of L (contiguous).

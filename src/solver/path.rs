@@ -49,8 +49,10 @@ impl Corrector {
             false => None,
         };
         Ok(Corrector {
+            q: condensed
+                .as_ref()
+                .map_or_else(|| model.q.clone().into(), |c| c.load().clone()),
             condensed,
-            q: model.q.clone().into(),
             full: None,
             threads,
         })
@@ -111,7 +113,7 @@ impl Corrector {
     /// [`elastic_energy`], also of a pending state.
     fn elastic_energy(&mut self, model: &Model, s: &State) -> Result<f64> {
         match (&mut self.condensed, &s.pending) {
-            (Some(cs), Some(_)) => Ok(cs.bulk_energy(model, s, &self.q)? + s.stored_interface),
+            (Some(cs), Some(_)) => Ok(cs.bulk_energy(model, s)? + s.stored_interface),
             _ => Ok(elastic_energy(model, s)),
         }
     }

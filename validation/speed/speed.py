@@ -2,13 +2,14 @@
 """Speed: fpz against the scikit-fem references on the same meshes, run one after the other on
 the same machine (2 shared cores: times are noisy; fpz with --threads 2).
 
-    python speed.py FPZ_OUT_DIR
+    python speed.py FPZ_OUT_DIR [--large]
 
 Cases: (1) elastic CN5-1, P = 1000 N, mesh ../cn5-1-elastic/mesh_dev.msh (14 146 dofs):
 fpz `solve ../cn5-1-elastic/scene.toml` against `../cn5-1-elastic/reference.py` (no Richardson);
 (2) the full cohesive curve (linear law, to 20 % of the peak after it): fpz on the full beam
 mesh_full_h1.msh against `../cn5-1-cohesive/reference.py` on the half mesh (the reference has
-half the unknowns, which favours it). Measured: the wall time of each whole process (start-up,
+half the unknowns, which favours it); (3) with --large: the elastic case again on the meshgen
+level h = 0.125 (about 0.9 M dofs). Measured: the wall time of each whole process (start-up,
 mesh reading, assembly, solve, output), the same fpz run with its output directory on tmpfs
 (/dev/shm: no disk waits), and each code's own solver time (fpz summary
 solver.wall_s; reference: wall_s of its JSON) for information. Targets from issue 4: fpz
@@ -51,9 +52,23 @@ def main():
                  "-o", tmp / "co.json"],
             ref_json=tmp / "co.json"),
     }
+    if "--large" in sys.argv:
+        # (3) the elastic solve at about 1 M dofs: meshgen level h = 0.125 (nested halvings of
+        # mesh_dev's h = 1), the same scene pointing at it.
+        big = out / "large"
+        big.mkdir(parents=True, exist_ok=True)
+        mesh = big / "mesh_h0.125.msh"
+        if not mesh.exists():
+            subprocess.run([PY, V / "meshgen.py", "0.125", mesh], check=True, capture_output=True)
+        scene = big / "scene.toml"
+        scene.write_text((V / "cn5-1-elastic" / "scene.toml").read_text().replace("mesh_dev.msh", str(mesh)))
+        cases["elastic CN5-1 (h = 0.125, about 0.9 M dofs)"] = dict(
+            scene=scene, target=10.0,
+            ref=[PY, V / "cn5-1-elastic" / "reference.py", mesh, "-o", tmp / "el_large.json"],
+            ref_json=tmp / "el_large.json")
     rows = []
     for name, c in cases.items():
-        od = out / name.split()[0]
+        od = out / ("large-elastic" if "0.9 M" in name else name.split()[0])
         t_fpz = timed(lambda: run_fpz(["solve", c["scene"], "--threads", "2", "-o", od]))
         s = load_summary(od)
         t_ref = timed(lambda: subprocess.run([str(x) for x in c["ref"]], check=True, capture_output=True))
