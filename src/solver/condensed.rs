@@ -28,7 +28,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::solver::condition;
 use crate::solver::linear::{SparseSolver, Structure};
-use crate::solver::low_rank::{Direction, LowRank, NONE};
+use crate::solver::low_rank::{Direction, Known, LowRank, NONE};
 use crate::solver::newton::{converged, step_energy, Constraint, Functional, Outcome, State};
 use faer::sparse::SparseColMatRef;
 use faer::Mat;
@@ -302,8 +302,13 @@ impl Condensed {
         let mut dlambda = 0.0;
         let mut energy0: f64 = 0.0;
         let mut last_energy = f64::INFINITY;
-        let (mut r, mut f_coh, mut v, mut keu) =
-            (vec![0.0; ni], vec![0.0; ni], vec![0.0; ni], vec![0.0; ni]);
+        let (mut r, mut f_coh, mut v, mut keu, mut g) = (
+            vec![0.0; ni],
+            vec![0.0; ni],
+            vec![0.0; ni],
+            vec![0.0; ni],
+            vec![0.0; ni],
+        );
         let x_i = self.interface_part(&self.x_q);
         let mut rhs = Mat::<f64>::zeros(ni, 2);
         let mut delta: Vec<(Direction, Direction, f64)> = Vec::new();
@@ -351,11 +356,11 @@ impl Condensed {
             self.low_rank.apply_a0(&v, &mut r);
             let mut su_norm2 = 0.0;
             for k in 0..ni {
-                let g = f_coh[k] - keu[k];
+                g[k] = f_coh[k] - keu[k];
                 // S u_I = r + λ q̃ − f_coh (for the residual's reference scale only)
-                let su = r[k] + g + lambda * self.q_tilde[k] - f_coh[k];
+                let su = r[k] + g[k] + lambda * self.q_tilde[k] - f_coh[k];
                 su_norm2 += su * su;
-                r[k] += g;
+                r[k] += g[k];
             }
             let res = dot(&r, &r).sqrt();
             if !res.is_finite() {
@@ -371,7 +376,6 @@ impl Condensed {
                 for (k, &e) in self.dofs.iter().enumerate() {
                     u[e] = u_i[k];
                 }
-                let g: Vec<f64> = (0..ni).map(|k| f_coh[k] - keu[k]).collect();
                 return Ok(Outcome {
                     state: State {
                         u,
@@ -379,7 +383,7 @@ impl Condensed {
                         history: sums.trial,
                         dissipated: sums.dissipated,
                         stored_interface: sums.stored,
-                        pending: Some(g),
+                        pending: Some(g.clone()),
                     },
                     iterations: it,
                 });
@@ -391,7 +395,10 @@ impl Condensed {
                 rhs[(k, 0)] = self.q_tilde[k];
                 rhs[(k, 1)] = -r[k];
             }
-            if !self.low_rank.solve(&delta, &mut rhs) {
+            // A₀⁻¹q̃ = x_I, and A₀⁻¹(−r) = −(v + A₀⁻¹g) = −(v + Zγ) when g = Vγ on the jump
+            // directions of Δ (g vanishes at the elastic points): no triangular solves.
+            let known = known_inverse(&delta, &g, &x_i, &v);
+            if !self.low_rank.solve(&delta, &mut rhs, known.as_ref()) {
                 return Err(Error::Numerical("the condensed tangent is singular".into()));
             }
             let mut g = c_l * dlambda - s;
@@ -473,6 +480,40 @@ fn tangent_change(
             }
         }
     }
+}
+
+/// [`Known`] for the columns [q̃, −r] of the bordered solve, r = A₀v + g: x_I and
+/// −(v + Zγ), when every direction of Δ is a pair jump e_i − e_j, no dof is in two of them,
+/// and g = Vγ on them (γ_v = g_i) up to round-off elsewhere; None otherwise.
+fn known_inverse(
+    delta: &[(Direction, Direction, f64)],
+    g: &[f64],
+    x_i: &[f64],
+    v: &[f64],
+) -> Option<Known> {
+    let mut dirs: Vec<Direction> = delta.iter().flat_map(|&(a, b, _)| [a, b]).collect();
+    dirs.sort_unstable();
+    dirs.dedup();
+    let mut rest = g.to_vec();
+    let mut used = vec![false; g.len()];
+    let mut gamma = Vec::with_capacity(dirs.len());
+    for &(i, j) in &dirs {
+        if j == NONE || used[i] || used[j] {
+            return None;
+        }
+        (used[i], used[j]) = (true, true);
+        let gi = g[i];
+        rest[i] -= gi;
+        rest[j] += gi;
+        gamma.push(((i, j), 1, -gi));
+    }
+    let scale = g.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if rest.iter().any(|x| x.abs() > 1e-9 * scale) {
+        return None;
+    }
+    let n = g.len();
+    let y = Mat::<f64>::from_fn(n, 2, |r, c| if c == 0 { x_i[r] } else { -v[r] });
+    Some(Known { y, gamma })
 }
 
 /// The non-zero entries (index, value) of a functional.

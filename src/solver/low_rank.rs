@@ -28,6 +28,14 @@ fn along(v: Direction, x: &[f64]) -> f64 {
     }
 }
 
+/// A₀⁻¹b known by the caller, column by column, as y + Σ γ Z_v over directions v of Δ
+/// (Z_v = A₀⁻¹v): e.g. A₀⁻¹(A₀w + Vγ) = w + Zγ.
+pub struct Known {
+    pub y: Mat<f64>,
+    /// (direction, column of b, γ)
+    pub gamma: Vec<(Direction, usize, f64)>,
+}
+
 pub struct LowRank {
     /// Lower-triangular L with A₀ = L Lᵀ.
     l: Mat<f64>,
@@ -78,15 +86,26 @@ impl LowRank {
 
     /// Overwrites `b` (n × m) with J⁻¹b, J = A₀ + Δ, Δ = Σ d v_a v_bᵀ given as (v_a, v_b, d)
     /// entries (repeats add up). Returns false when the result is not finite (J singular).
-    pub fn solve(&mut self, delta: &[(Direction, Direction, f64)], b: &mut Mat<f64>) -> bool {
+    /// With `known`, Y = A₀⁻¹b is taken from it instead of two triangular solves.
+    pub fn solve(
+        &mut self,
+        delta: &[(Direction, Direction, f64)],
+        b: &mut Mat<f64>,
+        known: Option<&Known>,
+    ) -> bool {
         let m = b.ncols();
         // P: the directions Δ uses.
         let mut p: Vec<Direction> = delta.iter().flat_map(|&(u, v, _)| [u, v]).collect();
         p.sort_unstable();
         p.dedup();
         let k = p.len();
-        self.solve_a0(b.as_mut());
+        if known.is_none() {
+            self.solve_a0(b.as_mut());
+        }
         if k == 0 {
+            if let Some(kn) = known {
+                b.copy_from(&kn.y);
+            }
             return b.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
         }
         let index: HashMap<Direction, usize> = p.iter().enumerate().map(|(a, &d)| (d, a)).collect();
@@ -111,6 +130,16 @@ impl LowRank {
             self.solve_a0(e.as_mut());
             for (c, &dir) in new.iter().enumerate() {
                 self.columns.insert(dir, e.col_as_slice(c).to_vec());
+            }
+        }
+        if let Some(kn) = known {
+            // Y = y + Σ γ Z_v
+            b.copy_from(&kn.y);
+            for &(dir, col, gamma) in &kn.gamma {
+                let z = &self.columns[&dir];
+                for (bi, zi) in b.col_as_slice_mut(col).iter_mut().zip(z) {
+                    *bi += gamma * zi;
+                }
             }
         }
         let z: Vec<&Vec<f64>> = p.iter().map(|dir| &self.columns[dir]).collect();
@@ -213,7 +242,7 @@ mod tests {
         for _ in 0..2 {
             // twice: the second solve reuses the kept columns of Z
             x.copy_from(&b);
-            assert!(lr.solve(&delta, &mut x));
+            assert!(lr.solve(&delta, &mut x, None));
         }
         let reference = j.partial_piv_lu().solve(&b);
         for r in 0..n {
