@@ -16,7 +16,11 @@
 //! | eyy | `eyy`, `e_yy`, `strain_yy`, `vsg_strain_yy`, `e22` |
 //! | exy | `exy`, `e_xy`, `strain_xy`, `vsg_strain_xy`, `e12` |
 //!
-//! Other columns (correlation coefficient, sigma, status flags …) are ignored.
+//! | status | `status` (rows whose status is not `ok` or `0` are skipped) |
+//!
+//! Other columns (correlation coefficient, sigma …) are ignored. A role named twice is an error,
+//! except a pair of which exactly one column declares mm (a calibrated export such as fpz dic's
+//! `x, y, u, v` in px beside `x_mm, y_mm, u_mm, v_mm`): the mm column is read.
 
 /// A length unit of measured data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -60,6 +64,8 @@ pub enum Role {
     Exx,
     Eyy,
     Exy,
+    /// A per-point quality flag: `ok` / `0` keeps the row.
+    Status,
     Other,
 }
 
@@ -73,6 +79,7 @@ impl Role {
             Role::Exx => "exx",
             Role::Eyy => "eyy",
             Role::Exy => "exy",
+            Role::Status => "status",
             Role::Other => "other",
         }
     }
@@ -104,6 +111,7 @@ pub fn classify(header: &str) -> Result<(Role, Option<Unit>), String> {
         "exx" | "e_xx" | "strain_xx" | "vsg_strain_xx" | "e11" => Role::Exx,
         "eyy" | "e_yy" | "strain_yy" | "vsg_strain_yy" | "e22" => Role::Eyy,
         "exy" | "e_xy" | "strain_xy" | "vsg_strain_xy" | "e12" => Role::Exy,
+        "status" => Role::Status,
         _ => Role::Other,
     };
     Ok((role, unit))

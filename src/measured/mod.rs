@@ -35,6 +35,8 @@ pub struct RawField {
     pub disp_unit: Option<Unit>,
     /// The source line of every point (0 for formats without lines).
     pub line: Vec<usize>,
+    /// Points the file flags as not valid (a `status` other than ok), left out.
+    pub skipped: usize,
 }
 
 /// How to read and map measured files.
@@ -116,6 +118,7 @@ pub fn to_model_frame(path: &Path, raw: &RawField, o: &ImportOptions) -> Result<
         coord_unit: Some(Unit::Mm),
         disp_unit: Some(Unit::Mm),
         line: raw.line.clone(),
+        skipped: raw.skipped,
     })
 }
 

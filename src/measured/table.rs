@@ -3,7 +3,13 @@
 //! exports). Separators: comma, semicolon, tab or runs of whitespace (the first data or header
 //! line decides). Blank lines and lines starting with `#`, `%`, `*` or `//` are comments.
 //!
-//! Every value must be a finite number: a non-numeric cell, NaN or Inf, a short row, or a
+//! A `status` column (fpz dic's CSV) keeps only the rows whose status is `ok` (or `0`); the
+//! others (flagged points, displacements `nan`) are skipped and counted in
+//! [`RawField::skipped`]. fpz dic's CSV (a header with `zncc` and `status`) has its `x, y, u, v`
+//! in pixels; with a calibration its `x_mm, y_mm, u_mm, v_mm` (the model frame) are read
+//! instead.
+//!
+//! Every value of a kept row must be a finite number: a non-numeric cell, NaN or Inf, a short row, or a
 //! header without x, y, u or v is an error naming the file, the line and the column.
 
 use std::path::Path;
@@ -94,7 +100,10 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
     ];
     let mut names: Vec<String> = Vec::new();
     let (mut coord_unit, mut disp_unit) = (None, None);
+    let mut status_col = None;
     if header {
+        // Declared unit of every column.
+        let mut units: Vec<Option<Unit>> = Vec::new();
         for (j, c) in cells.iter().enumerate() {
             let (role, unit) = classify(c).map_err(|u| {
                 Error::parse(
@@ -107,42 +116,32 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
                 )
             })?;
             names.push(c.trim().to_string());
+            units.push(unit);
+            if role == Role::Status {
+                status_col = Some(j);
+                continue;
+            }
             let Some(r) = roles.iter().position(|&r| r == role) else {
                 continue;
             };
-            if col[r].is_some() {
-                return Err(Error::parse(
-                    path,
-                    first_no,
-                    format!(
-                        "column {} (`{c}`): a second `{}` column",
-                        j + 1,
-                        role.name()
-                    ),
-                ));
-            }
-            col[r] = Some(j);
-            let slot = if r < 2 {
-                &mut coord_unit
-            } else if r < 4 {
-                &mut disp_unit
-            } else {
-                continue;
-            };
-            if let Some(u) = unit {
-                match *slot {
-                    Some(prev) if prev != u => {
-                        return Err(Error::parse(
-                            path,
-                            first_no,
-                            format!(
-                                "column {} (`{c}`): unit {u:?} differs from the other {} column's {prev:?}",
-                                j + 1,
-                                if r < 2 { "coordinate" } else { "displacement" }
-                            ),
-                        ))
+            match col[r] {
+                None => col[r] = Some(j),
+                // A calibrated export: the mm column beside one in other units wins.
+                Some(k) if (units[k] == Some(Unit::Mm)) != (unit == Some(Unit::Mm)) => {
+                    if unit == Some(Unit::Mm) {
+                        col[r] = Some(j);
                     }
-                    _ => *slot = Some(u),
+                }
+                Some(_) => {
+                    return Err(Error::parse(
+                        path,
+                        first_no,
+                        format!(
+                            "column {} (`{c}`): a second `{}` column",
+                            j + 1,
+                            role.name()
+                        ),
+                    ))
                 }
             }
         }
@@ -157,6 +156,34 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
                         names.join(", ")
                     ),
                 ));
+            }
+        }
+        // fpz dic's own CSV (`zncc` and `status` columns): its undeclared x, y, u, v are pixels.
+        let fpz_dic = status_col.is_some() && names.iter().any(|n| n.eq_ignore_ascii_case("zncc"));
+        for (r, j) in col.iter().take(4).enumerate() {
+            let j = j.expect("checked");
+            let unit = units[j].or(fpz_dic.then_some(Unit::Px));
+            let slot = if r < 2 {
+                &mut coord_unit
+            } else {
+                &mut disp_unit
+            };
+            if let Some(u) = unit {
+                match *slot {
+                    Some(prev) if prev != u => {
+                        return Err(Error::parse(
+                            path,
+                            first_no,
+                            format!(
+                                "column {} (`{}`): unit {u:?} differs from the other {} column's {prev:?}",
+                                j + 1,
+                                names[j],
+                                if r < 2 { "coordinate" } else { "displacement" }
+                            ),
+                        ))
+                    }
+                    _ => *slot = Some(u),
+                }
             }
         }
     } else {
@@ -195,6 +222,13 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
     let width = names.len();
     for (ln, line) in data {
         let cells = split(line, sep);
+        if let Some(j) = status_col.filter(|&j| j < cells.len()) {
+            let st = cells[j].trim_matches('"');
+            if !(st.eq_ignore_ascii_case("ok") || st == "0") {
+                out.skipped += 1;
+                continue;
+            }
+        }
         if cells.len() < width {
             return Err(Error::parse(
                 path,
@@ -233,10 +267,15 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
         out.line.push(ln);
     }
     if out.xy.is_empty() {
-        return Err(Error::input(format!(
-            "{}: a header but no data rows",
-            path.display()
-        )));
+        return Err(Error::input(if out.skipped > 0 {
+            format!(
+                "{}: no usable rows (all {} rows have a `status` other than ok)",
+                path.display(),
+                out.skipped
+            )
+        } else {
+            format!("{}: a header but no data rows", path.display())
+        }));
     }
     Ok(out)
 }

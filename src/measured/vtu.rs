@@ -1,7 +1,9 @@
 //! Measured points from VTK files (`.vtu`, `.vtp`, legacy `.vtk`): the points are the
 //! measurement positions, the first point array named `displacement`, `u` or `U` (any case; 2
 //! or 3 components) holds (u, v). Strains are not read. Units are not declared in VTK files:
-//! `ImportOptions::unit` applies. A non-finite value is an error naming the point.
+//! `ImportOptions::unit` applies. A point array `status` (fpz dic's `.vtu`: 0 = ok) keeps only
+//! the points with status 0; the others are skipped and counted. A non-finite value of a kept
+//! point is an error naming the point.
 
 use std::path::Path;
 
@@ -30,6 +32,9 @@ pub fn read(path: &Path) -> Result<RawField> {
             d.name, d.components
         )));
     }
+    let status = a
+        .point_array(&["status"])
+        .filter(|s| s.components == 1 && s.values.len() == a.points.len());
     let mut out = RawField::default();
     for (i, (p, u)) in a
         .points
@@ -37,6 +42,10 @@ pub fn read(path: &Path) -> Result<RawField> {
         .zip(d.values.chunks_exact(d.components))
         .enumerate()
     {
+        if status.is_some_and(|s| s.values[i] != 0.0) {
+            out.skipped += 1;
+            continue;
+        }
         if !(p[0].is_finite() && p[1].is_finite() && u[0].is_finite() && u[1].is_finite()) {
             return Err(Error::input(format!(
                 "{file}: point {i}: non-finite coordinate or `{}` value",
@@ -48,7 +57,14 @@ pub fn read(path: &Path) -> Result<RawField> {
         out.line.push(0);
     }
     if out.xy.is_empty() {
-        return Err(Error::input(format!("{file}: no points")));
+        return Err(Error::input(format!(
+            "{file}: no points{}",
+            if out.skipped > 0 {
+                format!(" with status 0 (all {} flagged)", out.skipped)
+            } else {
+                String::new()
+            }
+        )));
     }
     Ok(out)
 }

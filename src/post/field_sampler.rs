@@ -48,6 +48,9 @@ pub struct Sampler<'a> {
     /// Interface cells: (cell, [m0, m1], [p0, p1]).
     pub interface_cells: Vec<(usize, [usize; 2], [usize; 2])>,
     grid: Grid,
+    /// Bounding box `[x0, y0, x1, y1]` of every cell of `mesh.cells` (padded by the tolerance):
+    /// the cheap rejection before the local-coordinate solve.
+    bbox: Vec<[f64; 4]>,
     /// Length scale for tolerances.
     scale: f64,
 }
@@ -164,6 +167,29 @@ impl<'a> Sampler<'a> {
             interface = Some((xc, plus_sign));
         }
         let grid = Grid::new(mesh, &bulk, lo, hi);
+        let pad = 1e-9 * scale;
+        let bbox = mesh
+            .cells
+            .iter()
+            .map(|cell| {
+                let mut b = [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for &k in &cell.nodes {
+                    let q = mesh.nodes[k];
+                    b = [
+                        b[0].min(q[0]),
+                        b[1].min(q[1]),
+                        b[2].max(q[0]),
+                        b[3].max(q[1]),
+                    ];
+                }
+                [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad]
+            })
+            .collect();
         Ok(Sampler {
             mesh,
             bulk,
@@ -171,6 +197,7 @@ impl<'a> Sampler<'a> {
             interface,
             interface_cells,
             grid,
+            bbox,
             scale,
         })
     }
@@ -203,19 +230,34 @@ impl<'a> Sampler<'a> {
     /// Interpolation weights (node, N_i) of the point `p` in a bulk cell containing it, on the
     /// given side (`Side::None`: any cell). `None` if no such cell contains the point.
     pub fn weights(&self, p: [f64; 2], side: Side) -> Option<Vec<(usize, f64)>> {
+        let (c, n) = self.locate(p, side)?;
+        let nodes = &self.mesh.cells[c].nodes;
+        Some(nodes.iter().copied().zip(n).collect())
+    }
+
+    /// The bulk cell containing `p` on `side` and the shape function values at `p` (the first
+    /// `nodes.len()` entries; no allocation).
+    fn locate(&self, p: [f64; 2], side: Side) -> Option<(usize, [f64; 4])> {
         let tol = 1e-10;
         for &c in self.grid.candidates(p) {
             if side != Side::None && self.side[c] != side {
                 continue;
             }
+            let b = &self.bbox[c];
+            if p[0] < b[0] || p[0] > b[2] || p[1] < b[1] || p[1] > b[3] {
+                continue;
+            }
             let cell = &self.mesh.cells[c];
-            let x: Vec<[f64; 2]> = cell.nodes.iter().map(|&k| self.mesh.nodes[k]).collect();
+            let mut x = [[0.0; 2]; 4];
+            for (xi, &k) in x.iter_mut().zip(&cell.nodes) {
+                *xi = self.mesh.nodes[k];
+            }
             let n = match cell.kind {
-                CellKind::Tri3 => tri_weights(&x, p, tol),
+                CellKind::Tri3 => tri_weights(&x[..3], p, tol).map(|l| [l[0], l[1], l[2], 0.0]),
                 _ => quad_weights(&x, p, tol),
             };
             if let Some(n) = n {
-                return Some(cell.nodes.iter().copied().zip(n).collect());
+                return Some((c, n));
             }
         }
         None
@@ -223,8 +265,9 @@ impl<'a> Sampler<'a> {
 
     /// The field value Σ N_i f_i at `p` on `side`, or `None` outside the mesh.
     pub fn sample(&self, field: &[[f64; 2]], p: [f64; 2], side: Side) -> Option<[f64; 2]> {
-        let w = self.weights(p, side)?;
-        Some(w.iter().fold([0.0, 0.0], |s, &(k, n)| {
+        let (c, n) = self.locate(p, side)?;
+        let nodes = &self.mesh.cells[c].nodes;
+        Some(nodes.iter().zip(n).fold([0.0, 0.0], |s, (&k, n)| {
             [s[0] + n * field[k][0], s[1] + n * field[k][1]]
         }))
     }
@@ -243,7 +286,7 @@ impl<'a> Sampler<'a> {
 }
 
 /// Barycentric weights of `p` in the triangle `x`, if inside (within `tol`).
-fn tri_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<Vec<f64>> {
+fn tri_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<[f64; 3]> {
     let d = (x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]);
     if d == 0.0 {
         return None;
@@ -254,12 +297,12 @@ fn tri_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<Vec<f64>> {
     [l0, l1, l2]
         .iter()
         .all(|&l| l >= -tol)
-        .then(|| vec![l0, l1, l2])
+        .then_some([l0, l1, l2])
 }
 
 /// Bilinear shape functions of `p` in the quadrilateral `x` (counter-clockwise), if inside.
 /// Newton on x(ξ, η) − p = 0 from the centre; exact in one step for parallelograms.
-fn quad_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<Vec<f64>> {
+fn quad_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<[f64; 4]> {
     const XI: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
     let shape = |xi: f64, eta: f64| -> [f64; 4] {
         std::array::from_fn(|i| 0.25 * (1.0 + XI[i][0] * xi) * (1.0 + XI[i][1] * eta))
@@ -286,14 +329,14 @@ fn quad_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<Vec<f64>> {
         let deta = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
         xi -= dxi;
         eta -= deta;
-        if dxi.abs() + deta.abs() < 1e-15 {
+        if dxi.abs() + deta.abs() < 1e-13 {
             break;
         }
         if xi.abs() > 10.0 || eta.abs() > 10.0 {
             return None;
         }
     }
-    (xi.abs() <= 1.0 + tol && eta.abs() <= 1.0 + tol).then(|| shape(xi, eta).to_vec())
+    (xi.abs() <= 1.0 + tol && eta.abs() <= 1.0 + tol).then(|| shape(xi, eta))
 }
 
 impl Grid {
