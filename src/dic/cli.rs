@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 
+use crate::dic::accumulate::accumulate;
 use crate::dic::bspline::BSpline;
 use crate::dic::crack_line::{opening_profile, CrackLine, SplitSettings};
 use crate::dic::image_io::{check_extension, read_grey, write_grey};
@@ -87,7 +88,8 @@ pub struct CorrelateArgs {
     #[arg(long, default_value_t = 10.0)]
     pub crack_spacing: f64,
     /// Sequence mode: correlate each image with the previous one (increments) instead of
-    /// with the reference (totals).
+    /// with the reference (totals); also writes each reference point's accumulated total
+    /// (OUT/NNNNN_name_total.csv).
     #[arg(long)]
     pub incremental: bool,
     /// Threads (default: all cores).
@@ -362,6 +364,8 @@ fn correlate_all(reference: &Path, a: &CorrelateArgs) -> Result<()> {
         std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
     }
     let fs = BSpline::new(&f);
+    // Incremental mode: each reference point's accumulated total.
+    let mut total: Option<DicField> = None;
     let mut prev_spline: Option<BSpline> = None;
     let mut prev_img = None;
     for (k, g) in imgs.iter().enumerate() {
@@ -382,6 +386,20 @@ fn correlate_all(reference: &Path, a: &CorrelateArgs) -> Result<()> {
         };
         write_field_csv(&csv, &field, cal.as_ref())?;
         write_field_vtu(&csv.with_extension("vtu"), &field, cal.as_ref())?;
+        if a.incremental && sequence {
+            let t = match &total {
+                None => field.clone(),
+                Some(t) => accumulate(t, &field),
+            };
+            let stem = csv
+                .file_stem()
+                .map_or("dic".into(), |x| x.to_string_lossy());
+            let tcsv = csv.with_file_name(format!("{stem}_total.csv"));
+            write_field_csv(&tcsv, &t, cal.as_ref())?;
+            write_field_vtu(&tcsv.with_extension("vtu"), &t, cal.as_ref())?;
+            report(&tcsv, &t);
+            total = Some(t);
+        }
         if let Some(l) = &line {
             let st = opening_profile(
                 rfs,

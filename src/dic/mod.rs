@@ -24,11 +24,13 @@
 //!    convergence or a subset leaving the image.
 //! 7. [`crack_line`]: the opening profile along a known line from subsets split at the line.
 //! 8. [`output`]: CSV and `.vtu` point fields.
+//! 9. [`accumulate`]: an incremental sequence's totals per reference material point.
 //!
 //! Synthetic images: [`speckle`] (the continuous speckle pattern), [`synth_field`] (analytic
 //! displacement fields), [`run_field`] (an fpz run's displacement field), [`render`] (the
 //! camera: pixel integration at exactly back-mapped positions, noise, bit depth).
 
+pub mod accumulate;
 pub mod bias_plot;
 pub mod bspline;
 pub mod cli;
