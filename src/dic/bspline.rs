@@ -106,6 +106,24 @@ fn value_weights(t: f64) -> [f64; 4] {
     ]
 }
 
+/// [`value_weights`] of four fractional positions, weight-major: `w[m][lane]`.
+#[inline(always)]
+fn lane_weights(t: [f64; 4]) -> [[f64; 4]; 4] {
+    const S: f64 = 1.0 / 6.0;
+    let mut w = [[0.0; 4]; 4];
+    for l in 0..4 {
+        let t1 = t[l];
+        let t2 = t1 * t1;
+        let t3 = t2 * t1;
+        let u = 1.0 - t1;
+        w[0][l] = u * u * u * S;
+        w[1][l] = 0.5 * t3 - t2 + 4.0 * S;
+        w[2][l] = -0.5 * t3 + 0.5 * (t2 + t1) + S;
+        w[3][l] = t3 * S;
+    }
+    w
+}
+
 impl BSpline {
     /// The coefficients of `img`.
     pub fn new(img: &GreyImage) -> Self {
@@ -168,6 +186,34 @@ impl BSpline {
     /// As [`BSpline::value`], without a call to `floor` (truncation of the padded, positive
     /// coordinate) and with one bounds check per sample; the caller guarantees
     /// [`BSpline::inside`]. The inner loop of IC-GN.
+    /// [`BSpline::value_fast`] at four points at once (lane-wise, so the weights and the dot
+    /// products vectorise).
+    #[inline(always)]
+    pub fn value4(&self, x: [f64; 4], y: [f64; 4]) -> [f64; 4] {
+        let st = self.stride;
+        let px = x.map(|v| v + PAD as f64);
+        let py = y.map(|v| v + PAD as f64);
+        let i = px.map(|v| v as usize);
+        let j = py.map(|v| v as usize);
+        let tx: [f64; 4] = std::array::from_fn(|l| px[l] - i[l] as f64);
+        let ty: [f64; 4] = std::array::from_fn(|l| py[l] - j[l] as f64);
+        let wx = lane_weights(tx);
+        let wy = lane_weights(ty);
+        let mut out = [0.0; 4];
+        for l in 0..4 {
+            let base = (j[l] - 1) * st + (i[l] - 1);
+            let c = &self.c[base..base + 3 * st + 4];
+            let mut s = 0.0;
+            for (m, wym) in wy.iter().enumerate() {
+                let r = &c[m * st..m * st + 4];
+                s += wym[l]
+                    * (wx[0][l] * r[0] + wx[1][l] * r[1] + wx[2][l] * r[2] + wx[3][l] * r[3]);
+            }
+            out[l] = s;
+        }
+        out
+    }
+
     #[inline(always)]
     pub fn value_fast(&self, x: f64, y: f64) -> f64 {
         // x + PAD ≥ 1.5 > 0 inside the image, so truncation is the floor.

@@ -43,7 +43,9 @@ pub struct RefSubset {
     pub half: f64,
     /// Bounding box of the offsets `[min, max]`.
     bounds: [[f64; 2]; 2],
-    jac: Vec<[f64; 6]>,
+    /// J per pixel, component-major: component `a` of pixel `k` at `jac[a n + k]` (the
+    /// lane-wise pass reads four pixels of one component at once).
+    jac: Vec<f64>,
     /// Σ J and Σ J (f − f̄): with them one pass over the warped subset gives the update.
     sum_j: [f64; 6],
     sum_jf: [f64; 6],
@@ -191,20 +193,21 @@ impl RefSubset {
         const MA: [usize; 6] = [0, 1, 2, 0, 1, 2];
         const MONO: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
         let h = Matrix6::<f64>::from_fn(|a, b| mom[GA[a] + GA[b]][MONO[MA[a]][MA[b]]]);
-        let jac: Vec<[f64; 6]> = offsets
-            .iter()
-            .zip(&grads)
-            .map(|(o, g)| {
-                [
-                    g[0],
-                    g[0] * o[0],
-                    g[0] * o[1],
-                    g[1],
-                    g[1] * o[0],
-                    g[1] * o[1],
-                ]
-            })
-            .collect();
+        // J component-major in one buffer: component a of pixel k at jac[a n + k].
+        let mut jac = vec![0.0; 6 * n];
+        for (k, (o, g)) in offsets.iter().zip(&grads).enumerate() {
+            let q = [
+                g[0],
+                g[0] * o[0],
+                g[0] * o[1],
+                g[1],
+                g[1] * o[0],
+                g[1] * o[1],
+            ];
+            for (a, v) in q.into_iter().enumerate() {
+                jac[a * n + k] = v;
+            }
+        }
         let sum_f = vals.iter().sum::<f64>();
         let half = offsets
             .iter()
@@ -259,11 +262,11 @@ impl RefSubset {
     pub fn project(&self, u: impl Fn([f64; 2]) -> [f64; 2]) -> Option<[f64; 6]> {
         let hinv = self.hinv?;
         let mut b = Vector6::<f64>::zeros();
-        for (o, j) in self.offsets.iter().zip(&self.jac) {
+        for (k, o) in self.offsets.iter().enumerate() {
             let d = u([self.centre[0] + o[0], self.centre[1] + o[1]]);
-            let s = j[0] * d[0] + j[3] * d[1];
+            let s = self.jac[k] * d[0] + self.jac[3 * self.offsets.len() + k] * d[1];
             for a in 0..6 {
-                b[a] += j[a] * s;
+                b[a] += self.jac[a * self.offsets.len() + k] * s;
             }
         }
         let p = hinv * b;
@@ -278,9 +281,12 @@ impl RefSubset {
         let hinv = self.hinv?;
         let w = hinv * Vector6::from_column_slice(e);
         Some(
-            self.jac
-                .iter()
-                .map(|j| (0..6).map(|a| w[a] * j[a]).sum())
+            (0..self.offsets.len())
+                .map(|k| {
+                    (0..6)
+                        .map(|a| w[a] * self.jac[a * self.offsets.len() + k])
+                        .sum()
+                })
                 .collect(),
         )
     }
@@ -400,22 +406,70 @@ impl RefSubset {
     /// (`x = cx + a11 ξ + a12 η`, `y = cy + a21 ξ + a22 η`).
     #[inline(always)]
     fn pass(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
-        let [cx, cy, a11, a12, a21, a22] = w;
-        let (mut s1, mut s2, mut sfg) = (0.0, 0.0, 0.0);
-        let mut sjg = [0.0; 6];
-        for ((o, fk), j) in self.offsets.iter().zip(&self.f).zip(&self.jac) {
-            let x = cx + a11 * o[0] + a12 * o[1];
-            let y = cy + a21 * o[0] + a22 * o[1];
-            let val = g.value_fast(x, y);
-            s1 += val;
-            s2 += val * val;
-            sfg += fk * val;
-            for a in 0..6 {
-                sjg[a] += j[a] * val;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { self.pass_avx2(g, w) };
             }
         }
-        (s1, s2, sfg, sjg)
+        self.pass_generic(g, w)
     }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
+        self.pass_generic(g, w)
+    }
+
+    #[inline(always)]
+    fn pass_generic(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
+        let [cx, cy, a11, a12, a21, a22] = w;
+        // Four pixels per step, accumulated lane-wise; then the remainder one by one.
+        let mut acc = [[0.0f64; 4]; 9];
+        let n = self.offsets.len();
+        let n4 = n - n % 4;
+        for k in (0..n4).step_by(4) {
+            let o = &self.offsets[k..k + 4];
+            let x: [f64; 4] = std::array::from_fn(|l| cx + a11 * o[l][0] + a12 * o[l][1]);
+            let y: [f64; 4] = std::array::from_fn(|l| cy + a21 * o[l][0] + a22 * o[l][1]);
+            let val = g.value4(x, y);
+            let f = &self.f[k..k + 4];
+            for l in 0..4 {
+                acc[0][l] += val[l];
+                acc[1][l] += val[l] * val[l];
+                acc[2][l] += f[l] * val[l];
+            }
+            for (a, row) in acc[3..].iter_mut().enumerate() {
+                let j = &self.jac[a * n + k..a * n + k + 4];
+                for l in 0..4 {
+                    row[l] += j[l] * val[l];
+                }
+            }
+        }
+        let mut r = [0.0f64; 9];
+        for (ri, a) in r.iter_mut().zip(&acc) {
+            *ri = (a[0] + a[1]) + (a[2] + a[3]);
+        }
+        for k in n4..n {
+            let o = self.offsets[k];
+            let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
+            r[0] += val;
+            r[1] += val * val;
+            r[2] += self.f[k] * val;
+            for a in 0..6 {
+                r[3 + a] += self.jac[a * n + k] * val;
+            }
+        }
+        (r[0], r[1], r[2], [r[3], r[4], r[5], r[6], r[7], r[8]])
+    }
+}
+
+/// True if the CPU has AVX2 and FMA (checked once).
+#[cfg(target_arch = "x86_64")]
+fn avx2() -> bool {
+    static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
 }
 
 /// The offsets of a square subset of side `2 half + 1`, row by row.
