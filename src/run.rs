@@ -190,8 +190,9 @@ fn run_path(
     // A half model carries half of every energy; reports are for the whole specimen.
     let energy_scale = if model.symmetry { 2.0 } else { 1.0 };
     let kj = 1e-3 * energy_scale;
-    // κ₂ of the initial tangent (power / inverse power iteration, src/solver/condition.rs).
+    let t_setup = Instant::now();
     let mut corrector = path::Corrector::new(model, &scene.analysis, threads)?;
+    let setup_s = t_setup.elapsed().as_secs_f64();
     // κ₂ of K₀ (src/solver/condition.rs): on the condensed solver's factorization of K₀ and,
     // with more than one thread, beside the path following; otherwise first, on its own.
     use crate::solver::condition::{estimate, estimate_factored};
@@ -238,6 +239,7 @@ fn run_path(
             let pattern = &model.pattern;
             scope.spawn(move || estimate_factored(pattern, &k0, &solver, CONDITION_ITERATIONS))
         });
+        let t_path = Instant::now();
         let stats = path::run_resumable(
             model,
             spec,
@@ -310,13 +312,14 @@ fn run_path(
                 Ok(())
             },
         );
+        let path_s = t_path.elapsed().as_secs_f64();
         let condition = match job {
             Some(h) => h.join().ok().and_then(|r| r.ok()),
             None => condition_first,
         };
-        (stats, condition)
+        (stats.map(|s| (s, path_s)), condition)
     });
-    let stats = stats?;
+    let (stats, path_s) = stats?;
     if let (true, Some(c)) = (unsaved, &stats.cursor) {
         let recorded = recorded(&csv, &crack_csv, &pvd, &peak, &records);
         crate::checkpoint::write(out, &checkpoint(model, c.clone(), recorded))?;
@@ -411,6 +414,10 @@ fn run_path(
             "cutbacks": stats.cutbacks,
             "threads": threads,
             "build_s": t_build,
+            // the corrector's setup (condensed: ordering, factorization, reductions), the
+            // path following, and everything
+            "setup_s": setup_s,
+            "path_s": path_s,
             "wall_s": t0.elapsed().as_secs_f64(),
         },
     });
