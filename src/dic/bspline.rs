@@ -232,6 +232,26 @@ impl BSpline {
         wy[0] * row(0) + wy[1] * row(1) + wy[2] * row(2) + wy[3] * row(3)
     }
 
+    /// [`BSpline::value_gradient`] at the pixel centre (i, j): at t = 0 the weights are
+    /// (1/6, 4/6, 1/6, 0) and (−½, 0, ½, 0), so only the 3 × 3 coefficients with nonzero
+    /// weights are read (the same sums without their exact zero terms).
+    #[inline]
+    fn node_value_gradient(&self, i: usize, j: usize) -> (f64, [f64; 2]) {
+        let (wx, dx) = weights(0.0);
+        let st = self.stride;
+        let base = (j + PAD - 1) * st + (i + PAD - 1);
+        let (mut s, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for m in 0..3 {
+            let r = &self.c[base + m * st..base + m * st + 3];
+            let rv = wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2];
+            let rd = dx[0] * r[0] + dx[1] * r[1] + dx[2] * r[2];
+            s += wx[m] * rv;
+            gx += wx[m] * rd;
+            gy += dx[m] * rv;
+        }
+        (s, [gx, gy])
+    }
+
     /// The interpolant and its gradient (∂/∂x, ∂/∂y) at (x, y), inside the image.
     pub fn value_gradient(&self, x: f64, y: f64) -> (f64, [f64; 2]) {
         let (fi, fj) = (x.floor(), y.floor());
@@ -268,7 +288,7 @@ impl NodeGradients {
         let w = s.width;
         let data = (0..w * s.height)
             .into_par_iter()
-            .map(|k| s.value_gradient((k % w) as f64, (k / w) as f64))
+            .map(|k| s.node_value_gradient(k % w, k / w))
             .collect();
         NodeGradients {
             width: w,

@@ -22,6 +22,9 @@
 //! `√(Δu² + Δv² + h²(Δu_x² + Δu_y² + Δv_x² + Δv_y²)) < tol` (h the half subset size).
 //! Reported correlation: ZNCC = 1 − C/2.
 
+use std::cell::RefCell;
+use std::sync::Arc;
+
 use nalgebra::{Matrix6, Vector6};
 
 use crate::dic::bspline::{BSpline, NodeGradients};
@@ -31,8 +34,8 @@ use crate::dic::bspline::{BSpline, NodeGradients};
 pub struct RefSubset {
     /// Centre `c` (a pixel centre).
     pub centre: [f64; 2],
-    /// Integer offsets ξ of the subset's pixels.
-    pub offsets: Vec<[f64; 2]>,
+    /// Integer offsets ξ of the subset's pixels (shared between subsets of one shape).
+    pub offsets: Arc<[[f64; 2]]>,
     /// f − f̄ at each pixel.
     pub f: Vec<f64>,
     /// Δf = √Σ(f − f̄)².
@@ -54,6 +57,9 @@ pub struct RefSubset {
     hinv: Option<Matrix6<f64>>,
 }
 
+/// Shared subset offsets.
+type Offsets = Arc<[[f64; 2]]>;
+
 /// The outcome of one refinement.
 #[derive(Clone, Copy, Debug)]
 pub struct IcgnResult {
@@ -68,8 +74,12 @@ pub struct IcgnResult {
 impl RefSubset {
     /// The subset at pixel `centre` with the given integer offsets; `None` if a pixel lies
     /// outside the reference image.
-    pub fn new(f: &BSpline, centre: [usize; 2], offsets: Vec<[f64; 2]>) -> Option<Self> {
-        Self::build(centre, offsets, |x, y| {
+    pub fn new(
+        f: &BSpline,
+        centre: [usize; 2],
+        offsets: impl Into<Arc<[[f64; 2]]>>,
+    ) -> Option<Self> {
+        Self::build(centre, offsets.into(), |x, y| {
             let (x, y) = (x as f64, y as f64);
             (x <= (f.width - 1) as f64 && y <= (f.height - 1) as f64)
                 .then(|| f.value_gradient(x, y))
@@ -80,9 +90,9 @@ impl RefSubset {
     pub fn from_nodes(
         g: &NodeGradients,
         centre: [usize; 2],
-        offsets: Vec<[f64; 2]>,
+        offsets: impl Into<Arc<[[f64; 2]]>>,
     ) -> Option<Self> {
-        Self::build(centre, offsets, |x, y| {
+        Self::build(centre, offsets.into(), |x, y| {
             (x < g.width && y < g.height).then(|| g.data[y * g.width + x])
         })
     }
@@ -90,7 +100,7 @@ impl RefSubset {
     /// The subset from `sample(i, j)` = (f, ∇f) at pixel (i, j), `None` outside the image.
     fn build(
         centre: [usize; 2],
-        offsets: Vec<[f64; 2]>,
+        offsets: Arc<[[f64; 2]]>,
         sample: impl Fn(usize, usize) -> Option<(f64, [f64; 2])>,
     ) -> Option<Self> {
         let c = [centre[0] as f64, centre[1] as f64];
@@ -98,27 +108,14 @@ impl RefSubset {
         if n < 6 {
             return None;
         }
+        // One pass: the values, J (component-major, written directly: the gradients are not
+        // kept), the bounding box and the moment sums. H = Σ J Jᵀ has 18 distinct sums:
+        // P ∈ {f_x², f_x f_y, f_y²} times the monomials {1, ξ, η, ξ², ξη, η²}. Summed per run
+        // of equal η (a row of a square subset) over {1, ξ, ξ²} and then scaled by η, η².
+        // Σ J f is summed with the raw values and centred at the end (Σ J (f − f̄) =
+        // Σ J f − f̄ Σ J).
         let mut vals = Vec::with_capacity(n);
-        let mut grads = Vec::with_capacity(n);
-        for o in &offsets {
-            let (x, y) = (c[0] + o[0], c[1] + o[1]);
-            if x < 0.0 || y < 0.0 {
-                return None;
-            }
-            let (v, g) = sample(x as usize, y as usize)?;
-            vals.push(v);
-            grads.push(g);
-        }
-        let mean = vals.iter().sum::<f64>() / n as f64;
-        for v in &mut vals {
-            *v -= mean;
-        }
-        let norm_f = vals.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let rms_gradient =
-            (grads.iter().map(|g| g[0] * g[0] + g[1] * g[1]).sum::<f64>() / n as f64).sqrt();
-        // H = Σ J Jᵀ has 18 distinct sums: P ∈ {f_x², f_x f_y, f_y²} times the monomials
-        // {1, ξ, η, ξ², ξη, η²}. Summed per run of equal η (a row of a square subset) over
-        // {1, ξ, ξ²} and then scaled by η, η²: 9 multiply-adds per pixel instead of 21.
+        let mut jac = vec![0.0; 6 * n];
         let mut mom = [[0.0f64; 6]; 3];
         let mut sum_j = [0.0; 6];
         let mut sum_jf = [0.0; 6];
@@ -126,6 +123,9 @@ impl RefSubset {
         let mut rj = [0.0f64; 4];
         let mut rjf = [0.0f64; 4];
         let mut eta = offsets[0][1];
+        let mut sum_v = 0.0;
+        let mut sum_g2 = 0.0;
+        let mut bounds = [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]];
         let flush = |eta: f64,
                      run: &mut [[f64; 3]; 3],
                      rj: &mut [f64; 4],
@@ -153,30 +153,55 @@ impl RefSubset {
             *rj = [0.0; 4];
             *rjf = [0.0; 4];
         };
-        for ((o, g), &fv) in offsets.iter().zip(&grads).zip(&vals) {
-            if o[1] != eta {
-                flush(
-                    eta,
-                    &mut run,
-                    &mut rj,
-                    &mut rjf,
-                    &mut mom,
-                    &mut sum_j,
-                    &mut sum_jf,
-                );
-                eta = o[1];
-            }
-            let xi = o[0];
-            let pr = [g[0] * g[0], g[0] * g[1], g[1] * g[1]];
-            for (r, p) in run.iter_mut().zip(pr) {
-                r[0] += p;
-                r[1] += p * xi;
-                r[2] += p * xi * xi;
-            }
-            let q = [g[0], g[0] * xi, g[1], g[1] * xi];
-            for k in 0..4 {
-                rj[k] += q[k];
-                rjf[k] += q[k] * fv;
+        {
+            let (j0, rest) = jac.split_at_mut(n);
+            let (j1, rest) = rest.split_at_mut(n);
+            let (j2, rest) = rest.split_at_mut(n);
+            let (j3, rest) = rest.split_at_mut(n);
+            let (j4, j5) = rest.split_at_mut(n);
+            for (k, o) in offsets.iter().enumerate() {
+                let (x, y) = (c[0] + o[0], c[1] + o[1]);
+                if x < 0.0 || y < 0.0 {
+                    return None;
+                }
+                let (fv, g) = sample(x as usize, y as usize)?;
+                vals.push(fv);
+                sum_v += fv;
+                if o[1] != eta {
+                    flush(
+                        eta,
+                        &mut run,
+                        &mut rj,
+                        &mut rjf,
+                        &mut mom,
+                        &mut sum_j,
+                        &mut sum_jf,
+                    );
+                    eta = o[1];
+                }
+                for a in 0..2 {
+                    bounds[0][a] = bounds[0][a].min(o[a]);
+                    bounds[1][a] = bounds[1][a].max(o[a]);
+                }
+                let (xi, et) = (o[0], o[1]);
+                let pr = [g[0] * g[0], g[0] * g[1], g[1] * g[1]];
+                sum_g2 += pr[0] + pr[2];
+                for (r, p) in run.iter_mut().zip(pr) {
+                    r[0] += p;
+                    r[1] += p * xi;
+                    r[2] += p * xi * xi;
+                }
+                let q = [g[0], g[0] * xi, g[1], g[1] * xi];
+                for m in 0..4 {
+                    rj[m] += q[m];
+                    rjf[m] += q[m] * fv;
+                }
+                j0[k] = g[0];
+                j1[k] = q[1];
+                j2[k] = g[0] * et;
+                j3[k] = g[1];
+                j4[k] = q[3];
+                j5[k] = g[1] * et;
             }
         }
         flush(
@@ -188,39 +213,29 @@ impl RefSubset {
             &mut sum_j,
             &mut sum_jf,
         );
+        let mean = sum_v / n as f64;
+        for (s, j) in sum_jf.iter_mut().zip(&sum_j) {
+            *s -= mean * j;
+        }
+        let (mut sum_f, mut sum_f2) = (0.0, 0.0);
+        for v in &mut vals {
+            *v -= mean;
+            sum_f += *v;
+            sum_f2 += *v * *v;
+        }
+        let norm_f = sum_f2.sqrt();
+        let rms_gradient = (sum_g2 / n as f64).sqrt();
         // J index a → (gradient component, monomial of {1, ξ, η}).
         const GA: [usize; 6] = [0, 0, 0, 1, 1, 1];
         const MA: [usize; 6] = [0, 1, 2, 0, 1, 2];
         const MONO: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
         let h = Matrix6::<f64>::from_fn(|a, b| mom[GA[a] + GA[b]][MONO[MA[a]][MA[b]]]);
-        // J component-major in one buffer: component a of pixel k at jac[a n + k].
-        let mut jac = vec![0.0; 6 * n];
-        for (k, (o, g)) in offsets.iter().zip(&grads).enumerate() {
-            let q = [
-                g[0],
-                g[0] * o[0],
-                g[0] * o[1],
-                g[1],
-                g[1] * o[0],
-                g[1] * o[1],
-            ];
-            for (a, v) in q.into_iter().enumerate() {
-                jac[a * n + k] = v;
-            }
-        }
-        let sum_f = vals.iter().sum::<f64>();
-        let half = offsets
+        let half = bounds[0]
             .iter()
-            .map(|o| o[0].abs().max(o[1].abs()))
+            .chain(&bounds[1])
+            .map(|v| v.abs())
             .fold(0.0, f64::max)
             .max(1.0);
-        let mut bounds = [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]];
-        for o in &offsets {
-            for a in 0..2 {
-                bounds[0][a] = bounds[0][a].min(o[a]);
-                bounds[1][a] = bounds[1][a].max(o[a]);
-            }
-        }
         Some(RefSubset {
             bounds,
             centre: c,
@@ -307,7 +322,21 @@ impl RefSubset {
 
     /// The square subset of side `2 half + 1`, from precomputed pixel gradients.
     pub fn square_nodes(g: &NodeGradients, centre: [usize; 2], half: usize) -> Option<Self> {
-        Self::from_nodes(g, centre, square_offsets(half))
+        thread_local! {
+            static SQUARE: RefCell<Option<(usize, Offsets)>> = const { RefCell::new(None) };
+        }
+        let offsets = SQUARE.with(|c| {
+            let mut c = c.borrow_mut();
+            match &*c {
+                Some((h, o)) if *h == half => o.clone(),
+                _ => {
+                    let o: Arc<[[f64; 2]]> = square_offsets(half).into();
+                    *c = Some((half, o.clone()));
+                    o
+                }
+            }
+        });
+        Self::from_nodes(g, centre, offsets)
     }
 
     /// The square subset of side `2 half + 1`.
