@@ -74,11 +74,20 @@ impl Condensed {
     /// Factor K₀ with the interface last and take A₀'s factor from it.
     pub fn new(model: &Model, threads: usize) -> Result<Self> {
         let n = model.dofs.n_free;
+        // K₀ = K_bulk + K_e: the interface tangents at zero jump and no damage.
+        let mut k_elastic = vec![[[0.0; 8]; 8]; model.interfaces.len()];
+        let values = condition::initial_tangent(model, |i, k| k_elastic[i] = *k);
+        // I: the free dofs the interface acts on (a dof whose K_e row is zero, as u_y on the
+        // symmetry line of a half model, where the sliding u⁺ − u⁻ vanishes identically, is
+        // left to the bulk).
         let mut is_i = vec![false; n];
-        for ic in &model.interfaces {
-            for d in crate::assembly::cell_dofs(&model.mesh.cells[ic.cell].nodes) {
-                if model.dofs.eq[d] != FIXED {
-                    is_i[model.dofs.eq[d]] = true;
+        for (ic, ke) in model.interfaces.iter().zip(&k_elastic) {
+            let scale = ke.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            let cell_dofs = crate::assembly::cell_dofs(&model.mesh.cells[ic.cell].nodes);
+            for (a, d) in cell_dofs.into_iter().enumerate() {
+                let e = model.dofs.eq[d];
+                if e != FIXED && ke[a].iter().any(|v| v.abs() > 1e-14 * scale) {
+                    is_i[e] = true;
                 }
             }
         }
@@ -88,9 +97,6 @@ impl Condensed {
             local[e] = k;
         }
         let ni = dofs.len();
-        // K₀ = K_bulk + K_e: the interface tangents at zero jump and no damage.
-        let mut k_elastic = vec![[[0.0; 8]; 8]; model.interfaces.len()];
-        let values = condition::initial_tangent(model, |i, k| k_elastic[i] = *k);
         let pattern = model.pattern.symbolic.as_ref();
         let mut solver = SparseSolver::with_last(pattern, threads, &dofs)?;
         solver.factor(SparseColMatRef::new(pattern, &values), Structure::Spd)?;
