@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Collect every case's results.json (and reference.json extras) into validation/README.md."""
+"""Collect every case's results*.json (and reference.json extras) into validation/README.md."""
 import json
 import math
 from pathlib import Path
@@ -51,8 +51,7 @@ def main():
     errors, plots, extras = [], [], []
     skip = {"io", "report-browser", "subset", "__pycache__"}
     for case in sorted(p for p in HERE.iterdir() if p.is_dir() and not p.name.startswith(".") and p.name not in skip):
-        rj = case / "results.json"
-        if rj.is_file():
+        for rj in sorted(case.glob("results*.json")):
             res = json.loads(rj.read_text())
             for r in res["rows"]:
                 rel = None if r["rel_diff"] is None else f"{100 * r['rel_diff']:.3g} %"
