@@ -365,15 +365,22 @@ impl Model {
     /// The full displacement vector, with mirrored plus faces on a symmetry plane.
     pub fn expand(&self, u: &[f64], u_full: &mut [f64]) {
         self.dofs.expand(u, u_full);
-        if self.symmetry {
-            for ic in &self.interfaces {
-                let m = mirror(ic.geometry.normal);
-                let n = &self.mesh.cells[ic.cell].nodes;
-                for k in 0..2 {
-                    let (x, y) = (u_full[2 * n[k]], u_full[2 * n[k] + 1]);
-                    u_full[2 * n[2 + k]] = m[0][0] * x + m[0][1] * y;
-                    u_full[2 * n[2 + k] + 1] = m[1][0] * x + m[1][1] * y;
-                }
+        self.mirror_plus_faces(u_full);
+    }
+
+    /// On a half model, the plus face of every interface cell is the mirror image of its minus
+    /// face: u⁺ = M u⁻.
+    fn mirror_plus_faces(&self, u_full: &mut [f64]) {
+        if !self.symmetry {
+            return;
+        }
+        for ic in &self.interfaces {
+            let m = mirror(ic.geometry.normal);
+            let n = &self.mesh.cells[ic.cell].nodes;
+            for k in 0..2 {
+                let (x, y) = (u_full[2 * n[k]], u_full[2 * n[k] + 1]);
+                u_full[2 * n[2 + k]] = m[0][0] * x + m[0][1] * y;
+                u_full[2 * n[2 + k] + 1] = m[1][0] * x + m[1][1] * y;
             }
         }
     }
@@ -391,17 +398,7 @@ impl Model {
                 };
             }
         }
-        if self.symmetry {
-            for ic in &self.interfaces {
-                let m = mirror(ic.geometry.normal);
-                let n = &self.mesh.cells[ic.cell].nodes;
-                for k in 0..2 {
-                    let (x, y) = (u_full[2 * n[k]], u_full[2 * n[k] + 1]);
-                    u_full[2 * n[2 + k]] = m[0][0] * x + m[0][1] * y;
-                    u_full[2 * n[2 + k] + 1] = m[1][0] * x + m[1][1] * y;
-                }
-            }
-        }
+        self.mirror_plus_faces(u_full);
     }
 
     /// The gradient g on the free dofs of the linear functional Σ w·u_full[2·node + comp]

@@ -257,7 +257,7 @@ fn run_path(
                 }
                 if every > 0 && rec.step % every == 0 {
                     let name = format!("steps/step_{:05}.vtu", rec.step);
-                    let (pf, cf) = fields(model, &corrector.whole(model, state)?)?;
+                    let (pf, cf) = fields(model, &*corrector.whole(model, state)?)?;
                     std::fs::create_dir_all(&steps_dir).map_err(|e| Error::io(&steps_dir, e))?;
                     vtk::write_vtu(&out.join(&name), &model.mesh, &pf, &cf)?;
                     pvd.push((rec.step as f64, name));
@@ -341,7 +341,7 @@ fn run_path(
         {
             if step % every != 0 {
                 let name = format!("steps/step_{step:05}.vtu");
-                let (pf, cf) = fields(model, &corrector.whole(model, st)?)?;
+                let (pf, cf) = fields(model, &*corrector.whole(model, st)?)?;
                 vtk::write_vtu(&out.join(&name), &model.mesh, &pf, &cf)?;
                 pvd.push((step as f64, name));
             }

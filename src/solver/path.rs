@@ -11,6 +11,7 @@ use crate::scene::{AnalysisSpec, Component, Control};
 use crate::solver::condensed::{self, Condensed};
 use crate::solver::linear::SparseSolver;
 use crate::solver::newton::{correct, Constraint, Functional, Outcome, State, Workspace};
+use std::borrow::Cow;
 use std::sync::Arc;
 
 /// The correctors: Newton on the condensed interface when it fits, the full sparse Newton
@@ -93,13 +94,17 @@ impl Corrector {
         }
     }
 
-    /// The state with its whole field (one sparse solve when it is pending).
-    pub fn whole(&self, model: &Model, s: &State) -> Result<State> {
-        let mut w = s.clone();
-        if let Some(cs) = &self.condensed {
-            cs.recover(model, &mut w)?;
+    /// The state with its whole field: itself, or a copy recovered by one sparse solve when
+    /// it is pending.
+    pub fn whole<'a>(&self, model: &Model, s: &'a State) -> Result<Cow<'a, State>> {
+        match (&self.condensed, &s.pending) {
+            (Some(cs), Some(_)) => {
+                let mut w = s.clone();
+                cs.recover(model, &mut w)?;
+                Ok(Cow::Owned(w))
+            }
+            _ => Ok(Cow::Borrowed(s)),
         }
-        Ok(w)
     }
 
     /// ℓᵀu (reduced to the interface for a pending state).
@@ -272,7 +277,7 @@ pub fn run(
 ) -> Result<RunStats> {
     let mut corrector = Corrector::new(model, spec, threads)?;
     run_resumable(model, spec, &mut corrector, None, |r, s, _, c| {
-        record(r, &c.whole(model, s)?)
+        record(r, &*c.whole(model, s)?)
     })
 }
 
