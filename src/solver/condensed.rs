@@ -28,7 +28,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::solver::condition;
 use crate::solver::linear::{SparseSolver, Structure};
-use crate::solver::low_rank::{Direction, Known, LowRank, NONE};
+use crate::solver::low_rank::{directions, Direction, Known, LowRank, NONE};
 use crate::solver::newton::{converged, step_energy, Constraint, Functional, Outcome, State};
 use faer::sparse::SparseColMatRef;
 use faer::Mat;
@@ -497,9 +497,7 @@ fn known_inverse(
     x_i: &[f64],
     v: &[f64],
 ) -> Option<Known> {
-    let mut dirs: Vec<Direction> = delta.iter().flat_map(|&(a, b, _)| [a, b]).collect();
-    dirs.sort_unstable();
-    dirs.dedup();
+    let dirs = directions(delta);
     let mut rest = g.to_vec();
     let mut used = vec![false; g.len()];
     let mut gamma = Vec::with_capacity(dirs.len());

@@ -19,6 +19,14 @@ use std::collections::HashMap;
 pub type Direction = (usize, usize);
 pub const NONE: usize = usize::MAX;
 
+/// P: the directions a change Δ uses, sorted, once each.
+pub fn directions(delta: &[(Direction, Direction, f64)]) -> Vec<Direction> {
+    let mut p: Vec<Direction> = delta.iter().flat_map(|&(u, v, _)| [u, v]).collect();
+    p.sort_unstable();
+    p.dedup();
+    p
+}
+
 /// vᵀx.
 fn along(v: Direction, x: &[f64]) -> f64 {
     if v.1 == NONE {
@@ -94,10 +102,7 @@ impl LowRank {
         known: Option<&Known>,
     ) -> bool {
         let m = b.ncols();
-        // P: the directions Δ uses.
-        let mut p: Vec<Direction> = delta.iter().flat_map(|&(u, v, _)| [u, v]).collect();
-        p.sort_unstable();
-        p.dedup();
+        let p = directions(delta);
         let k = p.len();
         if known.is_none() {
             self.solve_a0(b.as_mut());
