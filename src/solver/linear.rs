@@ -55,6 +55,9 @@ pub struct SparseSolver {
     method: Option<Method>,
 }
 
+/// Matrices with fewer unknowns are factored and solved on one thread.
+pub const SEQUENTIAL_BELOW: usize = 500_000;
+
 /// faer's high-level solvers read one global parallelism setting; fpz passes it explicitly to
 /// the low-level calls and sets the global one to match, so both agree.
 pub fn parallelism(threads: usize) -> Par {
@@ -67,6 +70,59 @@ pub fn parallelism(threads: usize) -> Par {
     par
 }
 
+/// AMD of a pattern whose consecutive unknowns with identical columns (the two dofs of a
+/// node) are merged first: the ordering of the node graph, each node's unknowns kept
+/// together, at a quarter of the entries (AMD would find the same indistinguishable
+/// unknowns, after reading the whole graph).
+fn compressed_amd(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<usize>> {
+    let n = pattern.nrows();
+    let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+    let column = |j: usize| &ri[cp[j]..cp[j + 1]];
+    // group[i]: the group of unknown i; first[g]: its first unknown.
+    let mut group = vec![0usize; n];
+    let mut first = Vec::with_capacity(n);
+    for j in 0..n {
+        if j > 0 && column(j) == column(j - 1) {
+            group[j] = group[j - 1];
+        } else {
+            group[j] = first.len();
+            first.push(j);
+        }
+    }
+    let m = first.len();
+    first.push(n);
+    // The group graph: rows of each group's first column, mapped to groups (sorted, since
+    // groups are runs of consecutive unknowns).
+    let (mut gp, mut gi) = (Vec::with_capacity(m + 1), Vec::new());
+    gp.push(0);
+    for &f in &first[..m] {
+        let start = gi.len();
+        for &i in column(f) {
+            if gi.len() == start || gi[gi.len() - 1] != group[i] {
+                gi.push(group[i]);
+            }
+        }
+        gp.push(gi.len());
+    }
+    let graph = SymbolicSparseColMatRef::new_checked(m, m, &gp, None, &gi);
+    let (mut order, mut inv) = (vec![0usize; m], vec![0usize; m]);
+    let mut buf = MemBuffer::new(faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<
+        usize,
+    >(m, gi.len()));
+    faer::sparse::linalg::amd::order_maybe_unsorted(
+        &mut order,
+        &mut inv,
+        graph,
+        Default::default(),
+        MemStack::new(&mut buf),
+    )
+    .map_err(|e| Error::Numerical(format!("AMD ordering failed: {e:?}")))?;
+    Ok(order
+        .into_iter()
+        .flat_map(|g| first[g]..first[g + 1])
+        .collect())
+}
+
 fn singular(detail: &str) -> Error {
     Error::Numerical(format!(
         "the stiffness matrix is singular ({detail}): rigid-body motion — add supports, or check that every part of the mesh is connected to a support"
@@ -74,12 +130,13 @@ fn singular(detail: &str) -> Error {
 }
 
 impl SparseSolver {
+    /// The symbolic analysis in AMD order ([`compressed_amd`]).
     pub fn new(pattern: SymbolicSparseColMatRef<'_, usize>, threads: usize) -> Result<Self> {
-        Self::with_ordering(pattern, threads, SymmetricOrdering::Amd)
+        Self::with_last(pattern, threads, &[])
     }
 
     /// As [`SparseSolver::new`], with the unknowns `last` eliminated after all others, in the
-    /// order given; the others keep their order in AMD of the whole matrix. With
+    /// order given; the others keep their order in AMD ([`compressed_amd`]). With
     /// K = [K_BB K_BI; K_IB K_II] (I = `last`) the factor is L = [L_BB 0; L_IB L_II] and
     ///   L_II L_IIᵀ = K_II − K_IB K_BB⁻¹ K_BI,
     /// the Schur complement on I, which [`SparseSolver::trailing_factor`] returns. When I
@@ -91,18 +148,7 @@ impl SparseSolver {
         last: &[usize],
     ) -> Result<Self> {
         let n = pattern.nrows();
-        let (mut amd, mut amd_inv) = (vec![0usize; n], vec![0usize; n]);
-        let mut buf = MemBuffer::new(faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<
-            usize,
-        >(n, pattern.compute_nnz()));
-        faer::sparse::linalg::amd::order_maybe_unsorted(
-            &mut amd,
-            &mut amd_inv,
-            pattern,
-            Default::default(),
-            MemStack::new(&mut buf),
-        )
-        .map_err(|e| Error::Numerical(format!("AMD ordering failed: {e:?}")))?;
+        let amd = compressed_amd(pattern)?;
         let mut is_last = vec![false; n];
         last.iter().for_each(|&i| is_last[i] = true);
         let mut fwd: Vec<usize> = amd.into_iter().filter(|&i| !is_last[i]).collect();
@@ -119,6 +165,15 @@ impl SparseSolver {
         ordering: SymmetricOrdering<'_, usize>,
     ) -> Result<Self> {
         let par = parallelism(threads);
+        // faer parallelizes a supernodal factorization inside its dense blocks only; on 2D
+        // meshes those are small, and below SEQUENTIAL_BELOW unknowns the second thread
+        // slowed the factorization down (measured: 52 k dofs 0.11 s alone, 0.24 s with two
+        // threads; 204 k 0.41 s / 0.74 s; 1 M 7.1 s / 7.2 s).
+        let par = if pattern.nrows() < SEQUENTIAL_BELOW {
+            Par::Seq
+        } else {
+            par
+        };
         let cholesky = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
@@ -340,6 +395,54 @@ impl SparseSolver {
 mod tests {
     use super::*;
     use faer::sparse::SymbolicSparseColMat;
+
+    /// TEST GOAL: the AMD order of a two-dofs-per-node pattern is a permutation that keeps
+    /// each node's two unknowns together (they are indistinguishable), and the compressed
+    /// graph's order fills no more than 10 % beyond faer's AMD of the whole pattern.
+    /// REFERENCE: faer's `SymmetricOrdering::Amd` symbolic factor of the same pattern.
+    #[test]
+    fn compressed_amd_keeps_nodes_together() {
+        let (nx, ny) = (12, 9);
+        let node = |i: usize, j: usize| j * nx + i;
+        let n = 2 * nx * ny;
+        let (mut cp, mut ri) = (vec![0], Vec::new());
+        for j in 0..ny {
+            for i in 0..nx {
+                // Q4-like coupling: the 3 × 3 block of nodes around (i, j), both components.
+                let mut rows = Vec::new();
+                for b in j.saturating_sub(1)..(j + 2).min(ny) {
+                    for a in i.saturating_sub(1)..(i + 2).min(nx) {
+                        rows.extend([2 * node(a, b), 2 * node(a, b) + 1]);
+                    }
+                }
+                rows.sort_unstable();
+                for _ in 0..2 {
+                    ri.extend_from_slice(&rows);
+                    cp.push(ri.len());
+                }
+            }
+        }
+        let sym = SymbolicSparseColMat::new_checked(n, n, cp, None, ri);
+        let order = compressed_amd(sym.as_ref()).unwrap();
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..n).collect::<Vec<_>>());
+        for pair in order.chunks(2) {
+            assert_eq!(pair[0] / 2, pair[1] / 2, "{pair:?}");
+        }
+        let len = |ordering| {
+            factorize_symbolic_cholesky(sym.as_ref(), Side::Lower, ordering, Default::default())
+                .unwrap()
+                .len_val()
+        };
+        let mut inv = vec![0usize; n];
+        order.iter().enumerate().for_each(|(k, &i)| inv[i] = k);
+        let ours = len(SymmetricOrdering::Custom(PermRef::new_checked(
+            &order, &inv, n,
+        )));
+        let faer_amd = len(SymmetricOrdering::Amd);
+        assert!(ours as f64 <= 1.1 * faer_amd as f64, "{ours} vs {faer_amd}");
+    }
 
     /// TEST GOAL: the trailing block of the LLᵀ factor with `last` eliminated last is the
     /// Cholesky factor of the Schur complement on `last`.
