@@ -15,15 +15,15 @@
 use crate::dic::image_io::GreyImage;
 
 /// Padding of the coefficient image on each side (mirror extension).
-const PAD: usize = 2;
+pub(crate) const PAD: usize = 2;
 
 /// Cubic B-spline coefficients of an image, padded by 2 on each side.
 #[derive(Clone, Debug)]
 pub struct BSpline {
     pub width: usize,
     pub height: usize,
-    stride: usize,
-    c: Vec<f64>,
+    pub(crate) stride: usize,
+    pub(crate) c: Vec<f64>,
 }
 
 /// In-place cubic B-spline prefilter of one line (mirror boundaries).

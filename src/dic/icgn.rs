@@ -49,6 +49,9 @@ pub struct RefSubset {
     /// J per pixel, component-major: component `a` of pixel `k` at `jac[a n + k]` (the
     /// lane-wise pass reads four pixels of one component at once).
     jac: Vec<f64>,
+    /// ξ and η of the offsets as separate arrays (for lane-wise loads).
+    xi: Vec<f64>,
+    eta: Vec<f64>,
     /// Σ J and Σ J (f − f̄): with them one pass over the warped subset gives the update.
     sum_j: [f64; 6],
     sum_jf: [f64; 6],
@@ -236,7 +239,11 @@ impl RefSubset {
             .map(|v| v.abs())
             .fold(0.0, f64::max)
             .max(1.0);
+        let xi = offsets.iter().map(|o| o[0]).collect();
+        let eta = offsets.iter().map(|o| o[1]).collect();
         Some(RefSubset {
+            xi,
+            eta,
             bounds,
             centre: c,
             offsets,
@@ -448,7 +455,41 @@ impl RefSubset {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
-        self.pass_generic(g, w)
+        use std::arch::x86_64::*;
+        let [cx, cy, a11, a12, a21, a22] = w;
+        let n = self.offsets.len();
+        let n4 = n - n % 4;
+        let (xi, eta) = (self.xi.as_ptr(), self.eta.as_ptr());
+        let (f, jac) = (self.f.as_ptr(), self.jac.as_ptr());
+        let (vcx, vcy) = (_mm256_set1_pd(cx), _mm256_set1_pd(cy));
+        let (v11, v12, v21, v22) = (
+            _mm256_set1_pd(a11),
+            _mm256_set1_pd(a12),
+            _mm256_set1_pd(a21),
+            _mm256_set1_pd(a22),
+        );
+        // Lane-wise sums: Σg, Σg², Σ f g, Σ J_a g.
+        let mut acc = [_mm256_setzero_pd(); 9];
+        for k in (0..n4).step_by(4) {
+            let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
+            let x = _mm256_fmadd_pd(v11, e, _mm256_fmadd_pd(v12, h, vcx));
+            let y = _mm256_fmadd_pd(v21, e, _mm256_fmadd_pd(v22, h, vcy));
+            let val = g.value4_avx2(x, y);
+            acc[0] = _mm256_add_pd(acc[0], val);
+            acc[1] = _mm256_fmadd_pd(val, val, acc[1]);
+            acc[2] = _mm256_fmadd_pd(_mm256_loadu_pd(f.add(k)), val, acc[2]);
+            for a in 0..6 {
+                let j = _mm256_loadu_pd(jac.add(a * n + k));
+                acc[3 + a] = _mm256_fmadd_pd(j, val, acc[3 + a]);
+            }
+        }
+        let mut r = [0.0f64; 9];
+        for (ri, a) in r.iter_mut().zip(&acc) {
+            let mut l = [0.0f64; 4];
+            _mm256_storeu_pd(l.as_mut_ptr(), *a);
+            *ri = (l[0] + l[1]) + (l[2] + l[3]);
+        }
+        self.pass_tail(g, w, n4, r)
     }
 
     #[inline(always)]
@@ -480,7 +521,22 @@ impl RefSubset {
         for (ri, a) in r.iter_mut().zip(&acc) {
             *ri = (a[0] + a[1]) + (a[2] + a[3]);
         }
-        for k in n4..n {
+        self.pass_tail(g, w, n4, r)
+    }
+
+    /// The pixels `k0..` of the pass one by one, added to the sums `r` (as in
+    /// [`RefSubset::pass`]).
+    #[inline(always)]
+    fn pass_tail(
+        &self,
+        g: &BSpline,
+        w: [f64; 6],
+        k0: usize,
+        mut r: [f64; 9],
+    ) -> (f64, f64, f64, [f64; 6]) {
+        let [cx, cy, a11, a12, a21, a22] = w;
+        let n = self.offsets.len();
+        for k in k0..n {
             let o = self.offsets[k];
             let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
             r[0] += val;
@@ -527,4 +583,40 @@ pub fn compose_inverse(p: [f64; 6], dp: [f64; 6]) -> [f64; 6] {
     let nd = pc * ib + pd * id;
     let nv = pc * itx + pd * ity + pv;
     [nu, na - 1.0, nb, nv, nc, nd - 1.0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dic::image_io::GreyImage;
+
+    /// A deterministic rough test image.
+    fn image(w: usize, h: usize) -> GreyImage {
+        let mut img = GreyImage::filled(w, h, 0.0, 255.0);
+        for (k, v) in img.data.iter_mut().enumerate() {
+            let (x, y) = ((k % w) as f64, (k / w) as f64);
+            *v = 120.0
+                + 60.0 * (0.7 * x + 0.2 * y).sin() * (0.5 * y - 0.3 * x).cos()
+                + ((k * 7919) % 31) as f64;
+        }
+        img
+    }
+
+    #[test]
+    fn lane_wise_pass_matches_the_scalar_pass() {
+        let (f, g) = (image(60, 50), image(60, 50));
+        let (fs, gs) = (BSpline::new(&f), BSpline::new(&g));
+        let sub = RefSubset::square(&fs, [30, 25], 7).expect("subset");
+        let w = [30.4, 24.7, 1.01, -0.02, 0.015, 0.99];
+        let (s1, s2, sfg, sjg) = sub.pass(&gs, w);
+        let (t1, t2, tfg, tjg) = sub.pass_generic(&gs, w);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-10 * (1.0 + a.abs().max(b.abs()));
+        assert!(
+            close(s1, t1) && close(s2, t2) && close(sfg, tfg),
+            "{s1} {t1} {s2} {t2}"
+        );
+        for (a, b) in sjg.iter().zip(&tjg) {
+            assert!(close(*a, *b), "{a} vs {b}");
+        }
+    }
 }

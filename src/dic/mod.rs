@@ -33,6 +33,8 @@
 pub mod accumulate;
 pub mod bias_plot;
 pub mod bspline;
+#[cfg(target_arch = "x86_64")]
+mod bspline_avx2;
 pub mod cli;
 pub mod crack_line;
 pub mod fft_search;
