@@ -273,27 +273,43 @@ impl BSpline {
 }
 
 /// The interpolant's values and gradients at every pixel centre, computed once (subsets at a
-/// grid step smaller than their size share most pixels).
+/// grid step smaller than their size share most pixels). Row-major, one array per quantity (a
+/// row segment of a subset is one contiguous slice of each).
 #[derive(Clone, Debug)]
 pub struct NodeGradients {
     pub width: usize,
     pub height: usize,
-    /// (f, ∂f/∂x, ∂f/∂y) per pixel, row-major.
-    pub data: Vec<(f64, [f64; 2])>,
+    /// f per pixel.
+    pub value: Vec<f64>,
+    /// ∂f/∂x per pixel.
+    pub gx: Vec<f64>,
+    /// ∂f/∂y per pixel.
+    pub gy: Vec<f64>,
 }
 
 impl NodeGradients {
     pub fn new(s: &BSpline) -> Self {
         use rayon::prelude::*;
-        let w = s.width;
-        let data = (0..w * s.height)
-            .into_par_iter()
-            .map(|k| s.node_value_gradient(k % w, k / w))
-            .collect();
+        let (w, h) = (s.width, s.height);
+        let n = w * h;
+        let (mut value, mut gx, mut gy) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        value
+            .par_chunks_mut(w)
+            .zip(gx.par_chunks_mut(w))
+            .zip(gy.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(j, ((v, x), y))| {
+                for i in 0..w {
+                    let (f, g) = s.node_value_gradient(i, j);
+                    (v[i], x[i], y[i]) = (f, g[0], g[1]);
+                }
+            });
         NodeGradients {
             width: w,
-            height: s.height,
-            data,
+            height: h,
+            value,
+            gx,
+            gy,
         }
     }
 }

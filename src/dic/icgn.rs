@@ -28,6 +28,55 @@ use std::sync::Arc;
 use nalgebra::{Matrix6, Vector6};
 
 use crate::dic::bspline::{BSpline, NodeGradients};
+use crate::dic::subset_sums::{subset_sums, Pixels};
+
+/// A subset shape: its integer offsets and what the loops over a subset need of them, shared
+/// by all subsets of that shape.
+#[derive(Debug)]
+struct Shape {
+    offsets: Arc<[[f64; 2]]>,
+    /// ξ and η of the offsets as separate arrays (for lane-wise loads).
+    xi: Vec<f64>,
+    eta: Vec<f64>,
+    /// Bounding box of the offsets `[min, max]`.
+    bounds: [[f64; 2]; 2],
+    /// Runs of offsets in consecutive columns of one row: `(first index, ξ, η, length)`; the
+    /// node data of a run is one contiguous slice of the image.
+    runs: Vec<(usize, i64, i64, usize)>,
+}
+
+impl Shape {
+    /// `None` with fewer than 6 pixels (an affine warp has 6 parameters).
+    fn new(offsets: Arc<[[f64; 2]]>) -> Option<Self> {
+        if offsets.len() < 6 {
+            return None;
+        }
+        let mut bounds = [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]];
+        let mut runs: Vec<(usize, i64, i64, usize)> = Vec::new();
+        for (k, o) in offsets.iter().enumerate() {
+            for a in 0..2 {
+                bounds[0][a] = bounds[0][a].min(o[a]);
+                bounds[1][a] = bounds[1][a].max(o[a]);
+            }
+            let (i, j) = (o[0] as i64, o[1] as i64);
+            match runs.last_mut() {
+                Some((_, i0, j0, len)) if *j0 == j && *i0 + *len as i64 == i => *len += 1,
+                _ => runs.push((k, i, j, 1)),
+            }
+        }
+        Some(Shape {
+            xi: offsets.iter().map(|o| o[0]).collect(),
+            eta: offsets.iter().map(|o| o[1]).collect(),
+            offsets,
+            bounds,
+            runs,
+        })
+    }
+
+    fn len(&self) -> usize {
+        self.offsets.len()
+    }
+}
 
 /// A prepared reference subset.
 #[derive(Clone, Debug)]
@@ -44,14 +93,11 @@ pub struct RefSubset {
     pub rms_gradient: f64,
     /// Largest |ξ| component (for the convergence norm).
     pub half: f64,
-    /// Bounding box of the offsets `[min, max]`.
-    bounds: [[f64; 2]; 2],
-    /// J per pixel, component-major: component `a` of pixel `k` at `jac[a n + k]` (the
-    /// lane-wise pass reads four pixels of one component at once).
-    jac: Vec<f64>,
-    /// ξ and η of the offsets as separate arrays (for lane-wise loads).
-    xi: Vec<f64>,
-    eta: Vec<f64>,
+    shape: Arc<Shape>,
+    /// ∂f/∂x and ∂f/∂y at each pixel; J = (f_x, f_x ξ, f_x η, f_y, f_y ξ, f_y η) is formed
+    /// from them where needed.
+    gx: Vec<f64>,
+    gy: Vec<f64>,
     /// Σ J and Σ J (f − f̄): with them one pass over the warped subset gives the update.
     sum_j: [f64; 6],
     sum_jf: [f64; 6],
@@ -59,9 +105,6 @@ pub struct RefSubset {
     sum_f: f64,
     hinv: Option<Matrix6<f64>>,
 }
-
-/// Shared subset offsets.
-type Offsets = Arc<[[f64; 2]]>;
 
 /// The outcome of one refinement.
 #[derive(Clone, Copy, Debug)]
@@ -82,11 +125,25 @@ impl RefSubset {
         centre: [usize; 2],
         offsets: impl Into<Arc<[[f64; 2]]>>,
     ) -> Option<Self> {
-        Self::build(centre, offsets.into(), |x, y| {
-            let (x, y) = (x as f64, y as f64);
-            (x <= (f.width - 1) as f64 && y <= (f.height - 1) as f64)
-                .then(|| f.value_gradient(x, y))
-        })
+        let shape = Arc::new(Shape::new(offsets.into())?);
+        let c = [centre[0] as f64, centre[1] as f64];
+        let n = shape.len();
+        let (mut v, mut gx, mut gy) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for o in shape.offsets.iter() {
+            let (x, y) = (c[0] + o[0], c[1] + o[1]);
+            if x < 0.0 || y < 0.0 || x > (f.width - 1) as f64 || y > (f.height - 1) as f64 {
+                return None;
+            }
+            let (fv, g) = f.value_gradient(x, y);
+            v.push(fv);
+            gx.push(g[0]);
+            gy.push(g[1]);
+        }
+        Some(Self::finish(c, shape, v, gx, gy))
     }
 
     /// As [`RefSubset::new`], from precomputed pixel values and gradients.
@@ -95,173 +152,83 @@ impl RefSubset {
         centre: [usize; 2],
         offsets: impl Into<Arc<[[f64; 2]]>>,
     ) -> Option<Self> {
-        Self::build(centre, offsets.into(), |x, y| {
-            (x < g.width && y < g.height).then(|| g.data[y * g.width + x])
-        })
+        Self::from_shape(g, centre, Arc::new(Shape::new(offsets.into())?))
     }
 
-    /// The subset from `sample(i, j)` = (f, ∇f) at pixel (i, j), `None` outside the image.
-    fn build(
-        centre: [usize; 2],
-        offsets: Arc<[[f64; 2]]>,
-        sample: impl Fn(usize, usize) -> Option<(f64, [f64; 2])>,
-    ) -> Option<Self> {
+    /// [`RefSubset::from_nodes`] of a prepared shape: the node data is copied run by run.
+    fn from_shape(g: &NodeGradients, centre: [usize; 2], shape: Arc<Shape>) -> Option<Self> {
         let c = [centre[0] as f64, centre[1] as f64];
-        let n = offsets.len();
-        if n < 6 {
+        // Every pixel is inside the image if the bounding box is.
+        let [lo, hi] = shape.bounds;
+        if c[0] + lo[0] < 0.0
+            || c[1] + lo[1] < 0.0
+            || c[0] + hi[0] > (g.width - 1) as f64
+            || c[1] + hi[1] > (g.height - 1) as f64
+        {
             return None;
         }
-        // One pass: the values, J (component-major, written directly: the gradients are not
-        // kept), the bounding box and the moment sums. H = Σ J Jᵀ has 18 distinct sums:
-        // P ∈ {f_x², f_x f_y, f_y²} times the monomials {1, ξ, η, ξ², ξη, η²}. Summed per run
-        // of equal η (a row of a square subset) over {1, ξ, ξ²} and then scaled by η, η².
-        // Σ J f is summed with the raw values and centred at the end (Σ J (f − f̄) =
-        // Σ J f − f̄ Σ J).
-        let mut vals = Vec::with_capacity(n);
-        let mut jac = vec![0.0; 6 * n];
-        let mut mom = [[0.0f64; 6]; 3];
-        let mut sum_j = [0.0; 6];
-        let mut sum_jf = [0.0; 6];
-        let mut run = [[0.0f64; 3]; 3];
-        let mut rj = [0.0f64; 4];
-        let mut rjf = [0.0f64; 4];
-        let mut eta = offsets[0][1];
-        let mut sum_v = 0.0;
-        let mut sum_g2 = 0.0;
-        let mut bounds = [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]];
-        let flush = |eta: f64,
-                     run: &mut [[f64; 3]; 3],
-                     rj: &mut [f64; 4],
-                     rjf: &mut [f64; 4],
-                     mom: &mut [[f64; 6]; 3],
-                     sum_j: &mut [f64; 6],
-                     sum_jf: &mut [f64; 6]| {
-            for (m, r) in mom.iter_mut().zip(run.iter()) {
-                m[0] += r[0];
-                m[1] += r[1];
-                m[2] += eta * r[0];
-                m[3] += r[2];
-                m[4] += eta * r[1];
-                m[5] += eta * eta * r[0];
-            }
-            for (s, r) in [(sum_j, &*rj), (sum_jf, &*rjf)] {
-                s[0] += r[0];
-                s[1] += r[1];
-                s[2] += eta * r[0];
-                s[3] += r[2];
-                s[4] += r[3];
-                s[5] += eta * r[2];
-            }
-            *run = [[0.0; 3]; 3];
-            *rj = [0.0; 4];
-            *rjf = [0.0; 4];
-        };
-        {
-            let (j0, rest) = jac.split_at_mut(n);
-            let (j1, rest) = rest.split_at_mut(n);
-            let (j2, rest) = rest.split_at_mut(n);
-            let (j3, rest) = rest.split_at_mut(n);
-            let (j4, j5) = rest.split_at_mut(n);
-            for (k, o) in offsets.iter().enumerate() {
-                let (x, y) = (c[0] + o[0], c[1] + o[1]);
-                if x < 0.0 || y < 0.0 {
-                    return None;
-                }
-                let (fv, g) = sample(x as usize, y as usize)?;
-                vals.push(fv);
-                sum_v += fv;
-                if o[1] != eta {
-                    flush(
-                        eta,
-                        &mut run,
-                        &mut rj,
-                        &mut rjf,
-                        &mut mom,
-                        &mut sum_j,
-                        &mut sum_jf,
-                    );
-                    eta = o[1];
-                }
-                for a in 0..2 {
-                    bounds[0][a] = bounds[0][a].min(o[a]);
-                    bounds[1][a] = bounds[1][a].max(o[a]);
-                }
-                let (xi, et) = (o[0], o[1]);
-                let pr = [g[0] * g[0], g[0] * g[1], g[1] * g[1]];
-                sum_g2 += pr[0] + pr[2];
-                for (r, p) in run.iter_mut().zip(pr) {
-                    r[0] += p;
-                    r[1] += p * xi;
-                    r[2] += p * xi * xi;
-                }
-                let q = [g[0], g[0] * xi, g[1], g[1] * xi];
-                for m in 0..4 {
-                    rj[m] += q[m];
-                    rjf[m] += q[m] * fv;
-                }
-                j0[k] = g[0];
-                j1[k] = q[1];
-                j2[k] = g[0] * et;
-                j3[k] = g[1];
-                j4[k] = q[3];
-                j5[k] = g[1] * et;
-            }
+        let n = shape.len();
+        let (mut v, mut gx, mut gy) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for &(k, i, j, len) in &shape.runs {
+            let start = (centre[1] as i64 + j) as usize * g.width + (centre[0] as i64 + i) as usize;
+            v[k..k + len].copy_from_slice(&g.value[start..start + len]);
+            gx[k..k + len].copy_from_slice(&g.gx[start..start + len]);
+            gy[k..k + len].copy_from_slice(&g.gy[start..start + len]);
         }
-        flush(
-            eta,
-            &mut run,
-            &mut rj,
-            &mut rjf,
-            &mut mom,
-            &mut sum_j,
-            &mut sum_jf,
+        Some(Self::finish(c, shape, v, gx, gy))
+    }
+
+    /// The subset from the pixel values `f` and gradients `(gx, gy)` (in the order of the
+    /// shape's offsets).
+    fn finish(c: [f64; 2], shape: Arc<Shape>, mut f: Vec<f64>, gx: Vec<f64>, gy: Vec<f64>) -> Self {
+        let n = shape.len();
+        let mean = f.iter().sum::<f64>() / n as f64;
+        let s = subset_sums(
+            &Pixels {
+                xi: &shape.xi,
+                eta: &shape.eta,
+                gx: &gx,
+                gy: &gy,
+            },
+            &mut f,
+            mean,
         );
-        let mean = sum_v / n as f64;
-        for (s, j) in sum_jf.iter_mut().zip(&sum_j) {
-            *s -= mean * j;
-        }
-        let (mut sum_f, mut sum_f2) = (0.0, 0.0);
-        for v in &mut vals {
-            *v -= mean;
-            sum_f += *v;
-            sum_f2 += *v * *v;
-        }
-        let norm_f = sum_f2.sqrt();
-        let rms_gradient = (sum_g2 / n as f64).sqrt();
-        // J index a → (gradient component, monomial of {1, ξ, η}).
+        let mom = s.moments;
+        let norm_f = s.sum_f2.sqrt();
+        let rms_gradient = ((mom[0][0] + mom[2][0]) / n as f64).sqrt();
+        // J index a → (gradient component, monomial of {1, ξ, η}); H[a][b] = M[P][μ] with
+        // P = f_(a) f_(b) and μ the product of the two monomials.
         const GA: [usize; 6] = [0, 0, 0, 1, 1, 1];
         const MA: [usize; 6] = [0, 1, 2, 0, 1, 2];
         const MONO: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
         let h = Matrix6::<f64>::from_fn(|a, b| mom[GA[a] + GA[b]][MONO[MA[a]][MA[b]]]);
-        let half = bounds[0]
+        let [lo, hi] = shape.bounds;
+        let half = lo
             .iter()
-            .chain(&bounds[1])
+            .chain(&hi)
             .map(|v| v.abs())
             .fold(0.0, f64::max)
             .max(1.0);
-        let xi = offsets.iter().map(|o| o[0]).collect();
-        let eta = offsets.iter().map(|o| o[1]).collect();
-        Some(RefSubset {
-            xi,
-            eta,
-            bounds,
+        RefSubset {
             centre: c,
-            offsets,
-            f: vals,
+            offsets: shape.offsets.clone(),
+            f,
             norm_f,
             rms_gradient,
             half,
-            jac,
-            sum_j,
-            sum_jf,
-            sum_f,
+            shape,
+            gx,
+            gy,
+            sum_j: s.sum_j,
+            sum_jf: s.sum_jf,
+            sum_f: s.sum_f,
             hinv: h.try_inverse(),
-        })
+        }
     }
 
     /// Bounding box of the offsets `[min, max]`.
     pub fn bounds(&self) -> [[f64; 2]; 2] {
-        self.bounds
+        self.shape.bounds
     }
 
     /// `eᵀ H⁻¹ e`: with independent noise of std σ in both images, the variance of the linear
@@ -286,9 +253,10 @@ impl RefSubset {
         let mut b = Vector6::<f64>::zeros();
         for (k, o) in self.offsets.iter().enumerate() {
             let d = u([self.centre[0] + o[0], self.centre[1] + o[1]]);
-            let s = self.jac[k] * d[0] + self.jac[3 * self.offsets.len() + k] * d[1];
+            let j = self.jacobian(k);
+            let s = j[0] * d[0] + j[3] * d[1];
             for a in 0..6 {
-                b[a] += self.jac[a * self.offsets.len() + k] * s;
+                b[a] += j[a] * s;
             }
         }
         let p = hinv * b;
@@ -305,12 +273,17 @@ impl RefSubset {
         Some(
             (0..self.offsets.len())
                 .map(|k| {
-                    (0..6)
-                        .map(|a| w[a] * self.jac[a * self.offsets.len() + k])
-                        .sum()
+                    let j = self.jacobian(k);
+                    (0..6).map(|a| w[a] * j[a]).sum()
                 })
                 .collect(),
         )
+    }
+
+    /// J of pixel `k`: `(f_x, f_x ξ, f_x η, f_y, f_y ξ, f_y η)`.
+    fn jacobian(&self, k: usize) -> [f64; 6] {
+        let (xi, eta, gx, gy) = (self.shape.xi[k], self.shape.eta[k], self.gx[k], self.gy[k]);
+        [gx, gx * xi, gx * eta, gy, gy * xi, gy * eta]
     }
 
     /// The predicted std (px) of the centre displacement (the larger of u and v) for image
@@ -330,20 +303,20 @@ impl RefSubset {
     /// The square subset of side `2 half + 1`, from precomputed pixel gradients.
     pub fn square_nodes(g: &NodeGradients, centre: [usize; 2], half: usize) -> Option<Self> {
         thread_local! {
-            static SQUARE: RefCell<Option<(usize, Offsets)>> = const { RefCell::new(None) };
+            static SQUARE: RefCell<Option<(usize, Arc<Shape>)>> = const { RefCell::new(None) };
         }
-        let offsets = SQUARE.with(|c| {
+        let shape = SQUARE.with(|c| {
             let mut c = c.borrow_mut();
             match &*c {
-                Some((h, o)) if *h == half => o.clone(),
+                Some((h, s)) if *h == half => Some(s.clone()),
                 _ => {
-                    let o: Arc<[[f64; 2]]> = square_offsets(half).into();
-                    *c = Some((half, o.clone()));
-                    o
+                    let s = Arc::new(Shape::new(square_offsets(half).into())?);
+                    *c = Some((half, s.clone()));
+                    Some(s)
                 }
             }
-        });
-        Self::from_nodes(g, centre, offsets)
+        })?;
+        Self::from_shape(g, centre, shape)
     }
 
     /// The square subset of side `2 half + 1`.
@@ -382,7 +355,7 @@ impl RefSubset {
             let (cx, cy) = (self.centre[0] + u, self.centre[1] + v);
             let (a11, a12, a21, a22) = (1.0 + ux, uy, vx, 1.0 + vy);
             let warp = |o: &[f64; 2]| (cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
-            let [lo, hi] = self.bounds;
+            let [lo, hi] = self.shape.bounds;
             let corners = [
                 [lo[0], lo[1]],
                 [hi[0], lo[1]],
@@ -439,7 +412,8 @@ impl RefSubset {
 
 impl RefSubset {
     /// Σg, Σg², Σ f g and Σ J g over the subset warped by `w = [cx, cy, a11, a12, a21, a22]`
-    /// (`x = cx + a11 ξ + a12 η`, `y = cy + a21 ξ + a22 η`).
+    /// (`x = cx + a11 ξ + a12 η`, `y = cy + a21 ξ + a22 η`); Σ J g as
+    /// `Σ (g f_x) (1, ξ, η)` and `Σ (g f_y) (1, ξ, η)`.
     #[inline(always)]
     fn pass(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         #[cfg(target_arch = "x86_64")]
@@ -452,6 +426,8 @@ impl RefSubset {
         self.pass_generic(g, w)
     }
 
+    /// [`RefSubset::pass`] four pixels at a time in AVX2 vectors (one pixel per lane), then the
+    /// remainder one by one.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
@@ -459,8 +435,8 @@ impl RefSubset {
         let [cx, cy, a11, a12, a21, a22] = w;
         let n = self.offsets.len();
         let n4 = n - n % 4;
-        let (xi, eta) = (self.xi.as_ptr(), self.eta.as_ptr());
-        let (f, jac) = (self.f.as_ptr(), self.jac.as_ptr());
+        let (xi, eta) = (self.shape.xi.as_ptr(), self.shape.eta.as_ptr());
+        let (f, gx, gy) = (self.f.as_ptr(), self.gx.as_ptr(), self.gy.as_ptr());
         let (vcx, vcy) = (_mm256_set1_pd(cx), _mm256_set1_pd(cy));
         let (v11, v12, v21, v22) = (
             _mm256_set1_pd(a11),
@@ -471,6 +447,7 @@ impl RefSubset {
         // Lane-wise sums: Σg, Σg², Σ f g, Σ J_a g.
         let mut acc = [_mm256_setzero_pd(); 9];
         for k in (0..n4).step_by(4) {
+            // In bounds: k + 3 < n4 ≤ n, the length of every array read.
             let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
             let x = _mm256_fmadd_pd(v11, e, _mm256_fmadd_pd(v12, h, vcx));
             let y = _mm256_fmadd_pd(v21, e, _mm256_fmadd_pd(v22, h, vcy));
@@ -478,9 +455,11 @@ impl RefSubset {
             acc[0] = _mm256_add_pd(acc[0], val);
             acc[1] = _mm256_fmadd_pd(val, val, acc[1]);
             acc[2] = _mm256_fmadd_pd(_mm256_loadu_pd(f.add(k)), val, acc[2]);
-            for a in 0..6 {
-                let j = _mm256_loadu_pd(jac.add(a * n + k));
-                acc[3 + a] = _mm256_fmadd_pd(j, val, acc[3 + a]);
+            for (c, grad) in [(3, gx), (6, gy)] {
+                let t = _mm256_mul_pd(val, _mm256_loadu_pd(grad.add(k)));
+                acc[c] = _mm256_add_pd(acc[c], t);
+                acc[c + 1] = _mm256_fmadd_pd(t, e, acc[c + 1]);
+                acc[c + 2] = _mm256_fmadd_pd(t, h, acc[c + 2]);
             }
         }
         let mut r = [0.0f64; 9];
@@ -492,28 +471,30 @@ impl RefSubset {
         self.pass_tail(g, w, n4, r)
     }
 
+    /// [`RefSubset::pass`] without explicit vectors: four pixels per step, accumulated
+    /// lane-wise; then the remainder one by one.
     #[inline(always)]
     fn pass_generic(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
-        // Four pixels per step, accumulated lane-wise; then the remainder one by one.
         let mut acc = [[0.0f64; 4]; 9];
         let n = self.offsets.len();
         let n4 = n - n % 4;
         for k in (0..n4).step_by(4) {
-            let o = &self.offsets[k..k + 4];
-            let x: [f64; 4] = std::array::from_fn(|l| cx + a11 * o[l][0] + a12 * o[l][1]);
-            let y: [f64; 4] = std::array::from_fn(|l| cy + a21 * o[l][0] + a22 * o[l][1]);
+            let (xi, eta) = (&self.shape.xi[k..k + 4], &self.shape.eta[k..k + 4]);
+            let x: [f64; 4] = std::array::from_fn(|l| cx + a11 * xi[l] + a12 * eta[l]);
+            let y: [f64; 4] = std::array::from_fn(|l| cy + a21 * xi[l] + a22 * eta[l]);
             let val = g.value4(x, y);
             let f = &self.f[k..k + 4];
+            let (gx, gy) = (&self.gx[k..k + 4], &self.gy[k..k + 4]);
             for l in 0..4 {
                 acc[0][l] += val[l];
                 acc[1][l] += val[l] * val[l];
                 acc[2][l] += f[l] * val[l];
-            }
-            for (a, row) in acc[3..].iter_mut().enumerate() {
-                let j = &self.jac[a * n + k..a * n + k + 4];
-                for l in 0..4 {
-                    row[l] += j[l] * val[l];
+                for (c, grad) in [(3, gx[l]), (6, gy[l])] {
+                    let t = val[l] * grad;
+                    acc[c][l] += t;
+                    acc[c + 1][l] += t * xi[l];
+                    acc[c + 2][l] += t * eta[l];
                 }
             }
         }
@@ -535,15 +516,14 @@ impl RefSubset {
         mut r: [f64; 9],
     ) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
-        let n = self.offsets.len();
-        for k in k0..n {
+        for k in k0..self.offsets.len() {
             let o = self.offsets[k];
             let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
             r[0] += val;
             r[1] += val * val;
             r[2] += self.f[k] * val;
-            for a in 0..6 {
-                r[3 + a] += self.jac[a * n + k] * val;
+            for (ra, j) in r[3..].iter_mut().zip(self.jacobian(k)) {
+                *ra += j * val;
             }
         }
         (r[0], r[1], r[2], [r[3], r[4], r[5], r[6], r[7], r[8]])
@@ -552,7 +532,7 @@ impl RefSubset {
 
 /// True if the CPU has AVX2 and FMA (checked once).
 #[cfg(target_arch = "x86_64")]
-fn avx2() -> bool {
+pub(crate) fn avx2() -> bool {
     static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *HAS.get_or_init(|| is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"))
 }
@@ -617,6 +597,70 @@ mod tests {
         );
         for (a, b) in sjg.iter().zip(&tjg) {
             assert!(close(*a, *b), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn subset_sums_match_direct_sums() {
+        let f = image(60, 50);
+        let fs = BSpline::new(&f);
+        let nodes = NodeGradients::new(&fs);
+        // A disc with a hole: rows of several runs and lengths not a multiple of 4.
+        let offsets: Vec<[f64; 2]> = (-6i64..=6)
+            .flat_map(|j| (-6i64..=6).map(move |i| [i as f64, j as f64]))
+            .filter(|o| (4.0..=40.0).contains(&(o[0] * o[0] + o[1] * o[1])))
+            .collect();
+        let c = [29, 23];
+        for sub in [
+            RefSubset::from_nodes(&nodes, c, offsets.clone()).expect("nodes"),
+            RefSubset::new(&fs, c, offsets.clone()).expect("spline"),
+        ] {
+            let n = offsets.len() as f64;
+            let vals: Vec<(f64, [f64; 2])> = offsets
+                .iter()
+                .map(|o| fs.value_gradient(c[0] as f64 + o[0], c[1] as f64 + o[1]))
+                .collect();
+            let mean = vals.iter().map(|v| v.0).sum::<f64>() / n;
+            let mut h = Matrix6::<f64>::zeros();
+            let (mut sj, mut sjf, mut sf2) = ([0.0; 6], [0.0; 6], 0.0);
+            for (k, (o, (v, g))) in offsets.iter().zip(&vals).enumerate() {
+                let j = [
+                    g[0],
+                    g[0] * o[0],
+                    g[0] * o[1],
+                    g[1],
+                    g[1] * o[0],
+                    g[1] * o[1],
+                ];
+                assert!((sub.f[k] - (v - mean)).abs() < 1e-9);
+                for a in 0..6 {
+                    sj[a] += j[a];
+                    sjf[a] += j[a] * (v - mean);
+                    for b in 0..6 {
+                        h[(a, b)] += j[a] * j[b];
+                    }
+                }
+                sf2 += (v - mean) * (v - mean);
+            }
+            let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-10 * scale;
+            let hmax = h.abs().max();
+            let hs = sub.hinv.expect("H regular").try_inverse().expect("inverse");
+            for a in 0..6 {
+                assert!(close(
+                    sub.sum_j[a],
+                    sj[a],
+                    1.0 + sj.iter().map(|x| x.abs()).sum::<f64>()
+                ));
+                assert!(close(
+                    sub.sum_jf[a],
+                    sjf[a],
+                    1.0 + sjf.iter().map(|x| x.abs()).sum::<f64>()
+                ));
+                for b in 0..6 {
+                    assert!((hs[(a, b)] - h[(a, b)]).abs() <= 1e-8 * hmax, "H[{a}][{b}]");
+                }
+            }
+            assert!(close(sub.norm_f, sf2.sqrt(), sf2.sqrt()));
         }
     }
 }

@@ -47,4 +47,5 @@ pub mod quality;
 pub mod render;
 pub mod run_field;
 pub mod speckle;
+mod subset_sums;
 pub mod synth_field;
