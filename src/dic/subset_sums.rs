@@ -9,10 +9,9 @@
 //!              μ ∈ {1, ξ, η, ξ², ξη, η²}
 //! ```
 //!
-//! The loops take four pixels at a time, lane-wise (`[f64; 4]` per quantity, which the
-//! compiler turns into vector instructions), then the rest one by one. On x86-64 with AVX2 + FMA
-//! (detected at run time) they are compiled for those and the products are fused multiply-adds;
-//! elsewhere the same code with separate multiplies and adds.
+//! On x86-64 with AVX2 + FMA (detected at run time) the sums are taken four pixels at a time,
+//! one per vector lane, in a few loops of at most 9 vector sums each (so they stay in
+//! registers), then the rest pixel by pixel; elsewhere pixel by pixel.
 
 /// The per-pixel data of a subset (equal lengths).
 pub(crate) struct Pixels<'a> {
@@ -33,142 +32,130 @@ pub(crate) struct Sums {
     pub sum_f2: f64,
 }
 
-/// `a b + c`: fused (one rounding) or as a multiply and an add.
-trait MulAdd {
-    fn mul_add(a: f64, b: f64, c: f64) -> f64;
-}
-struct Fused;
-impl MulAdd for Fused {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
-    }
-}
-struct Separate;
-impl MulAdd for Separate {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a * b + c
-    }
-}
-
 /// Centres `f` on its mean `mean` and returns the sums of the module docs.
 pub(crate) fn subset_sums(px: &Pixels, f: &mut [f64], mean: f64) -> Sums {
+    let n = f.len();
+    assert!(px.xi.len() == n && px.eta.len() == n && px.gx.len() == n && px.gy.len() == n);
     #[cfg(target_arch = "x86_64")]
     {
         if crate::dic::icgn::avx2() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+            // SAFETY: the CPU supports AVX2 and FMA (checked at run time); equal lengths
+            // checked above.
             return unsafe { sums_avx2(px, f, mean) };
         }
     }
-    sums::<Separate>(px, f, mean)
+    let mut s = Sums::default();
+    add_pixels(&mut s, px, f, mean, 0);
+    s
 }
 
+/// Adds pixels `k0..` one by one to the sums (centring their `f`).
+fn add_pixels(s: &mut Sums, px: &Pixels, f: &mut [f64], mean: f64, k0: usize) {
+    for (k, fk) in f.iter_mut().enumerate().skip(k0) {
+        let (xi, eta, gx, gy) = (px.xi[k], px.eta[k], px.gx[k], px.gy[k]);
+        let v = *fk - mean;
+        *fk = v;
+        s.sum_f += v;
+        s.sum_f2 += v * v;
+        let mono = [1.0, xi, eta, xi * xi, xi * eta, eta * eta];
+        for (c, g) in [(0, gx), (3, gy)] {
+            for (m, u) in mono[..3].iter().enumerate() {
+                s.sum_j[c + m] += g * u;
+                s.sum_jf[c + m] += g * v * u;
+            }
+        }
+        for (q, p) in s.moments.iter_mut().zip([gx * gx, gx * gy, gy * gy]) {
+            for (a, u) in q.iter_mut().zip(mono) {
+                *a += p * u;
+            }
+        }
+    }
+}
+
+/// [`subset_sums`] with AVX2 vectors (four pixels, one per lane), then the rest one by one.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; all slices have the length of `f`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn sums_avx2(px: &Pixels, f: &mut [f64], mean: f64) -> Sums {
-    sums::<Fused>(px, f, mean)
-}
-
-/// Lane-wise sum of four values.
-#[inline(always)]
-fn total(a: [f64; 4]) -> f64 {
-    (a[0] + a[1]) + (a[2] + a[3])
-}
-
-#[inline(always)]
-fn sums<M: MulAdd>(px: &Pixels, f: &mut [f64], mean: f64) -> Sums {
+    use std::arch::x86_64::*;
     let n = f.len();
-    assert!(px.xi.len() == n && px.eta.len() == n && px.gx.len() == n && px.gy.len() == n);
     let n4 = n - n % 4;
+    let (xi, eta, gx, gy) = (
+        px.xi.as_ptr(),
+        px.eta.as_ptr(),
+        px.gx.as_ptr(),
+        px.gy.as_ptr(),
+    );
+    let fp = f.as_mut_ptr();
+    let total = |a: __m256d| {
+        let mut l = [0.0f64; 4];
+        _mm256_storeu_pd(l.as_mut_ptr(), a);
+        (l[0] + l[1]) + (l[2] + l[3])
+    };
     let mut s = Sums::default();
-    // Pass 1: centring, Σ f, Σ f², Σ J, Σ J f (14 lane-wise sums).
-    {
-        let mut sf = [0.0f64; 4];
-        let mut sf2 = [0.0f64; 4];
-        let mut sj = [[0.0f64; 4]; 6];
-        let mut sjf = [[0.0f64; 4]; 6];
-        for k in (0..n4).step_by(4) {
-            let (xi, eta) = (&px.xi[k..k + 4], &px.eta[k..k + 4]);
-            let (gx, gy) = (&px.gx[k..k + 4], &px.gy[k..k + 4]);
-            let fk = &mut f[k..k + 4];
-            for l in 0..4 {
-                let v = fk[l] - mean;
-                fk[l] = v;
-                sf[l] += v;
-                sf2[l] = M::mul_add(v, v, sf2[l]);
-                for (c, g) in [(0, gx[l]), (3, gy[l])] {
-                    sj[c][l] += g;
-                    sj[c + 1][l] = M::mul_add(g, xi[l], sj[c + 1][l]);
-                    sj[c + 2][l] = M::mul_add(g, eta[l], sj[c + 2][l]);
-                }
-                for (c, g) in [(0, gx[l] * v), (3, gy[l] * v)] {
-                    sjf[c][l] += g;
-                    sjf[c + 1][l] = M::mul_add(g, xi[l], sjf[c + 1][l]);
-                    sjf[c + 2][l] = M::mul_add(g, eta[l], sjf[c + 2][l]);
-                }
-            }
-        }
-        s.sum_f = total(sf);
-        s.sum_f2 = total(sf2);
-        for a in 0..6 {
-            s.sum_j[a] = total(sj[a]);
-            s.sum_jf[a] = total(sjf[a]);
-        }
-        for (k, fk) in f.iter_mut().enumerate().skip(n4) {
-            let (xi, eta, gx, gy) = (px.xi[k], px.eta[k], px.gx[k], px.gy[k]);
-            let v = *fk - mean;
-            *fk = v;
-            s.sum_f += v;
-            s.sum_f2 += v * v;
-            for (c, g) in [(0, gx), (3, gy)] {
-                s.sum_j[c] += g;
-                s.sum_j[c + 1] += g * xi;
-                s.sum_j[c + 2] += g * eta;
-                s.sum_jf[c] += g * v;
-                s.sum_jf[c + 1] += g * v * xi;
-                s.sum_jf[c + 2] += g * v * eta;
-            }
+    // In bounds below: k + 3 < n4 ≤ n.
+    // Loop 1: f ← f − f̄; Σ f, Σ f², Σ f_x f (1, ξ, η), Σ f_y f (1, ξ, η).
+    let vm = _mm256_set1_pd(mean);
+    let mut a = [_mm256_setzero_pd(); 8];
+    for k in (0..n4).step_by(4) {
+        let v = _mm256_sub_pd(_mm256_loadu_pd(fp.add(k)), vm);
+        _mm256_storeu_pd(fp.add(k), v);
+        let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
+        a[0] = _mm256_add_pd(a[0], v);
+        a[1] = _mm256_fmadd_pd(v, v, a[1]);
+        for (c, g) in [(2, gx), (5, gy)] {
+            let t = _mm256_mul_pd(_mm256_loadu_pd(g.add(k)), v);
+            a[c] = _mm256_add_pd(a[c], t);
+            a[c + 1] = _mm256_fmadd_pd(t, e, a[c + 1]);
+            a[c + 2] = _mm256_fmadd_pd(t, h, a[c + 2]);
         }
     }
-    // Pass 2: the 18 Hessian moments.
-    {
-        let mut mom = [[[0.0f64; 4]; 6]; 3];
+    s.sum_f = total(a[0]);
+    s.sum_f2 = total(a[1]);
+    for m in 0..6 {
+        s.sum_jf[m] = total(a[2 + m]);
+    }
+    // Loop 2: Σ f_x (1, ξ, η), Σ f_y (1, ξ, η) and Σ P for P ∈ {f_x², f_x f_y, f_y²}.
+    let mut a = [_mm256_setzero_pd(); 9];
+    for k in (0..n4).step_by(4) {
+        let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
+        let (x, y) = (_mm256_loadu_pd(gx.add(k)), _mm256_loadu_pd(gy.add(k)));
+        for (c, g) in [(0, x), (3, y)] {
+            a[c] = _mm256_add_pd(a[c], g);
+            a[c + 1] = _mm256_fmadd_pd(g, e, a[c + 1]);
+            a[c + 2] = _mm256_fmadd_pd(g, h, a[c + 2]);
+        }
+        a[6] = _mm256_fmadd_pd(x, x, a[6]);
+        a[7] = _mm256_fmadd_pd(x, y, a[7]);
+        a[8] = _mm256_fmadd_pd(y, y, a[8]);
+    }
+    for (sj, am) in s.sum_j.iter_mut().zip(&a) {
+        *sj = total(*am);
+    }
+    for q in 0..3 {
+        s.moments[q][0] = total(a[6 + q]);
+    }
+    // Loops 3–5: Σ P (ξ, η, ξ², ξη, η²), one product P at a time.
+    for q in 0..3 {
+        let (u, w) = [(gx, gx), (gx, gy), (gy, gy)][q];
+        let mut a = [_mm256_setzero_pd(); 5];
         for k in (0..n4).step_by(4) {
-            let (xi, eta) = (&px.xi[k..k + 4], &px.eta[k..k + 4]);
-            let (gx, gy) = (&px.gx[k..k + 4], &px.gy[k..k + 4]);
-            for l in 0..4 {
-                let p = [gx[l] * gx[l], gx[l] * gy[l], gy[l] * gy[l]];
-                let mu = [
-                    xi[l],
-                    eta[l],
-                    xi[l] * xi[l],
-                    xi[l] * eta[l],
-                    eta[l] * eta[l],
-                ];
-                for (m, pq) in mom.iter_mut().zip(p) {
-                    m[0][l] += pq;
-                    for (mm, u) in m[1..].iter_mut().zip(mu) {
-                        mm[l] = M::mul_add(pq, u, mm[l]);
-                    }
-                }
-            }
+            let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
+            let p = _mm256_mul_pd(_mm256_loadu_pd(u.add(k)), _mm256_loadu_pd(w.add(k)));
+            let (pe, ph) = (_mm256_mul_pd(p, e), _mm256_mul_pd(p, h));
+            a[0] = _mm256_add_pd(a[0], pe);
+            a[1] = _mm256_add_pd(a[1], ph);
+            a[2] = _mm256_fmadd_pd(pe, e, a[2]);
+            a[3] = _mm256_fmadd_pd(pe, h, a[3]);
+            a[4] = _mm256_fmadd_pd(ph, h, a[4]);
         }
-        for (q, m) in s.moments.iter_mut().zip(&mom) {
-            for (a, b) in q.iter_mut().zip(m) {
-                *a = total(*b);
-            }
-        }
-        for k in n4..n {
-            let (xi, eta, gx, gy) = (px.xi[k], px.eta[k], px.gx[k], px.gy[k]);
-            let mu = [1.0, xi, eta, xi * xi, xi * eta, eta * eta];
-            for (q, pq) in s.moments.iter_mut().zip([gx * gx, gx * gy, gy * gy]) {
-                for (a, u) in q.iter_mut().zip(mu) {
-                    *a += pq * u;
-                }
-            }
+        for (mq, am) in s.moments[q][1..].iter_mut().zip(&a) {
+            *mq = total(*am);
         }
     }
+    add_pixels(&mut s, px, f, mean, n4);
     s
 }
 
@@ -177,7 +164,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fused_and_separate_sums_agree() {
+    fn vector_and_scalar_sums_agree() {
         let n = 23;
         let xi: Vec<f64> = (0..n).map(|k| (k % 5) as f64 - 2.0).collect();
         let eta: Vec<f64> = (0..n).map(|k| (k / 5) as f64 - 2.0).collect();
@@ -192,8 +179,9 @@ mod tests {
         };
         let mean = f.iter().sum::<f64>() / n as f64;
         let (mut fa, mut fb) = (f.clone(), f);
-        let a = sums::<Fused>(&px, &mut fa, mean);
-        let b = sums::<Separate>(&px, &mut fb, mean);
+        let a = subset_sums(&px, &mut fa, mean);
+        let mut b = Sums::default();
+        add_pixels(&mut b, &px, &mut fb, mean, 0);
         assert_eq!(fa, fb);
         let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + x.abs());
         assert!(close(a.sum_f, b.sum_f) && close(a.sum_f2, b.sum_f2));
