@@ -226,6 +226,12 @@ impl RefSubset {
         }
     }
 
+    /// Runs of pixels in consecutive columns of one row, `(first index, ξ, η, length)`, in
+    /// the order of `offsets`: pixels `k..k + length` are at `ξ..ξ + length` in row `η`.
+    pub fn runs(&self) -> &[(usize, i64, i64, usize)] {
+        &self.shape.runs
+    }
+
     /// Bounding box of the offsets `[min, max]`.
     pub fn bounds(&self) -> [[f64; 2]; 2] {
         self.shape.bounds
