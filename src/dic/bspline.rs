@@ -183,11 +183,9 @@ impl BSpline {
         s
     }
 
-    /// As [`BSpline::value`], without a call to `floor` (truncation of the padded, positive
-    /// coordinate) and with one bounds check per sample; the caller guarantees
-    /// [`BSpline::inside`]. The inner loop of IC-GN.
     /// [`BSpline::value_fast`] at four points at once (lane-wise, so the weights and the dot
-    /// products vectorise).
+    /// products vectorise); the IC-GN pass without AVX2 + FMA (with them:
+    /// `BSpline::value4_avx2`).
     #[inline(always)]
     pub fn value4(&self, x: [f64; 4], y: [f64; 4]) -> [f64; 4] {
         let st = self.stride;
@@ -214,6 +212,9 @@ impl BSpline {
         out
     }
 
+    /// As [`BSpline::value`], without a call to `floor` (truncation of the padded, positive
+    /// coordinate) and with one bounds check per sample; the caller guarantees
+    /// [`BSpline::inside`].
     #[inline(always)]
     pub fn value_fast(&self, x: f64, y: f64) -> f64 {
         // x + PAD ≥ 1.5 > 0 inside the image, so truncation is the floor.

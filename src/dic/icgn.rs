@@ -21,6 +21,10 @@
 //! image's B-spline at the warped positions. Converged when
 //! `√(Δu² + Δv² + h²(Δu_x² + Δu_y² + Δv_x² + Δv_y²)) < tol` (h the half subset size).
 //! Reported correlation: ZNCC = 1 − C/2.
+//!
+//! The once-per-subset sums (H, Σ J, Σ J (f − f̄)) are taken in `subset_sums`; each iteration
+//! is one pass over the warped subset (`RefSubset::pass`), on x86-64 with AVX2 + FMA with the
+//! four-point B-spline evaluation of `bspline_avx2`.
 
 use std::cell::RefCell;
 use std::sync::Arc;
