@@ -15,15 +15,15 @@
 use crate::dic::image_io::GreyImage;
 
 /// Padding of the coefficient image on each side (mirror extension).
-const PAD: usize = 2;
+pub(crate) const PAD: usize = 2;
 
 /// Cubic B-spline coefficients of an image, padded by 2 on each side.
 #[derive(Clone, Debug)]
 pub struct BSpline {
     pub width: usize,
     pub height: usize,
-    stride: usize,
-    c: Vec<f64>,
+    pub(crate) stride: usize,
+    pub(crate) c: Vec<f64>,
 }
 
 /// In-place cubic B-spline prefilter of one line (mirror boundaries).
@@ -183,11 +183,9 @@ impl BSpline {
         s
     }
 
-    /// As [`BSpline::value`], without a call to `floor` (truncation of the padded, positive
-    /// coordinate) and with one bounds check per sample; the caller guarantees
-    /// [`BSpline::inside`]. The inner loop of IC-GN.
     /// [`BSpline::value_fast`] at four points at once (lane-wise, so the weights and the dot
-    /// products vectorise).
+    /// products vectorise); the IC-GN pass without AVX2 + FMA (with them:
+    /// `BSpline::value4_avx2`).
     #[inline(always)]
     pub fn value4(&self, x: [f64; 4], y: [f64; 4]) -> [f64; 4] {
         let st = self.stride;
@@ -214,6 +212,9 @@ impl BSpline {
         out
     }
 
+    /// As [`BSpline::value`], without a call to `floor` (truncation of the padded, positive
+    /// coordinate) and with one bounds check per sample; the caller guarantees
+    /// [`BSpline::inside`].
     #[inline(always)]
     pub fn value_fast(&self, x: f64, y: f64) -> f64 {
         // x + PAD ≥ 1.5 > 0 inside the image, so truncation is the floor.
@@ -273,27 +274,43 @@ impl BSpline {
 }
 
 /// The interpolant's values and gradients at every pixel centre, computed once (subsets at a
-/// grid step smaller than their size share most pixels).
+/// grid step smaller than their size share most pixels). Row-major, one array per quantity (a
+/// row segment of a subset is one contiguous slice of each).
 #[derive(Clone, Debug)]
 pub struct NodeGradients {
     pub width: usize,
     pub height: usize,
-    /// (f, ∂f/∂x, ∂f/∂y) per pixel, row-major.
-    pub data: Vec<(f64, [f64; 2])>,
+    /// f per pixel.
+    pub value: Vec<f64>,
+    /// ∂f/∂x per pixel.
+    pub gx: Vec<f64>,
+    /// ∂f/∂y per pixel.
+    pub gy: Vec<f64>,
 }
 
 impl NodeGradients {
     pub fn new(s: &BSpline) -> Self {
         use rayon::prelude::*;
-        let w = s.width;
-        let data = (0..w * s.height)
-            .into_par_iter()
-            .map(|k| s.node_value_gradient(k % w, k / w))
-            .collect();
+        let (w, h) = (s.width, s.height);
+        let n = w * h;
+        let (mut value, mut gx, mut gy) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        value
+            .par_chunks_mut(w)
+            .zip(gx.par_chunks_mut(w))
+            .zip(gy.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(j, ((v, x), y))| {
+                for i in 0..w {
+                    let (f, g) = s.node_value_gradient(i, j);
+                    (v[i], x[i], y[i]) = (f, g[0], g[1]);
+                }
+            });
         NodeGradients {
             width: w,
-            height: s.height,
-            data,
+            height: h,
+            value,
+            gx,
+            gy,
         }
     }
 }
