@@ -12,8 +12,8 @@
 //! proposed fixes against the current code: the two halves of `Pattern::new` and a slot
 //! search per node pair instead of per dof pair (checked to give identical slots), element
 //! kernels with stack coordinates, `DofMap::check_supports`, and fill-reducing orderings
-//! through faer directly (AMD on the dof graph as now, AMD on the node graph, a geometric
-//! nested dissection) with 1 and 2 threads.
+//! through faer directly (faer's AMD on the dof graph, AMD on the node graph as
+//! `SparseSolver::new` now orders, a geometric nested dissection) with 1 and 2 threads.
 //!
 //! Meshes: the built-in generator with uniform cells (growth = 1, h_max = h_min), Q4 cells
 //! with the QM6 formulation (the default scene's), E = 7 GPa, ν = 0.25, plane stress,
@@ -481,8 +481,8 @@ fn experiments(h: f64) {
 }
 
 /// Fill-reducing orderings, timed through faer directly (what `SparseSolver::new` + `factor`
-/// do, with `SymmetricOrdering::Custom`): faer's AMD on the dof graph (as now), AMD on the
-/// node graph (¼ of the entries) expanded to dofs, and a geometric nested dissection of the
+/// do, with `SymmetricOrdering::Custom`): faer's AMD on the dof graph, AMD on the node graph
+/// (¼ of the entries) expanded to dofs (the order `SparseSolver::new` now uses), and a geometric nested dissection of the
 /// nodes (recursive median bisection along the longer side, one-sided vertex separators).
 fn ordering_experiment(model: &Model, threads: usize) -> Vec<(String, f64, f64, usize)> {
     use faer::dyn_stack::{MemBuffer, MemStack};
@@ -520,7 +520,7 @@ fn ordering_experiment(model: &Model, threads: usize) -> Vec<(String, f64, f64, 
     };
     let mut out = Vec::new();
     let (s, f, l) = factor(SymmetricOrdering::Amd);
-    out.push(("faer AMD on the dof graph (as now)".to_string(), s, f, l));
+    out.push(("faer AMD on the dof graph".to_string(), s, f, l));
 
     // Node graph of the nodes with a free dof.
     let t0 = Instant::now();
@@ -589,7 +589,7 @@ fn ordering_experiment(model: &Model, threads: usize) -> Vec<(String, f64, f64, 
         &fwd, &inv, n,
     )));
     out.push((
-        "faer AMD on the node graph, expanded".to_string(),
+        "faer AMD on the node graph, expanded (as SparseSolver::new)".to_string(),
         t_amd + s,
         f,
         l,

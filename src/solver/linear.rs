@@ -55,8 +55,10 @@ pub struct SparseSolver {
     method: Option<Method>,
 }
 
-/// Matrices with fewer unknowns are factored and solved on one thread.
-pub const SEQUENTIAL_BELOW: usize = 500_000;
+/// Below this many unknowns the sparse Cholesky factorization and its solves use one thread:
+/// up to the largest mesh measured (1 M dofs) a second thread never made them faster (see
+/// `with_ordering`).
+pub const SEQUENTIAL_BELOW: usize = 2_000_000;
 
 /// faer's high-level solvers read one global parallelism setting; fpz passes it explicitly to
 /// the low-level calls and sets the global one to match, so both agree.
@@ -166,9 +168,9 @@ impl SparseSolver {
     ) -> Result<Self> {
         let par = parallelism(threads);
         // faer parallelizes a supernodal factorization inside its dense blocks only; on 2D
-        // meshes those are small, and below SEQUENTIAL_BELOW unknowns the second thread
-        // slowed the factorization down (measured: 52 k dofs 0.11 s alone, 0.24 s with two
-        // threads; 204 k 0.41 s / 0.74 s; 1 M 7.1 s / 7.2 s).
+        // meshes those are small, and up to the largest mesh measured the second thread never
+        // made it faster (52 k dofs 0.11 s alone, 0.24 s with two threads; 204 k 0.41 / 0.74 s;
+        // 1 M half model 7.1 / 7.2 s, full beam 3.3 / 4.9 s).
         let par = if pattern.nrows() < SEQUENTIAL_BELOW {
             Par::Seq
         } else {
