@@ -31,7 +31,8 @@ enum Command {
         /// Output directory.
         #[arg(short, long, default_value = "out")]
         out: PathBuf,
-        /// Threads for assembly and factorization (default: all cores).
+        /// Threads for assembly, element kernels and the dense interface work (default: all
+        /// cores); the sparse factorization uses one below 2 M unknowns.
         #[arg(long)]
         threads: Option<usize>,
         /// Continue the stopped run in OUT from its last converged step (OUT/checkpoint.bin).

@@ -219,7 +219,8 @@ pub struct AnalysisSpec {
     pub displacement: Option<DisplacementControl>,
     #[serde(default = "auto")]
     pub solver: Solver,
-    /// Threads for assembly and factorization (0 = all cores).
+    /// Threads for assembly, element kernels and the dense interface work (0 = all cores); the
+    /// sparse factorization uses one below 2 M unknowns, where a second was never faster.
     #[serde(default)]
     pub threads: usize,
 }
