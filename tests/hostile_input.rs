@@ -553,3 +553,31 @@ fn absurd_generator_sizes_are_refused_before_allocating() {
     assert!(e.to_string().contains("h_min"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(1));
 }
+
+/// TEST GOAL: a zlib-compressed `.vtu` whose block header declares a 4 GB block for a few
+/// bytes of data is refused with an error naming the array (vtkio would allocate the declared
+/// size first; the failed allocation aborts the process).
+/// REFERENCE: the VTK XML compressed-array header [nb][nu][np][nc…]; zlib expands ≤ 1032:1.
+#[test]
+fn a_vtu_declaring_an_impossible_uncompressed_size_is_refused() {
+    use base64::Engine;
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let header: Vec<u8> = [2u32, u32::MAX, 24, 6, 6]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let payload = format!(
+        "{}{}",
+        b64.encode(header),
+        b64.encode([0x78u8, 0x9c, 3, 0, 0, 0, 0, 1, 0, 0, 0, 0])
+    );
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid><Piece NumberOfPoints=\"1\" NumberOfCells=\"0\"><Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"binary\">\n{payload}\n</DataArray>\n</Points></Piece></UnstructuredGrid></VTKFile>\n"
+    );
+    let err = fpz::mesh::vtk::read_bytes(Path::new("huge.vtu"), text.as_bytes()).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("huge.vtu") && msg.contains("DataArray \"Points\""),
+        "{msg}"
+    );
+}

@@ -103,6 +103,8 @@ fn no_panic<T>(f: impl FnOnce() -> T) -> std::result::Result<T, String> {
 
 fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Vtk> {
     let file = path.display();
+    // A corrupt compressed-array header would make vtkio's allocation abort the process.
+    crate::mesh::vtk_guard::check(bytes).map_err(|m| Error::input(format!("{file}: {m}")))?;
     let r = no_panic(|| -> std::result::Result<Vtk, String> {
         let xml = vtkio::xml::VTKFile::parse(bytes).map_err(|e| e.to_string())?;
         Vtk::try_from(xml).map_err(|e| e.to_string())
