@@ -555,8 +555,8 @@ fn absurd_generator_sizes_are_refused_before_allocating() {
 }
 
 /// TEST GOAL: a zlib-compressed `.vtu` whose block header declares a 4 GB block for a few
-/// bytes of data is refused with an error naming the array (vtkio would allocate the declared
-/// size first; the failed allocation aborts the process).
+/// bytes of data is refused by both VTK readers with an error naming the array (vtkio would
+/// allocate the declared size first; the failed allocation aborts the process).
 /// REFERENCE: the VTK XML compressed-array header [nb][nu][np][nc…]; zlib expands ≤ 1032:1.
 #[test]
 fn a_vtu_declaring_an_impossible_uncompressed_size_is_refused() {
@@ -574,10 +574,19 @@ fn a_vtu_declaring_an_impossible_uncompressed_size_is_refused() {
     let text = format!(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid><Piece NumberOfPoints=\"1\" NumberOfCells=\"0\"><Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"binary\">\n{payload}\n</DataArray>\n</Points></Piece></UnstructuredGrid></VTKFile>\n"
     );
-    let err = fpz::mesh::vtk::read_bytes(Path::new("huge.vtu"), text.as_bytes()).unwrap_err();
-    let msg = err.to_string();
-    assert!(
-        msg.contains("huge.vtu") && msg.contains("DataArray \"Points\""),
-        "{msg}"
-    );
+    // As a mesh, and as a measured field (`fpz compare --measured`, `fpz dic` output).
+    let p = Path::new("huge.vtu");
+    for err in [
+        fpz::mesh::vtk::read_bytes(p, text.as_bytes()).unwrap_err(),
+        match fpz::post::run_dir::vtk_arrays(p, text.as_bytes()) {
+            Err(e) => e,
+            Ok(_) => panic!("vtk_arrays read it"),
+        },
+    ] {
+        let msg = err.to_string();
+        assert!(
+            msg.contains("huge.vtu") && msg.contains("DataArray \"Points\""),
+            "{msg}"
+        );
+    }
 }

@@ -201,6 +201,10 @@ pub fn vtk_arrays(path: &Path, bytes: &[u8]) -> Result<VtkArrays> {
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(bytes.len());
     let xml = bytes[start..].starts_with(b"<") || bytes[start..].starts_with(b"\xEF\xBB\xBF<");
+    if xml {
+        // A corrupt compressed-array header would make vtkio's allocation abort the process.
+        crate::mesh::vtk_guard::check(bytes).map_err(|m| Error::input(format!("{file}: {m}")))?;
+    }
     let parsed = catch_unwind(AssertUnwindSafe(|| -> std::result::Result<Vtk, String> {
         if xml {
             let x = vtkio::xml::VTKFile::parse(bytes).map_err(|e| e.to_string())?;
