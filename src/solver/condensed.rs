@@ -48,12 +48,14 @@ pub struct Condensed {
     /// has used it.
     solver: Arc<SparseSolver>,
     k0: Option<Vec<f64>>,
-    /// Free-dof index of each interface unknown, and free dof → position in I.
+    /// Free-dof index of each interface unknown, and each interface cell's 8 dofs as
+    /// positions in I (NONE where not in I).
     dofs: Vec<usize>,
-    local: Vec<usize>,
-    /// The reference load q, x = K₀⁻¹ q (whole field) and q̃ = A₀ x_I.
+    positions: Vec<[usize; 8]>,
+    /// The reference load q, x = K₀⁻¹ q (whole field), its interface part x_I, q̃ = A₀ x_I.
     q: Functional,
     x_q: Vec<f64>,
+    x_i: Vec<f64>,
     q_tilde: Vec<f64>,
     reduced: Vec<Reduced>,
     /// The elastic tangent of every interface cell (K_e by cells).
@@ -117,12 +119,16 @@ impl Condensed {
             lambda: dot(&q, &x_q) - dot(&q_tilde, &x_i),
             key: q.clone(),
         }];
+        let positions = (0..model.interfaces.len())
+            .map(|i| cell_positions(model, &local, i))
+            .collect();
         Ok(Condensed {
             solver: Arc::new(solver),
             k0: Some(values),
             dofs,
-            local,
+            positions,
             x_q,
+            x_i,
             q_tilde,
             reduced,
             q,
@@ -208,12 +214,11 @@ impl Condensed {
         let n = self.x_q.len();
         let mut y: Vec<f64> = new.iter().flat_map(|f| f.iter().copied()).collect();
         self.solver.solve_in_place(&mut y, new.len())?;
-        let x_i = self.interface_part(&self.x_q);
         for (k, func) in new.into_iter().enumerate() {
             let mut tilde = vec![0.0; self.dofs.len()];
             self.low_rank
                 .apply_a0(&self.interface_part(&y[k * n..(k + 1) * n]), &mut tilde);
-            let lambda = dot(func, &self.x_q) - dot(&tilde, &x_i);
+            let lambda = dot(func, &self.x_q) - dot(&tilde, &self.x_i);
             self.reduced.push(Reduced {
                 key: func.clone(),
                 non_zeros: non_zeros(func),
@@ -234,10 +239,9 @@ impl Condensed {
     }
 
     /// K_e u_I (cell by cell).
-    fn k_e_times(&self, model: &Model, u_i: &[f64], out: &mut [f64]) {
+    fn k_e_times(&self, u_i: &[f64], out: &mut [f64]) {
         out.iter_mut().for_each(|v| *v = 0.0);
-        for (i, ke) in self.k_elastic.iter().enumerate() {
-            let loc = cell_positions(model, &self.local, i);
+        for (ke, loc) in self.k_elastic.iter().zip(&self.positions) {
             for a in 0..8 {
                 if loc[a] == NONE {
                     continue;
@@ -257,11 +261,11 @@ impl Condensed {
     }
 
     /// ½ uᵀK_bulk u of a pending state: ½ (λ qᵀu − f_cohᵀu_I), f_coh = K_e u_I + g.
-    pub fn bulk_energy(&mut self, model: &Model, s: &State) -> Result<f64> {
+    pub fn bulk_energy(&mut self, s: &State) -> Result<f64> {
         let g = s.pending.as_ref().expect("a pending state");
         let u_i = self.interface_part(&s.u);
         let mut f_coh = vec![0.0; u_i.len()];
-        self.k_e_times(model, &u_i, &mut f_coh);
+        self.k_e_times(&u_i, &mut f_coh);
         f_coh.iter_mut().zip(g).for_each(|(f, g)| *f += g);
         let qu = self.functional(&self.q.clone(), s)?;
         Ok(0.5 * (s.lambda * qu - dot(&f_coh, &u_i)))
@@ -315,7 +319,7 @@ impl Condensed {
             vec![0.0; ni],
             vec![0.0; ni],
         );
-        let x_i = self.interface_part(&self.x_q);
+        let x_i = &self.x_i;
         let mut rhs = Mat::<f64>::zeros(ni, 2);
         let mut delta: Vec<(Direction, Direction, f64)> = Vec::new();
         let q_norm = dot(&self.q_tilde, &self.q_tilde).sqrt();
@@ -330,7 +334,7 @@ impl Condensed {
             // The tangent change K_coh − K_e, entry by entry on interface positions: only the
             // points that left the elastic state contribute.
             delta.clear();
-            let (k_elastic, local) = (&self.k_elastic, &self.local);
+            let (k_elastic, positions) = (&self.k_elastic, &self.positions);
             let lobatto = model.rule == InterfaceRule::Lobatto;
             let mut add = |i: usize, k: &[[f64; 8]; 8]| {
                 let ke = &k_elastic[i];
@@ -341,13 +345,7 @@ impl Condensed {
                     }
                 }
                 let scale = ke.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-                tangent_change(
-                    &dk,
-                    &cell_positions(model, local, i),
-                    lobatto,
-                    scale,
-                    &mut delta,
-                );
+                tangent_change(&dk, &positions[i], lobatto, scale, &mut delta);
             };
             let sums = model.cohesive(&self.u_full, &c.history, &mut self.f_free, Some(&mut add));
             for (k, &e) in self.dofs.iter().enumerate() {
@@ -355,7 +353,7 @@ impl Condensed {
             }
             // r_I = S u_I + f_coh − λ q̃ = A₀ (u_I − λ x_I) + g,  g = f_coh − K_e u_I (the
             // second form keeps round-off at the size of the forces, not of A₀ u_I).
-            self.k_e_times(model, &u_i, &mut keu);
+            self.k_e_times(&u_i, &mut keu);
             for k in 0..ni {
                 v[k] = u_i[k] - lambda * x_i[k];
             }
@@ -403,7 +401,7 @@ impl Condensed {
             }
             // A₀⁻¹q̃ = x_I, and A₀⁻¹(−r) = −(v + A₀⁻¹g) = −(v + Zγ) when g = Vγ on the jump
             // directions of Δ (g vanishes at the elastic points): no triangular solves.
-            let known = known_inverse(&delta, &g, &x_i, &v);
+            let known = known_inverse(&delta, &g, x_i, &v);
             if !self.low_rank.solve(&delta, &mut rhs, known.as_ref()) {
                 return Err(Error::Numerical("the condensed tangent is singular".into()));
             }

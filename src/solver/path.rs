@@ -118,7 +118,7 @@ impl Corrector {
     /// [`elastic_energy`], also of a pending state.
     fn elastic_energy(&mut self, model: &Model, s: &State) -> Result<f64> {
         match (&mut self.condensed, &s.pending) {
-            (Some(cs), Some(_)) => Ok(cs.bulk_energy(model, s)? + s.stored_interface),
+            (Some(cs), Some(_)) => Ok(cs.bulk_energy(s)? + s.stored_interface),
             _ => Ok(elastic_energy(model, s)),
         }
     }
