@@ -33,7 +33,7 @@ pub enum Constraint {
 }
 
 /// A converged (or committed) state.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct State {
     /// Free-dof displacements.
     pub u: Vec<f64>,

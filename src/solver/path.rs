@@ -211,16 +211,16 @@ struct Position {
 }
 
 impl Position {
-    fn cursor(&self, committed: &State, previous: &Option<State>) -> Cursor {
+    fn cursor(&self, committed: State, previous: Option<State>) -> Cursor {
         Cursor {
-            committed: committed.clone(),
+            committed,
             rec: self.rec.clone(),
             control: self.control,
             step_size: self.step_size,
             min_step: self.min_step,
             max_step: self.max_step,
             peak: self.peak,
-            previous: previous.clone(),
+            previous,
             steps: self.steps,
             newton_iterations: self.newton_iterations,
             cutbacks: self.cutbacks,
@@ -528,7 +528,7 @@ pub fn run_resumable(
                     newton_iterations: stats.newton_iterations,
                     cutbacks: stats.cutbacks,
                 };
-                let cursor = || at.cursor(&committed, &previous);
+                let cursor = || at.cursor(committed.clone(), previous.clone());
                 record(&rec, &committed, Some(&cursor), corrector)?;
                 position = Some(at);
                 // Stop criteria.
@@ -584,10 +584,6 @@ pub fn run_resumable(
     if stats.steps >= spec.max_steps && stats.status == Status::Completed(String::new()) {
         stats.status = Status::Completed(format!("reached max_steps = {}", spec.max_steps));
     }
-    stats.cursor = position.map(|at| Cursor {
-        committed,
-        previous,
-        ..at.cursor(&State::default(), &None)
-    });
+    stats.cursor = position.map(|at| at.cursor(committed, previous));
     Ok(stats)
 }
