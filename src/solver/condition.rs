@@ -4,8 +4,8 @@
 //!
 //! Math: K₀ is symmetric positive definite (supports remove the rigid-body modes), so
 //! κ₂(K₀) = λ_max / λ_min. λ_max by power iteration x ← K₀x/‖K₀x‖ (Rayleigh quotient
-//! xᵀK₀x, cheap products); λ_min by subspace iteration on K₀⁻¹ with a block of 4 vectors on
-//! one factorization (a block solve costs about one single solve: the factor is read once).
+//! xᵀK₀x, cheap products); λ_min by subspace iteration on K₀⁻¹ with a block of `BLOCK`
+//! vectors on one factorization (a block solve costs about one single solve: the factor is read once).
 //! Both estimates approach their eigenvalue from inside the spectrum (λ_max from below,
 //! λ_min from above), so the ratio is a lower bound of κ₂ that is typically within a small
 //! factor; deterministic start vectors. The ratio of the extreme diagonal entries
@@ -28,7 +28,7 @@ pub struct ConditionEstimate {
     pub diagonal_ratio: f64,
     /// Power iterations for λ_max.
     pub iterations: usize,
-    /// Block solves (subspace iteration, 4 vectors) for λ_min.
+    /// Block solves (subspace iteration, `BLOCK` vectors) for λ_min.
     pub inverse_block_solves: usize,
 }
 
