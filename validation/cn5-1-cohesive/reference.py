@@ -169,7 +169,6 @@ def run(mesh_path, law, dcmod, stop_fraction=0.2, max_steps=5000, verbose=True,
     lig_f = np.searchsorted(free, dof_lig)  # positions of ligament ux dofs among free dofs
     i_na = [node_at(p, S / 2, H / 2), node_at(p, 0.0, H / 2)]
     t_condense = time.perf_counter()
-    recover = (lambda y: y)  # state vector -> free dofs (identity for the default solver)
     if condensed:
         kd = 2 * law.kn * w * B  # undamaged springs on the ligament x-dofs
         m = len(lig_f)
@@ -197,6 +196,9 @@ def run(mesh_path, law, dcmod, stop_fraction=0.2, max_steps=5000, verbose=True,
             rhs = y[0] * qf
             rhs[lig_f] += y[1:]
             return solve0(rhs)
+    else:
+        def recover(y):  # state vector -> free dofs (identity for the default solver)
+            return y
     t_condense = time.perf_counter() - t_condense
 
     kappa = np.zeros(len(lig))
