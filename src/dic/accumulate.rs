@@ -16,6 +16,7 @@
 //! `F = I + ∇total`. A total is `ok` while every link is: a point whose previous total failed
 //! keeps that status, one with no accepted corner takes the status of the nearest corner.
 
+use crate::dic::icgn::recentre;
 use crate::dic::propagate::{DicField, DicPoint};
 use crate::dic::quality::Status;
 
@@ -54,16 +55,7 @@ pub fn increment_at(inc: &DicField, x: [f64; 2]) -> Result<([f64; 6], f64, u32),
         // Bilinear weights are ≥ 0 inside the cell; outside (extrapolation) clamp them to a
         // tiny positive floor so a corner still contributes its affine prediction.
         let w = (wx.clamp(0.0, 1.0) * wy.clamp(0.0, 1.0)).max(1e-12);
-        let (dx, dy) = (x[0] - c.x, x[1] - c.y);
-        let q = &c.p;
-        let pred = [
-            q[0] + q[1] * dx + q[2] * dy,
-            q[1],
-            q[2],
-            q[3] + q[4] * dx + q[5] * dy,
-            q[4],
-            q[5],
-        ];
+        let pred = recentre(c.p, [x[0] - c.x, x[1] - c.y]);
         for (s, v) in sum.iter_mut().zip(pred) {
             *s += w * v;
         }

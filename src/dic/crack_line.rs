@@ -35,7 +35,7 @@
 //! Gauss–Newton projection), to tell that bias from noise.
 
 use crate::dic::bspline::BSpline;
-use crate::dic::icgn::RefSubset;
+use crate::dic::icgn::{recentre, RefSubset};
 use crate::dic::propagate::DicField;
 use crate::dic::quality::{QualityGate, Status};
 use crate::dic::synth_field::DisplacementField;
@@ -240,11 +240,8 @@ pub fn opening_profile(
                 }
                 zmin = zmin.min(r.zncc);
                 var_gain += 2.0 * reg.sub.variance_factor(&reg.e_open);
-                let (dx, dy) = (p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]);
-                sides[si] = [
-                    r.p[0] + r.p[1] * dx + r.p[2] * dy,
-                    r.p[3] + r.p[4] * dx + r.p[5] * dy,
-                ];
+                let q = recentre(r.p, [p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]]);
+                sides[si] = [q[0], q[3]];
             }
             st.zncc = zmin;
             st.noise_gain = var_gain.sqrt();

@@ -555,6 +555,20 @@ pub fn square_offsets(half: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The affine warp `p` re-centred at the offset `d` from its centre: the same displacement
+/// field, `u(c + d + ξ) = u + u_x (d_x + ξ) + u_y (d_y + η)` (likewise v).
+pub fn recentre(p: [f64; 6], d: [f64; 2]) -> [f64; 6] {
+    let [dx, dy] = d;
+    [
+        p[0] + p[1] * dx + p[2] * dy,
+        p[1],
+        p[2],
+        p[3] + p[4] * dx + p[5] * dy,
+        p[4],
+        p[5],
+    ]
+}
+
 /// W(p) ∘ W(Δp)⁻¹ as parameters.
 pub fn compose_inverse(p: [f64; 6], dp: [f64; 6]) -> [f64; 6] {
     // W(Δp) = [a b tx; c d ty]; its inverse: M⁻¹ and −M⁻¹ t.

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use crate::dic::bspline::{BSpline, NodeGradients};
 use crate::dic::fft_search::fft_zncc_search;
-use crate::dic::icgn::RefSubset;
+use crate::dic::icgn::{recentre, RefSubset};
 use crate::dic::image_io::GreyImage;
 use crate::dic::peak_fit::fast_match;
 use crate::dic::quality::{normalised_median_residual, QualityGate, Status};
@@ -394,16 +394,7 @@ impl Ctx<'_> {
                     continue;
                 }
                 attempts[nk] += 1;
-                let (dx, dy) = (grid.pts[nk].x - src.x, grid.pts[nk].y - src.y);
-                let p = src.p;
-                let p0 = [
-                    p[0] + p[1] * dx + p[2] * dy,
-                    p[1],
-                    p[2],
-                    p[3] + p[4] * dx + p[5] * dy,
-                    p[4],
-                    p[5],
-                ];
+                let p0 = recentre(src.p, [grid.pts[nk].x - src.x, grid.pts[nk].y - src.y]);
                 let r = self.measure(grid.pts[nk].x, grid.pts[nk].y, p0, false);
                 grid.pts[nk] = r;
                 if r.status == Status::Ok {
