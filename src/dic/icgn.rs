@@ -80,6 +80,16 @@ impl Shape {
     fn len(&self) -> usize {
         self.offsets.len()
     }
+
+    /// True if every pixel of the shape centred at `c` lies in a `width × height` image (the
+    /// bounding box does).
+    fn fits(&self, c: [f64; 2], width: usize, height: usize) -> bool {
+        let [lo, hi] = self.bounds;
+        c[0] + lo[0] >= 0.0
+            && c[1] + lo[1] >= 0.0
+            && c[0] + hi[0] <= (width - 1) as f64
+            && c[1] + hi[1] <= (height - 1) as f64
+    }
 }
 
 /// A prepared reference subset.
@@ -131,6 +141,9 @@ impl RefSubset {
     ) -> Option<Self> {
         let shape = Arc::new(Shape::new(offsets.into())?);
         let c = [centre[0] as f64, centre[1] as f64];
+        if !shape.fits(c, f.width, f.height) {
+            return None;
+        }
         let n = shape.len();
         let (mut v, mut gx, mut gy) = (
             Vec::with_capacity(n),
@@ -138,11 +151,7 @@ impl RefSubset {
             Vec::with_capacity(n),
         );
         for o in shape.offsets.iter() {
-            let (x, y) = (c[0] + o[0], c[1] + o[1]);
-            if x < 0.0 || y < 0.0 || x > (f.width - 1) as f64 || y > (f.height - 1) as f64 {
-                return None;
-            }
-            let (fv, g) = f.value_gradient(x, y);
+            let (fv, g) = f.value_gradient(c[0] + o[0], c[1] + o[1]);
             v.push(fv);
             gx.push(g[0]);
             gy.push(g[1]);
@@ -162,13 +171,7 @@ impl RefSubset {
     /// [`RefSubset::from_nodes`] of a prepared shape: the node data is copied run by run.
     fn from_shape(g: &NodeGradients, centre: [usize; 2], shape: Arc<Shape>) -> Option<Self> {
         let c = [centre[0] as f64, centre[1] as f64];
-        // Every pixel is inside the image if the bounding box is.
-        let [lo, hi] = shape.bounds;
-        if c[0] + lo[0] < 0.0
-            || c[1] + lo[1] < 0.0
-            || c[0] + hi[0] > (g.width - 1) as f64
-            || c[1] + hi[1] > (g.height - 1) as f64
-        {
+        if !shape.fits(c, g.width, g.height) {
             return None;
         }
         let n = shape.len();
