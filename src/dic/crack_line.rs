@@ -309,7 +309,7 @@ pub fn mean_noise_gain(fs: &BSpline, line: &CrackLine, s: &SplitSettings, which:
             let Some(c) = reg.sub.sensitivities(&reg.e_open) else {
                 return f64::NAN;
             };
-            for (o, ck) in reg.sub.offsets.iter().zip(c) {
+            for (o, ck) in reg.sub.offsets().iter().zip(c) {
                 let (x, y) = (reg.sub.centre[0] + o[0], reg.sub.centre[1] + o[1]);
                 acc[y as usize * w + x as usize] += side * ck / k;
             }

@@ -97,8 +97,6 @@ impl Shape {
 pub struct RefSubset {
     /// Centre `c` (a pixel centre).
     pub centre: [f64; 2],
-    /// Integer offsets ξ of the subset's pixels (shared between subsets of one shape).
-    pub offsets: Arc<[[f64; 2]]>,
     /// f − f̄ at each pixel.
     pub f: Vec<f64>,
     /// Δf = √Σ(f − f̄)².
@@ -218,7 +216,6 @@ impl RefSubset {
             .max(1.0);
         RefSubset {
             centre: c,
-            offsets: shape.offsets.clone(),
             f,
             norm_f,
             rms_gradient,
@@ -231,6 +228,11 @@ impl RefSubset {
             sum_f: s.sum_f,
             hinv: h.try_inverse(),
         }
+    }
+
+    /// Integer offsets ξ of the subset's pixels (shared between subsets of one shape).
+    pub fn offsets(&self) -> &[[f64; 2]] {
+        &self.shape.offsets
     }
 
     /// Runs of pixels in consecutive columns of one row, `(first index, ξ, η, length)`, in
@@ -264,7 +266,7 @@ impl RefSubset {
     pub fn project(&self, u: impl Fn([f64; 2]) -> [f64; 2]) -> Option<[f64; 6]> {
         let hinv = self.hinv?;
         let mut b = Vector6::<f64>::zeros();
-        for (k, o) in self.offsets.iter().enumerate() {
+        for (k, o) in self.offsets().iter().enumerate() {
             let d = u([self.centre[0] + o[0], self.centre[1] + o[1]]);
             let j = self.jacobian(k);
             let s = j[0] * d[0] + j[3] * d[1];
@@ -284,7 +286,7 @@ impl RefSubset {
         let hinv = self.hinv?;
         let w = hinv * Vector6::from_column_slice(e);
         Some(
-            (0..self.offsets.len())
+            (0..self.shape.len())
                 .map(|k| {
                     let j = self.jacobian(k);
                     (0..6).map(|a| w[a] * j[a]).sum()
@@ -360,7 +362,7 @@ impl RefSubset {
         if self.norm_f <= 0.0 {
             return out;
         }
-        let n = self.offsets.len() as f64;
+        let n = self.shape.len() as f64;
         let nf2 = self.norm_f * self.norm_f;
         for it in 1..=max_iter {
             let [u, ux, uy, v, vx, vy] = p;
@@ -446,7 +448,7 @@ impl RefSubset {
     unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         use std::arch::x86_64::*;
         let [cx, cy, a11, a12, a21, a22] = w;
-        let n = self.offsets.len();
+        let n = self.shape.len();
         let n4 = n - n % 4;
         let (xi, eta) = (self.shape.xi.as_ptr(), self.shape.eta.as_ptr());
         let (f, gx, gy) = (self.f.as_ptr(), self.gx.as_ptr(), self.gy.as_ptr());
@@ -490,7 +492,7 @@ impl RefSubset {
     fn pass_generic(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
         let mut acc = [[0.0f64; 4]; 9];
-        let n = self.offsets.len();
+        let n = self.shape.len();
         let n4 = n - n % 4;
         for k in (0..n4).step_by(4) {
             let (xi, eta) = (&self.shape.xi[k..k + 4], &self.shape.eta[k..k + 4]);
@@ -529,8 +531,8 @@ impl RefSubset {
         mut r: [f64; 9],
     ) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
-        for k in k0..self.offsets.len() {
-            let o = self.offsets[k];
+        for k in k0..self.shape.len() {
+            let o = self.offsets()[k];
             let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
             r[0] += val;
             r[1] += val * val;

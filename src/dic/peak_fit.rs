@@ -32,7 +32,7 @@ pub fn zncc_at(s: &RefSubset, g: &GreyImage, d: [i64; 2]) -> Option<f64> {
         s2 += b;
         sfg += c;
     }
-    let n = s.offsets.len() as f64;
+    let n = s.offsets().len() as f64;
     let var = s2 - s1 * s1 / n;
     if var <= 0.0 || s.norm_f <= 0.0 {
         return None;
