@@ -109,19 +109,8 @@ fn value_weights(t: f64) -> [f64; 4] {
 /// [`value_weights`] of four fractional positions, weight-major: `w[m][lane]`.
 #[inline(always)]
 fn lane_weights(t: [f64; 4]) -> [[f64; 4]; 4] {
-    const S: f64 = 1.0 / 6.0;
-    let mut w = [[0.0; 4]; 4];
-    for l in 0..4 {
-        let t1 = t[l];
-        let t2 = t1 * t1;
-        let t3 = t2 * t1;
-        let u = 1.0 - t1;
-        w[0][l] = u * u * u * S;
-        w[1][l] = 0.5 * t3 - t2 + 4.0 * S;
-        w[2][l] = -0.5 * t3 + 0.5 * (t2 + t1) + S;
-        w[3][l] = t3 * S;
-    }
-    w
+    let w = t.map(value_weights);
+    std::array::from_fn(|m| std::array::from_fn(|l| w[l][m]))
 }
 
 impl BSpline {
