@@ -166,9 +166,7 @@ impl<'a> Sampler<'a> {
             }
             interface = Some((xc, plus_sign));
         }
-        let grid = Grid::new(mesh, &bulk, lo, hi);
-        let pad = 1e-9 * scale;
-        let bbox = mesh
+        let mut bbox: Vec<[f64; 4]> = mesh
             .cells
             .iter()
             .map(|cell| {
@@ -187,9 +185,14 @@ impl<'a> Sampler<'a> {
                         b[3].max(q[1]),
                     ];
                 }
-                [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad]
+                b
             })
             .collect();
+        let grid = Grid::new(&bbox, &bulk, lo, hi);
+        let pad = 1e-9 * scale;
+        for b in &mut bbox {
+            *b = [b[0] - pad, b[1] - pad, b[2] + pad, b[3] + pad];
+        }
         Ok(Sampler {
             mesh,
             bulk,
@@ -340,7 +343,9 @@ fn quad_weights(x: &[[f64; 2]], p: [f64; 2], tol: f64) -> Option<[f64; 4]> {
 }
 
 impl Grid {
-    fn new(mesh: &Mesh, bulk: &[usize], lo: [f64; 2], hi: [f64; 2]) -> Self {
+    /// The grid over `[lo, hi]` holding the cells `bulk`, binned by their bounding boxes
+    /// `bbox` (`[x0, y0, x1, y1]` per cell of the mesh).
+    fn new(bbox: &[[f64; 4]], bulk: &[usize], lo: [f64; 2], hi: [f64; 2]) -> Self {
         let n = (bulk.len() as f64).sqrt().ceil().max(1.0) as usize;
         let (w, h) = ((hi[0] - lo[0]).max(1e-12), (hi[1] - lo[1]).max(1e-12));
         let aspect = (w / h).sqrt();
@@ -350,17 +355,11 @@ impl Grid {
         let mut cells = vec![Vec::new(); nx * ny];
         let pad = 1e-9 * w.max(h);
         for &c in bulk {
-            let (mut a, mut b) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-            for &k in &mesh.cells[c].nodes {
-                for d in 0..2 {
-                    a[d] = a[d].min(mesh.nodes[k][d]);
-                    b[d] = b[d].max(mesh.nodes[k][d]);
-                }
-            }
+            let [x0, y0, x1, y1] = bbox[c];
             let ix = |x: f64| (((x - lo[0]) / dx).floor().max(0.0) as usize).min(nx - 1);
             let iy = |y: f64| (((y - lo[1]) / dy).floor().max(0.0) as usize).min(ny - 1);
-            for j in iy(a[1] - pad)..=iy(b[1] + pad) {
-                for i in ix(a[0] - pad)..=ix(b[0] + pad) {
+            for j in iy(y0 - pad)..=iy(y1 + pad) {
+                for i in ix(x0 - pad)..=ix(x1 + pad) {
                     cells[j * nx + i].push(c);
                 }
             }
