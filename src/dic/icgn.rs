@@ -336,14 +336,7 @@ impl RefSubset {
 
     /// The square subset of side `2 half + 1`.
     pub fn square(f: &BSpline, centre: [usize; 2], half: usize) -> Option<Self> {
-        let h = half as i64;
-        let mut offsets = Vec::with_capacity((2 * half + 1).pow(2));
-        for j in -h..=h {
-            for i in -h..=h {
-                offsets.push([i as f64, j as f64]);
-            }
-        }
-        Self::new(f, centre, offsets)
+        Self::new(f, centre, square_offsets(half))
     }
 
     /// IC-GN from the initial guess `p0`.
