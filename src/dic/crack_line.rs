@@ -35,7 +35,7 @@
 //! Gauss–Newton projection), to tell that bias from noise.
 
 use crate::dic::bspline::BSpline;
-use crate::dic::icgn::RefSubset;
+use crate::dic::icgn::{recentre, RefSubset};
 use crate::dic::propagate::DicField;
 use crate::dic::quality::{QualityGate, Status};
 use crate::dic::synth_field::DisplacementField;
@@ -240,11 +240,8 @@ pub fn opening_profile(
                 }
                 zmin = zmin.min(r.zncc);
                 var_gain += 2.0 * reg.sub.variance_factor(&reg.e_open);
-                let (dx, dy) = (p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]);
-                sides[si] = [
-                    r.p[0] + r.p[1] * dx + r.p[2] * dy,
-                    r.p[3] + r.p[4] * dx + r.p[5] * dy,
-                ];
+                let q = recentre(r.p, [p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]]);
+                sides[si] = [q[0], q[3]];
             }
             st.zncc = zmin;
             st.noise_gain = var_gain.sqrt();
@@ -312,7 +309,7 @@ pub fn mean_noise_gain(fs: &BSpline, line: &CrackLine, s: &SplitSettings, which:
             let Some(c) = reg.sub.sensitivities(&reg.e_open) else {
                 return f64::NAN;
             };
-            for (o, ck) in reg.sub.offsets.iter().zip(c) {
+            for (o, ck) in reg.sub.offsets().iter().zip(c) {
                 let (x, y) = (reg.sub.centre[0] + o[0], reg.sub.centre[1] + o[1]);
                 acc[y as usize * w + x as usize] += side * ck / k;
             }

@@ -80,6 +80,16 @@ impl Shape {
     fn len(&self) -> usize {
         self.offsets.len()
     }
+
+    /// True if every pixel of the shape centred at `c` lies in a `width × height` image (the
+    /// bounding box does).
+    fn fits(&self, c: [f64; 2], width: usize, height: usize) -> bool {
+        let [lo, hi] = self.bounds;
+        c[0] + lo[0] >= 0.0
+            && c[1] + lo[1] >= 0.0
+            && c[0] + hi[0] <= (width - 1) as f64
+            && c[1] + hi[1] <= (height - 1) as f64
+    }
 }
 
 /// A prepared reference subset.
@@ -87,8 +97,6 @@ impl Shape {
 pub struct RefSubset {
     /// Centre `c` (a pixel centre).
     pub centre: [f64; 2],
-    /// Integer offsets ξ of the subset's pixels (shared between subsets of one shape).
-    pub offsets: Arc<[[f64; 2]]>,
     /// f − f̄ at each pixel.
     pub f: Vec<f64>,
     /// Δf = √Σ(f − f̄)².
@@ -131,6 +139,9 @@ impl RefSubset {
     ) -> Option<Self> {
         let shape = Arc::new(Shape::new(offsets.into())?);
         let c = [centre[0] as f64, centre[1] as f64];
+        if !shape.fits(c, f.width, f.height) {
+            return None;
+        }
         let n = shape.len();
         let (mut v, mut gx, mut gy) = (
             Vec::with_capacity(n),
@@ -138,11 +149,7 @@ impl RefSubset {
             Vec::with_capacity(n),
         );
         for o in shape.offsets.iter() {
-            let (x, y) = (c[0] + o[0], c[1] + o[1]);
-            if x < 0.0 || y < 0.0 || x > (f.width - 1) as f64 || y > (f.height - 1) as f64 {
-                return None;
-            }
-            let (fv, g) = f.value_gradient(x, y);
+            let (fv, g) = f.value_gradient(c[0] + o[0], c[1] + o[1]);
             v.push(fv);
             gx.push(g[0]);
             gy.push(g[1]);
@@ -162,13 +169,7 @@ impl RefSubset {
     /// [`RefSubset::from_nodes`] of a prepared shape: the node data is copied run by run.
     fn from_shape(g: &NodeGradients, centre: [usize; 2], shape: Arc<Shape>) -> Option<Self> {
         let c = [centre[0] as f64, centre[1] as f64];
-        // Every pixel is inside the image if the bounding box is.
-        let [lo, hi] = shape.bounds;
-        if c[0] + lo[0] < 0.0
-            || c[1] + lo[1] < 0.0
-            || c[0] + hi[0] > (g.width - 1) as f64
-            || c[1] + hi[1] > (g.height - 1) as f64
-        {
+        if !shape.fits(c, g.width, g.height) {
             return None;
         }
         let n = shape.len();
@@ -215,7 +216,6 @@ impl RefSubset {
             .max(1.0);
         RefSubset {
             centre: c,
-            offsets: shape.offsets.clone(),
             f,
             norm_f,
             rms_gradient,
@@ -228,6 +228,11 @@ impl RefSubset {
             sum_f: s.sum_f,
             hinv: h.try_inverse(),
         }
+    }
+
+    /// Integer offsets ξ of the subset's pixels (shared between subsets of one shape).
+    pub fn offsets(&self) -> &[[f64; 2]] {
+        &self.shape.offsets
     }
 
     /// Runs of pixels in consecutive columns of one row, `(first index, ξ, η, length)`, in
@@ -261,7 +266,7 @@ impl RefSubset {
     pub fn project(&self, u: impl Fn([f64; 2]) -> [f64; 2]) -> Option<[f64; 6]> {
         let hinv = self.hinv?;
         let mut b = Vector6::<f64>::zeros();
-        for (k, o) in self.offsets.iter().enumerate() {
+        for (k, o) in self.offsets().iter().enumerate() {
             let d = u([self.centre[0] + o[0], self.centre[1] + o[1]]);
             let j = self.jacobian(k);
             let s = j[0] * d[0] + j[3] * d[1];
@@ -281,7 +286,7 @@ impl RefSubset {
         let hinv = self.hinv?;
         let w = hinv * Vector6::from_column_slice(e);
         Some(
-            (0..self.offsets.len())
+            (0..self.shape.len())
                 .map(|k| {
                     let j = self.jacobian(k);
                     (0..6).map(|a| w[a] * j[a]).sum()
@@ -331,14 +336,7 @@ impl RefSubset {
 
     /// The square subset of side `2 half + 1`.
     pub fn square(f: &BSpline, centre: [usize; 2], half: usize) -> Option<Self> {
-        let h = half as i64;
-        let mut offsets = Vec::with_capacity((2 * half + 1).pow(2));
-        for j in -h..=h {
-            for i in -h..=h {
-                offsets.push([i as f64, j as f64]);
-            }
-        }
-        Self::new(f, centre, offsets)
+        Self::new(f, centre, square_offsets(half))
     }
 
     /// IC-GN from the initial guess `p0`.
@@ -357,7 +355,7 @@ impl RefSubset {
         if self.norm_f <= 0.0 {
             return out;
         }
-        let n = self.offsets.len() as f64;
+        let n = self.shape.len() as f64;
         let nf2 = self.norm_f * self.norm_f;
         for it in 1..=max_iter {
             let [u, ux, uy, v, vx, vy] = p;
@@ -443,7 +441,7 @@ impl RefSubset {
     unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         use std::arch::x86_64::*;
         let [cx, cy, a11, a12, a21, a22] = w;
-        let n = self.offsets.len();
+        let n = self.shape.len();
         let n4 = n - n % 4;
         let (xi, eta) = (self.shape.xi.as_ptr(), self.shape.eta.as_ptr());
         let (f, gx, gy) = (self.f.as_ptr(), self.gx.as_ptr(), self.gy.as_ptr());
@@ -487,7 +485,7 @@ impl RefSubset {
     fn pass_generic(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
         let mut acc = [[0.0f64; 4]; 9];
-        let n = self.offsets.len();
+        let n = self.shape.len();
         let n4 = n - n % 4;
         for k in (0..n4).step_by(4) {
             let (xi, eta) = (&self.shape.xi[k..k + 4], &self.shape.eta[k..k + 4]);
@@ -526,8 +524,8 @@ impl RefSubset {
         mut r: [f64; 9],
     ) -> (f64, f64, f64, [f64; 6]) {
         let [cx, cy, a11, a12, a21, a22] = w;
-        for k in k0..self.offsets.len() {
-            let o = self.offsets[k];
+        for k in k0..self.shape.len() {
+            let o = self.offsets()[k];
             let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
             r[0] += val;
             r[1] += val * val;
@@ -553,6 +551,20 @@ pub fn square_offsets(half: usize) -> Vec<[f64; 2]> {
     (-h..=h)
         .flat_map(|j| (-h..=h).map(move |i| [i as f64, j as f64]))
         .collect()
+}
+
+/// The affine warp `p` re-centred at the offset `d` from its centre: the same displacement
+/// field, `u(c + d + ξ) = u + u_x (d_x + ξ) + u_y (d_y + η)` (likewise v).
+pub fn recentre(p: [f64; 6], d: [f64; 2]) -> [f64; 6] {
+    let [dx, dy] = d;
+    [
+        p[0] + p[1] * dx + p[2] * dy,
+        p[1],
+        p[2],
+        p[3] + p[4] * dx + p[5] * dy,
+        p[4],
+        p[5],
+    ]
 }
 
 /// W(p) ∘ W(Δp)⁻¹ as parameters.
