@@ -12,14 +12,19 @@
 //!   around the crack (columns 183–216) so no accepted subset straddles the crack (the grid points
 //!   there are `masked`). Compare: zero → step:N, `--rigid`, every measured row a line.
 //!
-//! REFERENCES: σ = 9 mpx, the per-component std of a 31 px subset at 1 % noise
-//!   (tests/dic_translation.rs: 7.5–8.8 mpx); the model field is the one the renderer used, so at
-//!   the right step RMS(DIC − model) ≈ σ (bound 1.3 σ). Wrong step (20, 28 instead of 24): the
-//!   two crack faces move relative to each other by the change of the opening (≈ 6 µm ≈ 200 mpx);
-//!   one rigid motion cannot absorb that, so RMS ≥ 4 σ. Scaled field (×1.1): the non-rigid part
-//!   (opening ≈ 1 px) grows 10 %, RMS ≥ 3 σ, and the measured openings are 1.1 × the model's
-//!   (mean ratio within 0.03). Opening at the right step: every line within 4 standard errors
-//!   (compare's `jump_std_error_mm`) + 2 σ of the model's exact face opening.
+//! REFERENCES: σ, the DIC noise std per point, predicted from the reference image: the RMS over
+//!   the accepted points of `RefSubset::noise_std` (Gauss–Newton error propagation of 1 % image
+//!   noise through each 31 px subset, σ √(2 max([H⁻¹]_uu, [H⁻¹]_vv)); ≈ 7.6 mpx here). The model
+//!   field is the one the renderer used, so at the right step RMS(DIC − model) ≈ σ (bound 1.3 σ).
+//!   Wrong step (20, 28 instead of 24): the two crack faces move relative to each other by the
+//!   change of the opening (≈ 6 µm ≈ 200 mpx); one rigid motion cannot absorb that, so RMS ≥ 4 σ.
+//!   Scaled field (×1.1): the non-rigid part (opening ≈ 1 px) grows 10 %, RMS ≥ 3 σ, and the
+//!   measured openings are 1.1 × the model's (mean ratio within 0.03). Opening at the right step:
+//!   the measured opening of each line against the same line fits applied to the model's own
+//!   values at the accepted points (so the estimator's bias cancels), with σ_jump the std of a
+//!   side's straight-line fit extrapolated to the crack (var = σ² aᵀρa, ρ the pixels shared by
+//!   neighbouring subsets, both sides added): worst ≤ 4.5 σ_jump, RMS ≤ 1.6 σ_jump,
+//!   |mean| ≤ σ_jump.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -38,8 +43,8 @@ const MM_PER_PX: f64 = 0.03;
 const W: usize = 400;
 const H: usize = 300;
 const CENTRE: [f64; 2] = [0.0, 9.0];
-/// DIC noise std per component at 1 % noise, 31 px subsets (px).
-const SIGMA_PX: f64 = 9e-3;
+/// Image noise: 1 % of the 8-bit range, as `fpz dic synth --noise 0.01` renders it.
+const NOISE: f64 = 0.01;
 const STEP: usize = 24;
 
 fn fpz(cwd: &Path, args: &[&str]) -> String {
@@ -92,7 +97,7 @@ fn measure(d: &Path, step: usize, scale: f64, tag: &str) -> PathBuf {
             "--height",
             &H.to_string(),
             "--noise",
-            "0.01",
+            &NOISE.to_string(),
             "--ref",
             &r,
             "--cur",
@@ -151,6 +156,26 @@ fn compare(d: &Path, csv: &Path, model: Option<&Path>, step: usize, tag: &str) -
     fpz(d, &args);
     serde_json::from_str(&std::fs::read_to_string(d.join(out).join("compare.json")).unwrap())
         .unwrap()
+}
+
+/// The predicted DIC noise std (px) at the accepted points of a DIC CSV: the RMS of each
+/// 31 px reference subset's `noise_std` for the rendered image noise.
+fn predicted_sigma_px(reference: &Path, csv: &Path) -> f64 {
+    use fpz::dic::bspline::{BSpline, NodeGradients};
+    let f = fpz::dic::image_io::read_grey(reference).unwrap();
+    let nodes = NodeGradients::new(&BSpline::new(&f));
+    let text = std::fs::read_to_string(csv).unwrap();
+    let var: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.ends_with(",ok"))
+        .map(|l| {
+            let c: Vec<usize> = l.split(',').take(2).map(|v| v.parse().unwrap()).collect();
+            let sub = fpz::dic::icgn::RefSubset::square_nodes(&nodes, [c[0], c[1]], 15).unwrap();
+            sub.noise_std(NOISE * f.max_value).powi(2)
+        })
+        .collect();
+    (var.iter().sum::<f64>() / var.len() as f64).sqrt()
 }
 
 /// The (x_mm, y_mm) of the accepted points of a DIC CSV.
@@ -245,7 +270,7 @@ fn compare_reads_fpz_dic_output_and_detects_wrong_steps() {
     // Right step: only the DIC noise remains. MODEL: the model's own values at the accepted
     // points, so the jump estimator's bias on this field (line fits across the element edge at
     // x = ±1 mm) is known.
-    let sigma = SIGMA_PX;
+    let sigma = predicted_sigma_px(&d.join("true_r.png"), &csv);
     let model = model_at_points(&d, &csv, STEP);
     let r = compare(&d, &csv, Some(&model), STEP, "right");
     let src = &r["sources"][0];
@@ -269,9 +294,12 @@ fn compare_reads_fpz_dic_output_and_detects_wrong_steps() {
     let (open, open_model) = (openings(&r, 0), openings(&r, 1));
     assert_eq!(open.len(), open_model.len());
     assert!(open.len() >= 25, "{} lines with an opening", open.len());
-    // Predicted std of a measured opening for white noise σ per point: each side's straight
-    // line fit over the points 0 < |x| ≤ 2 mm (the jump band) extrapolated to x = 0,
-    // var α = σ² (1/n + x̄²/Sxx), both sides added.
+    // Predicted std of a measured opening: each side's straight-line fit over the points
+    // 0 < |x| ≤ 2 mm (the jump band) extrapolated to x = 0, α = Σ a_k u_k with the least-squares
+    // weights a_k = 1/n − x̄ (x_k − x̄)/Sxx, so var α = σ² Σ_kl a_k a_l ρ_kl. Neighbouring points
+    // share pixels of their 31 px subsets: ρ_kl = max(0, 1 − |x_k − x_l| / 31 px), the shared
+    // fraction (points of a row differ in x only). The two sides share none (the masked strip
+    // is 33 px wide); their variances add.
     let row_y = open[open.len() / 2][0];
     let xs: Vec<f64> = csv_points(&csv)
         .into_iter()
@@ -282,7 +310,15 @@ fn compare_reads_fpz_dic_output_and_detects_wrong_steps() {
         let n = x.len() as f64;
         let m = x.iter().sum::<f64>() / n;
         let sxx = x.iter().map(|v| (v - m).powi(2)).sum::<f64>();
-        1.0 / n + m * m / sxx
+        let a: Vec<f64> = x.iter().map(|v| 1.0 / n - m * (v - m) / sxx).collect();
+        let rho = |d_mm: f64| (1.0 - d_mm.abs() / (31.0 * MM_PER_PX)).max(0.0);
+        let mut var = 0.0;
+        for (ak, xk) in a.iter().zip(&x) {
+            for (al, xl) in a.iter().zip(&x) {
+                var += ak * al * rho(xk - xl);
+            }
+        }
+        var
     };
     let sigma_jump = sigma
         * MM_PER_PX
