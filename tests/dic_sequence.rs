@@ -12,7 +12,8 @@
 //!   --incremental`, 31 px subsets, 10 px step.
 //!
 //! REFERENCES: the analytic u_k (ground truth). Error budget of a total: each link adds its
-//!   IC-GN error (noise-free 16-bit: ≈ 1 mpx std, tests/dic_translation.rs) and the affine
+//!   IC-GN error (noise-free 16-bit: ≈ 1 mpx std as measured — an observed figure, not a
+//!   prediction; tests/dic_translation.rs asserts ≤ 2 mpx on 8-bit images) and the affine
 //!   subset's bias on the quadratic term (a_k × mean of (Y − Y_c)² over the subset, ≈ 80 a_k ≈
 //!   0.5 k mpx); the blend of the corners' affine predictions is exact for the affine part. So
 //!   RMS ≤ 3 mpx and |mean| ≤ 2 mpx for every k. The naive sum at fixed grid points misses
