@@ -1,18 +1,13 @@
-//! Sparse assembly: the pattern of the free-dof matrix is built once from the cell
-//! connectivity; every cell gets the list of value slots its local matrix scatters into, so
-//! assembling is a scatter-add with no search and no allocation:
-//! K = Σ_e Lₑᵀ Kₑ Lₑ (Lₑ the gather from global free dofs to the cell's local dofs).
+//! The sparsity pattern of the free-dof matrix, built once from the cell connectivity; every
+//! cell gets the list of value slots its local matrix scatters into, so assembling is a
+//! scatter-add with no search and no allocation.
 
+use super::cell_dofs;
 use crate::dofs::{DofMap, FIXED};
 use crate::mesh::Mesh;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 
 const NO_SLOT: u32 = u32::MAX;
-
-/// Global dofs of a cell in local order [n0x, n0y, n1x, n1y, …].
-pub fn cell_dofs(nodes: &[usize]) -> impl Iterator<Item = usize> + '_ {
-    nodes.iter().flat_map(|&n| [2 * n, 2 * n + 1])
-}
 
 /// The free-dof sparsity pattern (both triangles, sorted rows) and the scatter slots.
 pub struct Pattern {
