@@ -15,6 +15,12 @@ use crate::material::elastic::Elastic;
 use crate::mesh::{interface, CellKind, Mesh};
 use crate::scene::{MeshSpec, Scene};
 use rayon::prelude::*;
+use symmetry::{fold_mirror, mirror};
+
+mod probes;
+pub(crate) mod symmetry;
+
+pub use probes::Probes;
 
 /// A continuum cell with its formulation and material.
 #[derive(Clone, Debug)]
@@ -46,18 +52,6 @@ pub struct CohesiveSums {
     pub symmetric: bool,
 }
 
-/// Named measurement points resolved to node lists (empty when absent from the mesh).
-#[derive(Clone, Debug, Default)]
-pub struct Probes {
-    pub cmod: Option<[Vec<usize>; 2]>,
-    pub load_point: Option<Vec<usize>>,
-    pub supports: Option<[Vec<usize>; 2]>,
-    pub mid_na: Option<Vec<usize>>,
-    pub supports_na: Option<[Vec<usize>; 2]>,
-    /// Reaction groups: name → nodes.
-    pub reaction_groups: Vec<(String, Vec<usize>)>,
-}
-
 pub struct Model {
     pub mesh: Mesh,
     pub dofs: DofMap,
@@ -84,7 +78,7 @@ pub struct Model {
     pub probes: Probes,
 }
 
-fn group_nodes(mesh: &Mesh, name: &str, what: &str) -> Result<Vec<usize>> {
+pub(super) fn group_nodes(mesh: &Mesh, name: &str, what: &str) -> Result<Vec<usize>> {
     mesh.group_nodes(name).ok_or_else(|| {
         Error::input(format!(
             "{what}: unknown group '{name}'; the mesh has: {}",
@@ -343,94 +337,6 @@ impl Model {
         r
     }
 
-    /// Element dof values of an interface cell from the full displacement vector (on a
-    /// symmetry plane the plus face is the mirror image of the minus face).
-    pub fn interface_dofs(&self, i: usize, u_full: &[f64]) -> [f64; 8] {
-        let nodes = &self.mesh.cells[self.interfaces[i].cell].nodes;
-        let mut ue = [0.0; 8];
-        for (k, d) in cell_dofs(nodes).enumerate() {
-            ue[k] = u_full[d];
-        }
-        if self.symmetry {
-            let m = mirror(self.interfaces[i].geometry.normal);
-            for k in 0..2 {
-                let (x, y) = (ue[2 * k], ue[2 * k + 1]);
-                ue[4 + 2 * k] = m[0][0] * x + m[0][1] * y;
-                ue[5 + 2 * k] = m[1][0] * x + m[1][1] * y;
-            }
-        }
-        ue
-    }
-
-    /// The full displacement vector, with mirrored plus faces on a symmetry plane.
-    pub fn expand(&self, u: &[f64], u_full: &mut [f64]) {
-        self.dofs.expand(u, u_full);
-        self.mirror_plus_faces(u_full);
-    }
-
-    /// On a half model, the plus face of every interface cell is the mirror image of its minus
-    /// face: u⁺ = M u⁻.
-    fn mirror_plus_faces(&self, u_full: &mut [f64]) {
-        if !self.symmetry {
-            return;
-        }
-        for ic in &self.interfaces {
-            let m = mirror(ic.geometry.normal);
-            let n = &self.mesh.cells[ic.cell].nodes;
-            for k in 0..2 {
-                let (x, y) = (u_full[2 * n[k]], u_full[2 * n[k] + 1]);
-                u_full[2 * n[2 + k]] = m[0][0] * x + m[0][1] * y;
-                u_full[2 * n[2 + k] + 1] = m[1][0] * x + m[1][1] * y;
-            }
-        }
-    }
-
-    /// [`Model::expand`] on the nodes of the interface cells only (all that `cohesive`
-    /// reads), for solvers whose unknowns are the interface dofs.
-    pub fn expand_interface(&self, u: &[f64], u_full: &mut [f64]) {
-        for ic in &self.interfaces {
-            for d in cell_dofs(&self.mesh.cells[ic.cell].nodes) {
-                let e = self.dofs.eq[d];
-                u_full[d] = if e == FIXED {
-                    self.dofs.prescribed[d]
-                } else {
-                    u[e]
-                };
-            }
-        }
-        self.mirror_plus_faces(u_full);
-    }
-
-    /// The gradient g on the free dofs of the linear functional Σ w·u_full[2·node + comp]
-    /// over `terms` (node, comp, w), so that gᵀu = the functional of `expand(u)` when the
-    /// prescribed values are zero; a mirrored node of a half model counts through its partner
-    /// (u⁺ = M u⁻).
-    pub fn functional_gradient(&self, terms: &[(usize, usize, f64)]) -> Vec<f64> {
-        let mut partner = std::collections::HashMap::new();
-        if self.symmetry {
-            for ic in &self.interfaces {
-                let n = &self.mesh.cells[ic.cell].nodes;
-                for k in 0..2 {
-                    partner.insert(n[2 + k], (n[k], mirror(ic.geometry.normal)));
-                }
-            }
-        }
-        let mut g = vec![0.0; self.dofs.n_free];
-        let mut add = |node: usize, comp: usize, w: f64| {
-            let e = self.dofs.eq[2 * node + comp];
-            if e != FIXED {
-                g[e] += w;
-            }
-        };
-        for &(node, comp, w) in terms {
-            match partner.get(&node) {
-                Some(&(p, m)) => (0..2).for_each(|c| add(p, c, w * m[comp][c])),
-                None => add(node, comp, w),
-            }
-        }
-        g
-    }
-
     /// Cohesive forces added into `f_free` for the full displacement `u_full` and the
     /// committed histories; when `tangent` is given it receives each interface cell's 8×8
     /// tangent (cell index in `interfaces`, local dof order of `cell_dofs`).
@@ -502,70 +408,6 @@ impl Model {
         sums
     }
 
-    /// Mean displacement component of a node list.
-    pub fn mean(&self, nodes: &[usize], comp: usize, u_full: &[f64]) -> f64 {
-        nodes.iter().map(|&n| u_full[2 * n + comp]).sum::<f64>() / nodes.len() as f64
-    }
-
-    /// CMOD = mean u_x(right mouth) − mean u_x(left mouth); on a half model (no left mouth)
-    /// the left mouth is the mirror image: CMOD = 2 u_x(right mouth).
-    pub fn cmod(&self, u_full: &[f64]) -> Option<f64> {
-        self.probes.cmod.as_ref().map(|[l, r]| {
-            let left = if l.is_empty() {
-                -self.mean(r, 0, u_full)
-            } else {
-                self.mean(l, 0, u_full)
-            };
-            self.mean(r, 0, u_full) - left
-        })
-    }
-
-    /// Load-point deflection relative to the supports (positive down).
-    pub fn deflection(&self, u_full: &[f64]) -> Option<f64> {
-        let (lp, [s1, s2]) = (
-            self.probes.load_point.as_ref()?,
-            self.probes.supports.as_ref()?,
-        );
-        Some(0.5 * (self.mean(s1, 1, u_full) + self.mean(s2, 1, u_full)) - self.mean(lp, 1, u_full))
-    }
-
-    /// Mid-span neutral-axis deflection relative to the neutral axis above the supports.
-    pub fn deflection_na(&self, u_full: &[f64]) -> Option<f64> {
-        let (m, [s1, s2]) = (
-            self.probes.mid_na.as_ref()?,
-            self.probes.supports_na.as_ref()?,
-        );
-        Some(0.5 * (self.mean(s1, 1, u_full) + self.mean(s2, 1, u_full)) - self.mean(m, 1, u_full))
-    }
-
-    /// The CMOD as a linear functional c·u_free (its gradient on the free dofs).
-    pub fn cmod_gradient(&self) -> Option<Vec<f64>> {
-        let [l, r] = self.probes.cmod.as_ref()?;
-        let mut terms = Vec::new();
-        let sides: &[(&Vec<usize>, f64)] = if l.is_empty() {
-            &[(r, 2.0)]
-        } else {
-            &[(l, -1.0), (r, 1.0)]
-        };
-        for &(nodes, sign) in sides {
-            terms.extend(nodes.iter().map(|&n| (n, 0, sign / nodes.len() as f64)));
-        }
-        Some(self.functional_gradient(&terms))
-    }
-
-    /// The load-point deflection ([`Model::deflection`]) as a linear functional d·u_free.
-    pub fn deflection_gradient(&self) -> Option<Vec<f64>> {
-        let (lp, [s1, s2]) = (
-            self.probes.load_point.as_ref()?,
-            self.probes.supports.as_ref()?,
-        );
-        let mut terms = Vec::new();
-        for (nodes, w) in [(s1, 0.5), (s2, 0.5), (lp, -1.0)] {
-            terms.extend(nodes.iter().map(|&n| (n, 1, w / nodes.len() as f64)));
-        }
-        Some(self.functional_gradient(&terms))
-    }
-
     /// Element size along the interface (mean cell length), mm.
     pub fn interface_h(&self) -> Option<f64> {
         if self.interfaces.is_empty() {
@@ -579,83 +421,4 @@ impl Model {
                 / self.interfaces.len() as f64,
         )
     }
-}
-
-impl Probes {
-    fn resolve(mesh: &Mesh, scene: &Scene, symmetry: bool) -> Result<Probes> {
-        let m = &scene.measure;
-        let get = |n: &str| mesh.group_nodes(n).filter(|v| !v.is_empty());
-        // A pair of groups; on a half model one side may be absent (its mirror stands in).
-        let pair = |p: &[String; 2]| match (get(&p[0]), get(&p[1])) {
-            (Some(a), Some(b)) => Some([a, b]),
-            (None, Some(b)) if symmetry => Some([b.clone(), b]),
-            (Some(a), None) if symmetry => Some([a.clone(), a]),
-            _ => None,
-        };
-        let cmod = match (get(&m.cmod[0]), get(&m.cmod[1])) {
-            (Some(a), Some(b)) => Some([a, b]),
-            (None, Some(b)) if symmetry => Some([Vec::new(), b]),
-            _ => None,
-        };
-        let mut reaction_groups = Vec::new();
-        for s in &scene.supports {
-            if !reaction_groups
-                .iter()
-                .any(|(n, _): &(String, Vec<usize>)| n == &s.group)
-            {
-                reaction_groups.push((s.group.clone(), group_nodes(mesh, &s.group, "support")?));
-            }
-        }
-        Ok(Probes {
-            cmod,
-            load_point: get(&m.load_point),
-            supports: pair(&m.supports),
-            mid_na: get(&m.mid_na),
-            supports_na: pair(&m.supports_na),
-            reaction_groups,
-        })
-    }
-}
-
-/// Reflection about a line with unit normal n: M = I − 2 n nᵀ.
-fn mirror(n: [f64; 2]) -> [[f64; 2]; 2] {
-    [
-        [1.0 - 2.0 * n[0] * n[0], -2.0 * n[0] * n[1]],
-        [-2.0 * n[1] * n[0], 1.0 - 2.0 * n[1] * n[1]],
-    ]
-}
-
-/// Fold an interface evaluation onto the minus face of a half model with u⁺ = M u⁻:
-/// Π_half = ½ Π(u⁻, M u⁻), so f⁻ = ½ Tᵀ f and K⁻⁻ = ½ Tᵀ K T with u_e = T u⁻,
-/// T = [I; blockdiag(M, M)]; the dissipation is halved too.
-fn fold_mirror(ev: &mut icell::InterfaceEval, m: [[f64; 2]; 2]) {
-    let mut t = [[0.0; 4]; 8];
-    for (k, row) in t.iter_mut().enumerate().take(4) {
-        row[k] = 1.0;
-    }
-    for node in 0..2 {
-        for i in 0..2 {
-            for j in 0..2 {
-                t[4 + 2 * node + i][2 * node + j] = m[i][j];
-            }
-        }
-    }
-    let (f, k) = (ev.force, ev.stiffness);
-    let mut f_new = [0.0; 8];
-    let mut k_new = [[0.0; 8]; 8];
-    for a in 0..4 {
-        f_new[a] = 0.5 * (0..8).map(|r| t[r][a] * f[r]).sum::<f64>();
-        for b in 0..4 {
-            let mut s = 0.0;
-            for r in 0..8 {
-                for c in 0..8 {
-                    s += t[r][a] * k[r][c] * t[c][b];
-                }
-            }
-            k_new[a][b] = 0.5 * s;
-        }
-    }
-    ev.force = f_new;
-    ev.stiffness = k_new;
-    ev.dissipated *= 0.5;
 }
