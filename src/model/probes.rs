@@ -1,8 +1,9 @@
 //! Probes: the named measurement points of `[measure]` (CMOD mouths, load point, supports,
-//! neutral axis) resolved to node lists (when the model is built), and what the model reads from them:
+//! neutral axis) resolved to node lists (build step 5), and what the model reads from them:
 //! the CMOD and the deflections, as values of u and as linear functionals gᵀu_free.
 
-use super::{group_nodes, Model};
+use super::mesh_load::group_nodes;
+use super::Model;
 use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
