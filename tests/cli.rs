@@ -1,6 +1,6 @@
 //! TEST GOAL
 //!   The `fpz` binary as a user runs it (std::process::Command on CARGO_BIN_EXE_fpz, each test
-//!   in a fresh directory under std::env::temp_dir()): exit codes (0 success, 2 bad input),
+//!   in a fresh directory under CARGO_TARGET_TMPDIR): exit codes (0 success, 2 bad input),
 //!   error messages that name the place (file:line for parse errors, the group and the list
 //!   of existing names for an unknown group, the cell for an inverted cell, the rigid-body
 //!   message for missing supports), nothing written on bad input (the -o directory does not
@@ -23,18 +23,13 @@
 //!   README.md "Exit codes" (0 / 1 / 2, nothing written on bad input) and "Scene files";
 //!   statics: ΣR_y = P for the built-in elastic scene (P = 1000 N).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
+mod common;
+use common::scratch::scratch_dir;
 
-/// A fresh, empty directory for one test.
-fn fresh_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fpz-cli-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
 
 fn fpz(cwd: &Path, args: &[&str]) -> Output {
     Command::new(FPZ)
@@ -138,7 +133,7 @@ fn quad_block_header(lines: &[&str]) -> usize {
 
 #[test]
 fn solve_builtin_elastic_writes_fields_and_summary() {
-    let dir = fresh_dir("builtin");
+    let dir = scratch_dir("builtin");
     let o = fpz(&dir, &["solve", "builtin:cn5-1-elastic", "-o", "D"]);
     assert_eq!(o.status.code(), Some(0), "{}", show(&o));
     assert!(dir.join("D/fields.vtu").is_file(), "no D/fields.vtu");
@@ -166,7 +161,7 @@ struct Bad {
 
 #[test]
 fn bad_input_exits_2_names_the_place_and_writes_nothing() {
-    let dir = fresh_dir("bad");
+    let dir = scratch_dir("bad");
     let sc = dir.join("sc");
     let m = sc.join("m");
     std::fs::create_dir_all(&m).unwrap();
@@ -367,7 +362,7 @@ fn bad_input_exits_2_names_the_place_and_writes_nothing() {
 
 #[test]
 fn mesh_3pb_output_passes_check() {
-    let dir = fresh_dir("mesh");
+    let dir = scratch_dir("mesh");
     let o = fpz(&dir, &["mesh", "3pb", "--h-min", "2", "-o", "F.msh"]);
     assert_eq!(o.status.code(), Some(0), "{}", show(&o));
     assert!(dir.join("F.msh").is_file());
@@ -381,7 +376,7 @@ fn mesh_3pb_output_passes_check() {
 
 #[test]
 fn every_help_exits_0_and_shows_examples() {
-    let dir = fresh_dir("help");
+    let dir = scratch_dir("help");
     let mut missing = Vec::new();
     for args in [
         &["solve", "--help"][..],
@@ -402,7 +397,7 @@ fn every_help_exits_0_and_shows_examples() {
 /// as written in the file); a NaN or a text cell is refused with exit 2 naming line and column.
 #[test]
 fn check_validates_measured_data_tables() {
-    let dir = fresh_dir("check-measured");
+    let dir = scratch_dir("check-measured");
     let good = dir.join("points.csv");
     std::fs::write(
         &good,

@@ -43,6 +43,9 @@ use fpz::run::{run, RunOutcome};
 use fpz::scene::Scene;
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::scratch::scratch_dir;
+
 const E: f64 = 30000.0;
 const FT: f64 = 3.0;
 const GF: f64 = 0.1;
@@ -54,14 +57,6 @@ const DC: f64 = 2.0 * GF / FT;
 const D0: f64 = FT / KN;
 const DX: f64 = 10.0;
 const NY: usize = 2;
-
-/// A fresh directory per test under cargo's scratch dir for integration tests.
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cohesive_bar_{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The strip mesh (see MESH) of length `len`, written to `dir/bar.msh`.
 fn write_bar(dir: &Path, len: f64) {
@@ -221,7 +216,7 @@ fn max_curve_error(c: &Curve, len: f64) -> f64 {
 }
 
 fn solve(name: &str, len: f64, control: &str, extra: &str) -> (RunOutcome, Curve, PathBuf) {
-    let dir = scratch(name);
+    let dir = scratch_dir(name);
     write_bar(&dir, len);
     let scene = Scene::parse(&scene_text(control, extra), name, &dir).unwrap();
     let out = dir.join("out");

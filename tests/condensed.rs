@@ -11,6 +11,9 @@
 use fpz::scene::Scene;
 use std::path::Path;
 
+mod common;
+use common::scratch::scratch_dir;
+
 fn run(solver: &str, dir: &Path) -> (serde_json::Value, Vec<(f64, f64)>) {
     let text = include_str!("../scenes/cn5-1.toml")
         .replace("h_min = \"0.5 mm\"", "h_min = \"1 mm\"")
@@ -37,7 +40,7 @@ fn run(solver: &str, dir: &Path) -> (serde_json::Value, Vec<(f64, f64)>) {
 
 #[test]
 fn condensed_and_full_newton_give_the_same_curve() {
-    let tmp = std::env::temp_dir().join(format!("fpz-condensed-{}", std::process::id()));
+    let tmp = scratch_dir("runs");
     let (sc, cc) = run("condensed", &tmp.join("condensed"));
     let (sf, cf) = run("full", &tmp.join("full"));
     assert_eq!(sc["solver"]["kind"], "condensed");

@@ -10,12 +10,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-fn dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fpz-dic-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::scratch::scratch_dir;
 
 fn fpz(args: &[&str], cwd: &PathBuf) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_fpz"))
@@ -27,7 +23,7 @@ fn fpz(args: &[&str], cwd: &PathBuf) -> std::process::Output {
 
 #[test]
 fn synth_then_correlate_recovers_the_translation() {
-    let d = dir("ok");
+    let d = scratch_dir("ok");
     let o = fpz(
         &[
             "dic",
@@ -72,7 +68,7 @@ fn synth_then_correlate_recovers_the_translation() {
 
 #[test]
 fn bad_input_exits_2_and_writes_nothing() {
-    let d = dir("bad");
+    let d = scratch_dir("bad");
     let o = fpz(&["dic", "nope.png", "alsonope.png", "-o", "f.csv"], &d);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.png"));

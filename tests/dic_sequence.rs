@@ -28,6 +28,9 @@ use fpz::dic::render::{pattern_for, render, Camera};
 use fpz::dic::speckle::SpeckleSpec;
 use fpz::dic::synth_field::DisplacementField;
 
+mod common;
+use common::scratch::scratch_dir;
+
 const W: usize = 320;
 const H: usize = 240;
 
@@ -85,9 +88,7 @@ fn rows(path: &Path) -> Vec<(f64, f64, f64, f64, bool)> {
 
 #[test]
 fn incremental_sequence_accumulates_totals_per_material_point() {
-    let d = std::env::temp_dir().join(format!("fpz-dic-seq-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
+    let d = scratch_dir("sequence");
     let mut cam = Camera::new(W, H);
     cam.bits = 16;
     let spec = SpeckleSpec {

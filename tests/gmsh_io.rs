@@ -34,19 +34,13 @@ use std::path::{Path, PathBuf};
 use fpz::mesh::gmsh;
 use fpz::mesh::{Cell, CellKind, Groups, Mesh};
 
+mod common;
+use common::scratch::scratch_dir;
+
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
         .join(name)
-}
-
-fn tmp_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("gmsh_io")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn cell(kind: CellKind, nodes: &[usize]) -> Cell {
@@ -216,7 +210,7 @@ fn rich_mesh() -> Mesh {
 
 #[test]
 fn write_read_round_trip_ascii_and_binary() {
-    let dir = tmp_dir("round_trip");
+    let dir = scratch_dir("round_trip");
     for mesh in [expected_small(), rich_mesh(), Mesh::default()] {
         for binary in [false, true] {
             let p = dir.join(if binary { "rt_bin.msh" } else { "rt.msh" });
@@ -251,7 +245,7 @@ fn write_read_round_trip_ascii_and_binary() {
 
 #[test]
 fn write_of_the_read_fixture_reads_back_like_the_fixture() {
-    let dir = tmp_dir("fixture_rewrite");
+    let dir = scratch_dir("fixture_rewrite");
     let m = gmsh::read(&data("gmsh_permuted_41.msh")).unwrap();
     let p = dir.join("permuted_rewritten.msh");
     gmsh::write(&p, &m).unwrap();
@@ -260,7 +254,7 @@ fn write_of_the_read_fixture_reads_back_like_the_fixture() {
 
 #[test]
 fn interface_cells_are_not_written_and_blocks_are_renumbered() {
-    let dir = tmp_dir("interface");
+    let dir = scratch_dir("interface");
     let mut m = expected_small();
     // Duplicate nodes 1 and 4 and put an interface cell between the quads, at index 1.
     m.nodes.push(m.nodes[1]);
@@ -280,7 +274,7 @@ fn interface_cells_are_not_written_and_blocks_are_renumbered() {
 
 #[test]
 fn writer_rejects_what_it_cannot_write() {
-    let dir = tmp_dir("writer_errors");
+    let dir = scratch_dir("writer_errors");
     let p = dir.join("bad.msh");
     let mut m = expected_small();
     m.nodes[2][0] = f64::NAN;
@@ -341,7 +335,7 @@ fn expect_error(dir: &Path, name: &str, bytes: &[u8], line: usize, extra: &str) 
 
 #[test]
 fn malformed_41_ascii_files_name_file_and_line() {
-    let dir = tmp_dir("malformed_41");
+    let dir = scratch_dir("malformed_41");
     let good = std::fs::read_to_string(data("gmsh_small_41.msh")).unwrap();
 
     // Truncated inside the node coordinates: the error is at the last line of the file.
@@ -447,7 +441,7 @@ fn malformed_41_ascii_files_name_file_and_line() {
 
 #[test]
 fn malformed_22_files_name_file_and_line() {
-    let dir = tmp_dir("malformed_22");
+    let dir = scratch_dir("malformed_22");
     let good = std::fs::read_to_string(data("gmsh_small_22.msh")).unwrap();
 
     let n = line_no(&good, "9 2 2 5 2 3 7 8", 0);
@@ -481,7 +475,7 @@ fn malformed_22_files_name_file_and_line() {
 
 #[test]
 fn malformed_binary_files_name_the_byte() {
-    let dir = tmp_dir("malformed_bin");
+    let dir = scratch_dir("malformed_bin");
     let good = std::fs::read(data("gmsh_small_41_bin.msh")).unwrap();
     let find = |pat: &[u8]| good.windows(pat.len()).position(|w| w == pat).unwrap();
     let nodes_at = find(b"$Nodes\n") + 7;

@@ -25,8 +25,11 @@
 use fpz::scene::Scene;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
+
+mod common;
+use common::scratch::scratch_dir;
 
 fn data(name: &str) -> Vec<u8> {
     std::fs::read(
@@ -35,13 +38,6 @@ fn data(name: &str) -> Vec<u8> {
             .join(name),
     )
     .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("hostile_{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// One way of breaking a file.
@@ -182,7 +178,7 @@ fn gmsh_readers_survive_mutated_files() {
 
 fn vtu_seed() -> Vec<u8> {
     let mesh = fpz::mesh::gmsh::read_bytes(Path::new("s.msh"), &data("gmsh_small_41.msh")).unwrap();
-    let dir = scratch("vtu_seed");
+    let dir = scratch_dir("vtu_seed");
     let p = dir.join("seed.vtu");
     fpz::output::vtk::write_vtu(&p, &mesh, &[], &[]).unwrap();
     std::fs::read(p).unwrap()
@@ -283,7 +279,7 @@ fn measured_table_reader_and_checkpoint_decoder_survive_mutations() {
         },
     );
     // A real checkpoint from a 3-step run of the small scene.
-    let dir = scratch("ck_seed");
+    let dir = scratch_dir("ck_seed");
     let scene = Scene::parse(
         &SMALL_SCENE.replace("max_steps = 10", "max_steps = 3"),
         "s",
@@ -335,7 +331,7 @@ const IFACE: &str = "[interface]\ncurve = \"mid\"\nlaw = { type = \"linear\", ft
 /// Writes the mesh and scene, builds the model; returns the error message (must be an input
 /// error, exit code 2).
 fn build_error(tag: &str, mesh: &str, scene: &str) -> String {
-    let dir = scratch(tag);
+    let dir = scratch_dir(tag);
     std::fs::write(dir.join("m.msh"), mesh).unwrap();
     let text = scene.replace("{mesh}", "m.msh");
     let r = Scene::parse(&text, "case.toml", &dir).and_then(|s| fpz::model::Model::build(&s, 1));
@@ -356,7 +352,7 @@ fn expect(tag: &str, msg: &str, any_of: &[&str]) {
 
 #[test]
 fn the_valid_strip_builds() {
-    let dir = scratch("valid");
+    let dir = scratch_dir("valid");
     std::fs::write(dir.join("m.msh"), strip(NODES, ELEMENTS)).unwrap();
     let s = Scene::parse(&strip_scene("m.msh", SUPPORTS, IFACE), "case.toml", &dir).unwrap();
     let m = fpz::model::Model::build(&s, 1).unwrap();

@@ -14,6 +14,9 @@ use std::path::{Path, PathBuf};
 use fpz::measured::columns::Unit;
 use fpz::measured::{load, read_raw, to_model_frame, ImportOptions};
 
+mod common;
+use common::scratch::scratch_dir;
+
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/measured")
@@ -82,8 +85,7 @@ fn plain_table_without_header() {
 
 #[test]
 fn two_states_form_the_increment() {
-    let dir = std::env::temp_dir().join(format!("fpz-measured-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch_dir("two_states");
     let a = dir.join("a.csv");
     let b = dir.join("b.csv");
     std::fs::write(&a, "x,y,u,v\n0,4,0.001,0.002\n1,4,0.002,0.003\n").unwrap();
@@ -113,8 +115,7 @@ fn two_states_form_the_increment() {
 fn vtu_point_data() {
     use fpz::mesh::{Cell, CellKind, Mesh};
     use fpz::output::vtk::{write_vtu, Attribute, Field};
-    let dir = std::env::temp_dir().join(format!("fpz-measured-vtu-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch_dir("vtu");
     let mesh = Mesh {
         nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
         cells: vec![Cell {

@@ -23,12 +23,8 @@ use fpz::post::field_sampler::{Sampler, Side};
 use fpz::post::profiles::{choose, run_profile, ProfileOptions, StateSpec};
 use fpz::post::run_dir::{RunDir, StepField};
 
-fn scratch(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fpz-profiles-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(d.join("steps")).unwrap();
-    d
-}
+mod common;
+use common::scratch::scratch_dir;
 
 const A: [f64; 2] = [1.0e-3, -2.0e-3];
 const B: [[f64; 2]; 2] = [[2.0e-4, -3.0e-4], [-1.0e-4, 5.0e-5]]; // u_i = A_i + B_ij x_j
@@ -72,7 +68,8 @@ fn synthetic_run(kind: GeneratedKind, tag: &str) -> (PathBuf, f64) {
             v
         })
         .collect();
-    let dir = scratch(tag);
+    let dir = scratch_dir(tag);
+    std::fs::create_dir_all(dir.join("steps")).unwrap();
     let zero = vec![[0.0; 2]; mesh.nodes.len()];
     for (step, field) in [(1, zero), (2, u)] {
         let f = Field::new("displacement", Attribute::Vectors(field));
@@ -218,7 +215,7 @@ fn state_picker_takes_the_closest_step_on_each_branch() {
 
 #[test]
 fn elastic_beam_profile_matches_nodal_field_at_nodes() {
-    let dir = scratch("elastic");
+    let dir = scratch_dir("elastic");
     let scene =
         fpz::scene::Scene::parse(fpz::scene::CN5_1_ELASTIC, "builtin", Path::new(".")).unwrap();
     fpz::run::run(&scene, &dir, 1).unwrap();

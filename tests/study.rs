@@ -28,17 +28,13 @@ use fpz::study::metrics::curve_rms;
 use fpz::study::pareto::front;
 use fpz::study::recommend::parse_target;
 use fpz::study::richardson::extrapolate;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
+mod common;
+use common::scratch::scratch_dir;
 
-fn fresh_dir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fpz-study-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
 
 fn fpz(cwd: &Path, args: &[&str]) -> Output {
     let o = Command::new(FPZ)
@@ -124,7 +120,7 @@ fn json(path: &Path) -> serde_json::Value {
 
 #[test]
 fn qm6_peak_load_error_decreases_with_refinement() {
-    let d = fresh_dir("qm6");
+    let d = scratch_dir("qm6");
     let o = fpz(
         &d,
         &[
@@ -193,7 +189,7 @@ fn stable_columns(csv: &str) -> Vec<String> {
 
 #[test]
 fn emit_jobs_then_merge_reproduces_the_direct_table() {
-    let d = fresh_dir("emit");
+    let d = scratch_dir("emit");
     let args = ["--series", "qm6-lobatto-s1,t3-lobatto-s1", "--h", "4,2"];
     let mut direct = vec!["study", "-o", "direct"];
     direct.extend(args);
@@ -204,7 +200,7 @@ fn emit_jobs_then_merge_reproduces_the_direct_table() {
     let jobs = std::fs::read_to_string(d.join("sweep/jobs.txt")).unwrap();
     assert_eq!(jobs.lines().count(), 4);
     // Self-contained: run each line from another directory.
-    let elsewhere = fresh_dir("emit-elsewhere");
+    let elsewhere = scratch_dir("emit-elsewhere");
     for line in jobs.lines() {
         let o = Command::new("sh")
             .arg("-c")
@@ -233,7 +229,7 @@ fn emit_jobs_then_merge_reproduces_the_direct_table() {
 
 #[test]
 fn bad_input_exits_2_and_writes_nothing() {
-    let d = fresh_dir("bad");
+    let d = scratch_dir("bad");
     std::fs::write(
         d.join("file_mesh.toml"),
         "thickness = 1.0\n[mesh.file]\npath = \"beam.msh\"\n[[material]]\ngroup = \"bulk\"\nE = 1000.0\nnu = 0.2\n",

@@ -17,24 +17,14 @@
 //! `vtkPVDReader`. The meshio side is checked by `validation/io/meshio_read.py`.
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fpz::error::Error;
 use fpz::mesh::{vtk::read, Cell, CellKind, Groups, Mesh};
 use fpz::output::vtk::{group_ids, write_pvd, write_vtu, Attribute, Field};
 
-fn fresh_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "fpz-vtk-io-{tag}-{}-{}",
-        std::process::id(),
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .unwrap()
-            .as_nanos()
-    ));
-    fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::scratch::scratch_dir;
 
 fn dir_entries(d: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(d)
@@ -116,7 +106,7 @@ fn sample_fields(m: &Mesh) -> (Vec<Field>, Vec<Field>) {
 
 #[test]
 fn vtu_roundtrip_nodes_cells_groups() {
-    let d = fresh_dir("roundtrip");
+    let d = scratch_dir("roundtrip");
     let p = d.join("out.vtu");
     let m = sample_mesh();
     let (pf, cf) = sample_fields(&m);
@@ -142,7 +132,7 @@ fn vtu_roundtrip_nodes_cells_groups() {
 
 #[test]
 fn vtu_is_zlib_binary_with_expected_arrays() {
-    let d = fresh_dir("arrays");
+    let d = scratch_dir("arrays");
     let p = d.join("out.vtu");
     let m = sample_mesh();
     let (pf, cf) = sample_fields(&m);
@@ -178,7 +168,7 @@ fn vtu_large_mesh_roundtrip_multi_block_and_block_multiple() {
     // 4096 nodes → 98304 point bytes = 3 × 32 KiB exactly: three full blocks, "last block
     // size" 0 as the VTK format defines it; 4097 nodes → a partial last block.
     for n in [4096usize, 4097] {
-        let d = fresh_dir("large");
+        let d = scratch_dir("large");
         let p = d.join("big.vtu");
         let nodes: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, (i % 7) as f64 * 0.5]).collect();
         let cells = (0..n - 2)
@@ -202,7 +192,7 @@ fn vtu_large_mesh_roundtrip_multi_block_and_block_multiple() {
 
 #[test]
 fn empty_mesh_roundtrip() {
-    let d = fresh_dir("empty");
+    let d = scratch_dir("empty");
     let p = d.join("empty.vtu");
     write_vtu(&p, &Mesh::default(), &[], &[]).unwrap();
     assert_eq!(read(&p).unwrap(), Mesh::default());
@@ -211,7 +201,7 @@ fn empty_mesh_roundtrip() {
 
 #[test]
 fn wrong_field_length_is_error_and_leaves_no_file() {
-    let d = fresh_dir("wronglen");
+    let d = scratch_dir("wronglen");
     let p = d.join("bad.vtu");
     let m = sample_mesh();
     let short = Field::new("u", Attribute::Vectors(vec![[0.0, 0.0]; 3]));
@@ -270,7 +260,7 @@ fn legacy_ascii_fixture_reads_with_groups() {
 
 #[test]
 fn legacy_ascii_v51_offsets_connectivity_reads() {
-    let d = fresh_dir("v51");
+    let d = scratch_dir("v51");
     let p = d.join("v51.vtk");
     fs::write(
         &p,
@@ -307,7 +297,7 @@ fn legacy_ascii_v51_offsets_connectivity_reads() {
 
 #[test]
 fn legacy_binary_big_endian_reads() {
-    let d = fresh_dir("legbin");
+    let d = scratch_dir("legbin");
     let p = d.join("bin.vtk");
     let mut b: Vec<u8> = Vec::new();
     b.extend_from_slice(
@@ -396,7 +386,7 @@ fn ascii_arrays(conn: &str, types: &str) -> [String; 4] {
 
 #[test]
 fn xml_ascii_reads() {
-    let d = fresh_dir("xmlascii");
+    let d = scratch_dir("xmlascii");
     let p = d.join("a.vtu");
     fs::write(&p, unit_triangle_vtu("", "", ascii_arrays("0 1 2", "5"))).unwrap();
     expect_unit_triangle(&p);
@@ -405,7 +395,7 @@ fn xml_ascii_reads() {
 
 #[test]
 fn xml_inline_binary_uncompressed_uint32_and_uint64_headers_read() {
-    let d = fresh_dir("xmlbin");
+    let d = scratch_dir("xmlbin");
     for (hdr, hsize) in [
         ("header_type=\"UInt32\"", 4usize),
         ("header_type=\"UInt64\"", 8),
@@ -483,7 +473,7 @@ fn appended(raw: bool) -> String {
 
 #[test]
 fn xml_appended_base64_reads() {
-    let d = fresh_dir("appb64");
+    let d = scratch_dir("appb64");
     let p = d.join("app.vtu");
     fs::write(&p, appended(false)).unwrap();
     expect_unit_triangle(&p);
@@ -492,7 +482,7 @@ fn xml_appended_base64_reads() {
 
 #[test]
 fn xml_appended_raw_is_an_error_not_a_panic() {
-    let d = fresh_dir("appraw");
+    let d = scratch_dir("appraw");
     let p = d.join("raw.vtu");
     fs::write(&p, appended(true)).unwrap();
     let e = read(&p).unwrap_err().to_string();
@@ -516,7 +506,7 @@ fn assert_err_names_file(p: &Path, also: &[&str]) -> String {
 
 #[test]
 fn truncated_xml_is_error_naming_file() {
-    let d = fresh_dir("trunc");
+    let d = scratch_dir("trunc");
     let good = d.join("good.vtu");
     let m = sample_mesh();
     let (pf, cf) = sample_fields(&m);
@@ -544,7 +534,7 @@ fn truncated_xml_is_error_naming_file() {
 
 #[test]
 fn out_of_range_node_is_error_naming_file_and_cell() {
-    let d = fresh_dir("oor");
+    let d = scratch_dir("oor");
     let p = d.join("oor.vtu");
     fs::write(&p, unit_triangle_vtu("", "", ascii_arrays("0 1 7", "5"))).unwrap();
     assert_err_names_file(&p, &["cell 0", "node 7"]);
@@ -561,7 +551,7 @@ fn out_of_range_node_is_error_naming_file_and_cell() {
 
 #[test]
 fn unknown_cell_type_22_is_error_naming_file_cell_and_type() {
-    let d = fresh_dir("type22");
+    let d = scratch_dir("type22");
     let p = d.join("quadtri.vtk");
     fs::write(
         &p,
@@ -581,7 +571,7 @@ fn unknown_cell_type_22_is_error_naming_file_cell_and_type() {
 
 #[test]
 fn nan_coordinates_wrong_counts_and_garbage_are_errors() {
-    let d = fresh_dir("misc");
+    let d = scratch_dir("misc");
     let p = d.join("nan.vtk");
     fs::write(
         &p,
@@ -639,7 +629,7 @@ fn nan_coordinates_wrong_counts_and_garbage_are_errors() {
 
 #[test]
 fn pvd_lists_entries_in_order_atomically() {
-    let d = fresh_dir("pvd");
+    let d = scratch_dir("pvd");
     let p = d.join("run.pvd");
     let entries = vec![
         (0.0, "run_0000.vtu".to_string()),
