@@ -24,68 +24,25 @@
 //! included) and the solve part (wall − build).
 
 use fpz::model::Model;
-use fpz::scene::Scene;
 use fpz::solver::linear::{SparseSolver, Structure};
-use std::path::Path;
 use std::time::Instant;
 
-fn scene_text(h: f64, solver: Option<&str>) -> String {
-    let mut s = format!(
-        r#"
-title = "bench: CN5-1 curve, uniform h = {h} mm"
-thickness = "30.9 mm"
+// Benches cannot `mod` tests/common by its default path.
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::cn5_1::{cn5_1_scene, Cn5_1Scene};
+use common::scratch::scratch_dir;
 
-[mesh.beam]
-h_min = "{h} mm"
-h_max = "{h} mm"
-growth = 1.0
-kind = "q4"
-
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-plane = "stress"
-formulation = "qm6"
-
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-
-[[support]]
-group = "support_right"
-y = 0.0
-
-[[load]]
-group = "load"
-fy = "-1000 N"
-
-[output]
-vtk_every = 0
-"#
-    );
-    if let Some(kind) = solver {
-        s.push_str(&format!(
-            r#"
-[interface]
-curve = "ligament"
-integration = "lobatto"
-penalty_factor = 100
-law = {{ type = "linear", ft = "2.0 MPa", gf = "52 N/m" }}
-
-[analysis]
-control = "cmod"
-step = 0.001
-max_step = 0.004
-stop_load_fraction = 0.2
-solver = "{kind}"
-"#
-        ));
-    } else {
-        s.push_str("\n[analysis]\ncontrol = \"load\"\n");
-    }
-    s
+/// The CN5-1 beam on uniform Q4 cells of size h (QM6), no VTK output.
+fn beam(h: f64) -> Cn5_1Scene {
+    cn5_1_scene()
+        .title(&format!("bench: CN5-1 curve, uniform h = {h} mm"))
+        .h_min(h)
+        .h_max(h)
+        .growth(1.0)
+        .kind("q4")
+        .formulation("qm6")
+        .vtk_every(0)
 }
 
 struct Factor {
@@ -96,7 +53,7 @@ struct Factor {
 
 /// Symbolic analysis, then numeric factorization + one solve of the elastic mesh.
 fn one_factorization(h: f64, threads: usize) -> Factor {
-    let scene = Scene::parse(&scene_text(h, None), "bench", Path::new(".")).expect("scene");
+    let scene = beam(h).control("load").scene();
     let model = Model::build(&scene, threads).expect("model");
     let t0 = Instant::now();
     let mut solver = SparseSolver::new(model.pattern.symbolic.as_ref(), threads).expect("symbolic");
@@ -131,9 +88,17 @@ struct Curve {
 }
 
 fn curve(h: f64, kind: &str, threads: usize) -> Curve {
-    let scene = Scene::parse(&scene_text(h, Some(kind)), "bench", Path::new(".")).expect("scene");
-    let out =
-        std::env::temp_dir().join(format!("fpz-bench-curve-{}-{kind}-{h}", std::process::id()));
+    let scene = beam(h)
+        .linear_law("2.0 MPa", "52 N/m")
+        .integration("lobatto")
+        .penalty_factor(100.0)
+        .control("cmod")
+        .step(0.001)
+        .max_step(0.004)
+        .stop_load_fraction(0.2)
+        .solver(kind)
+        .scene();
+    let out = scratch_dir(&format!("{kind}-{h}"));
     let t0 = Instant::now();
     let o = fpz::run::run(&scene, &out, threads).expect("run");
     let wall_s = t0.elapsed().as_secs_f64();

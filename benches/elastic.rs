@@ -46,45 +46,24 @@ use fpz::scene::{MeshSpec, Scene};
 use fpz::solver::linear::{SparseSolver, Structure};
 use rayon::prelude::*;
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Instant;
 
-fn scene_text(h: f64) -> String {
-    format!(
-        r#"
-title = "bench: CN5-1 elastic, uniform h = {h} mm"
-thickness = "30.9 mm"
+// Benches cannot `mod` tests/common by its default path.
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::cn5_1::cn5_1_scene;
 
-[mesh.beam]
-h_min = "{h} mm"
-h_max = "{h} mm"
-growth = 1.0
-kind = "q4"
-
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-plane = "stress"
-formulation = "qm6"
-
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-
-[[support]]
-group = "support_right"
-y = 0.0
-
-[[load]]
-group = "load"
-fy = "-1000 N"
-
-[analysis]
-control = "load"
-"#
-    )
+/// The elastic CN5-1 beam on uniform Q4 cells of size h (QM6).
+fn scene(h: f64) -> Scene {
+    cn5_1_scene()
+        .title(&format!("bench: CN5-1 elastic, uniform h = {h} mm"))
+        .h_min(h)
+        .h_max(h)
+        .growth(1.0)
+        .kind("q4")
+        .formulation("qm6")
+        .control("load")
+        .scene()
 }
 
 fn status_kb(key: &str) -> Option<f64> {
@@ -140,7 +119,7 @@ impl Case {
 }
 
 fn run_case(h: f64, threads: usize, reps: usize) -> Case {
-    let scene = Scene::parse(&scene_text(h), "bench", Path::new(".")).expect("bench scene");
+    let scene = scene(h);
     let MeshSpec::Beam(beam) = &scene.mesh else {
         unreachable!()
     };
@@ -279,7 +258,7 @@ fn loadavg() -> String {
 /// Prototypes of the proposed fixes, timed against what `Model::build` does now (1 thread
 /// unless said). Set FPZ_BENCH_EXPERIMENTS=0 to skip.
 fn experiments(h: f64) {
-    let scene = Scene::parse(&scene_text(h), "bench", Path::new(".")).expect("bench scene");
+    let scene = scene(h);
     let model = Model::build(&scene, 1).expect("model");
     let (mesh, dofs) = (&model.mesh, &model.dofs);
     let best = |reps: usize, f: &mut dyn FnMut()| {

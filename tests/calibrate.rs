@@ -27,29 +27,17 @@ use fpz::calibrate::assumption::Assumption;
 use fpz::calibrate::target::parse_curve;
 use fpz::calibrate::{calibrate, Options, Target};
 use fpz::scene::Scene;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
+use common::cn5_1::{builtin_cn5_1_coarse, with_law};
+use common::scratch::scratch_dir;
 
 fn scene(ft: f64, gf_n_per_m: f64) -> Scene {
-    let text = fpz::scene::CN5_1
-        .replace("h_min = \"0.5 mm\"", "h_min = \"2 mm\"")
-        .replace("h_max = \"4 mm\"", "h_max = \"8 mm\"")
-        .lines()
-        .map(|l| match l.starts_with("law = ") {
-            true => format!(
-                "law = {{ type = \"linear\", ft = \"{ft} MPa\", gf = \"{gf_n_per_m} N/m\" }}\n"
-            ),
-            false => format!("{l}\n"),
-        })
-        .collect::<String>()
-        + "\n[output]\nvtk_every = 0\n";
+    let law = format!("{{ type = \"linear\", ft = \"{ft} MPa\", gf = \"{gf_n_per_m} N/m\" }}");
+    let text = with_law(&builtin_cn5_1_coarse(), &law) + "\n[output]\nvtk_every = 0\n";
     assert!(text.contains("h_min = \"2 mm\"") && text.contains(&format!("{ft} MPa")));
     Scene::parse(&text, "test", Path::new(".")).unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fpz-calibrate-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 fn options(target: Target, fix: Option<Assumption>) -> Options {
@@ -65,7 +53,7 @@ fn options(target: Target, fix: Option<Assumption>) -> Options {
 
 /// The peak load of an ordinary fpz run of the scene (N).
 fn run_peak(scene: &Scene, name: &str) -> f64 {
-    let out = tmp(name);
+    let out = scratch_dir(name);
     let o = fpz::run::run(scene, &out, 2).unwrap();
     let p = o.summary["peak"]["load_N"].as_f64().unwrap();
     let _ = std::fs::remove_dir_all(&out);
@@ -75,7 +63,7 @@ fn run_peak(scene: &Scene, name: &str) -> f64 {
 #[test]
 fn recovers_ft_and_gf_from_a_curve_fpz_produced() {
     let (ft, gf) = (2.3, 60.0);
-    let out = tmp("truth");
+    let out = scratch_dir("truth");
     fpz::run::run(&scene(ft, gf), &out, 2).unwrap();
     let text = std::fs::read_to_string(out.join("curve.csv")).unwrap();
     let measured = parse_curve(&text, "curve.csv").unwrap();

@@ -37,58 +37,31 @@ use fpz::model::Model;
 use fpz::scene::Scene;
 use fpz::solver::newton::State;
 use fpz::solver::path::{self, StepRecord};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
+use common::cn5_1::{cn5_1_scene, Cn5_1Scene};
+use common::scratch::scratch_dir;
 
 const GF: f64 = 0.06;
 const B: f64 = 30.9;
 const H: f64 = 62.46;
 const A_NOTCH: f64 = 3.44;
 
-fn scene(integration: &str, penalty_factor: f64, analysis: &str) -> Scene {
-    let text = format!(
-        r#"
-title = "CN5-1 coarse"
-thickness = "{B} mm"
-[mesh.beam]
-h_min = "2 mm"
-h_max = "8 mm"
-growth = 1.3
-kind = "q4"
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-plane = "stress"
-formulation = "qm6"
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-[[support]]
-group = "support_right"
-y = 0.0
-[[load]]
-group = "load"
-fy = "-1000 N"
-[interface]
-curve = "ligament"
-integration = "{integration}"
-penalty_factor = {penalty_factor}
-law = {{ type = "linear", ft = "3.0 MPa", gf = "60 N/m" }}
-[output]
-vtk_every = 0
-[analysis]
-control = "cmod"
-{analysis}
-"#
-    );
-    Scene::parse(&text, "cn5_1_fracture", Path::new(".")).unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cn5_1_{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// The coarse CN5-1 fracture scene of these tests (see MESH, BCs); the steps are the caller's.
+fn scene(integration: &str, penalty_factor: f64) -> Cn5_1Scene {
+    cn5_1_scene()
+        .title("CN5-1 coarse")
+        .h_min(2.0)
+        .h_max(8.0)
+        .growth(1.3)
+        .kind("q4")
+        .formulation("qm6")
+        .linear_law("3.0 MPa", "60 N/m")
+        .integration(integration)
+        .penalty_factor(penalty_factor)
+        .control("cmod")
+        .vtk_every(0)
 }
 
 /// Rows of curve.csv: (step, load N, cmod mm, deflection mm, W N·mm, D N·mm).
@@ -156,8 +129,11 @@ fn d_linear(law: &dyn CohesiveLaw, kappa: f64) -> f64 {
 #[test]
 fn cmod_run_energy_balance_and_crack_state() {
     let t = std::time::Instant::now();
-    let sc = scene("lobatto", 100.0, "step = 0.002\nstop_load_fraction = 0.02");
-    let out = scratch("cmod");
+    let sc = scene("lobatto", 100.0)
+        .step(0.002)
+        .stop_load_fraction(0.02)
+        .scene();
+    let out = scratch_dir("cmod");
     let outcome = fpz::run::run(&sc, &out, 2).unwrap();
     let s = &outcome.summary;
     eprintln!(
@@ -220,7 +196,10 @@ fn cmod_run_energy_balance_and_crack_state() {
 #[test]
 fn final_dissipation_is_bounded_by_the_ligament_fracture_energy() {
     let t = std::time::Instant::now();
-    let sc = scene("lobatto", 100.0, "step = 0.002\nstop_load_fraction = 0.02");
+    let sc = scene("lobatto", 100.0)
+        .step(0.002)
+        .stop_load_fraction(0.02)
+        .scene();
     let (model, recs, _, last, status) = solve(&sc);
     let law = model.law.as_deref().unwrap();
     let pts = integration_points(model.rule);
@@ -257,11 +236,11 @@ fn final_dissipation_is_bounded_by_the_ligament_fracture_energy() {
 }
 
 fn peak_load(integration: &str, pf: f64) -> (f64, Model, State) {
-    let sc = scene(
-        integration,
-        pf,
-        "step = 0.0005\nmax_step = 0.001\nstop_load_fraction = 0.9",
-    );
+    let sc = scene(integration, pf)
+        .step(0.0005)
+        .max_step(0.001)
+        .stop_load_fraction(0.9)
+        .scene();
     let (model, recs, peak, _, status) = solve(&sc);
     let p = recs.iter().map(|r| r.lambda.abs()).fold(0.0, f64::max) * 1000.0;
     eprintln!(

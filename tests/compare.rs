@@ -22,6 +22,10 @@ use fpz::post::field_sampler::Sampler;
 use fpz::post::profiles::{choose, increment};
 use fpz::post::run_dir::RunDir;
 
+mod common;
+use common::cn5_1::builtin_cn5_1_coarse;
+use common::scratch::scratch_dir;
+
 const T: [f64; 2] = [3.0e-3, -2.0e-3];
 const OMEGA: f64 = 2.0e-4;
 const PX: f64 = 0.03;
@@ -45,12 +49,8 @@ impl Lcg {
 }
 
 fn coarse_run() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fpz-compare-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let text = fpz::scene::CN5_1
-        .replace("h_min = \"0.5 mm\"", "h_min = \"2 mm\"")
-        .replace("h_max = \"4 mm\"", "h_max = \"8 mm\"")
-        + "\n[output]\nvtk_every = 1\n";
+    let dir = scratch_dir("coarse_run");
+    let text = builtin_cn5_1_coarse() + "\n[output]\nvtk_every = 1\n";
     let scene = fpz::scene::Scene::parse(&text, "coarse", std::path::Path::new(".")).unwrap();
     let outcome = fpz::run::run(&scene, &dir, 2).unwrap();
     assert!(outcome.failed.is_none());

@@ -16,44 +16,24 @@
 
 use fpz::scene::Scene;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+
+mod common;
+use common::cn5_1::cn5_1_scene;
+use common::scratch::scratch_dir;
 
 fn scene(control: &str) -> Scene {
-    let text = format!(
-        r#"thickness = "30.9 mm"
-[mesh.beam]
-h_min = "2 mm"
-h_max = "8 mm"
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-[[support]]
-group = "support_right"
-y = 0.0
-[[load]]
-group = "load"
-fy = "-1000 N"
-[interface]
-curve = "ligament"
-law = {{ type = "linear", ft = "2.0 MPa", gf = "52 N/m" }}
-[analysis]
-control = "{control}"
-stop_load_fraction = 0.5
-[output]
-vtk_every = 0
-"#
-    );
-    Scene::parse(&text, "test", Path::new(".")).unwrap()
+    cn5_1_scene()
+        .h_min(2.0)
+        .h_max(8.0)
+        .linear_law("2.0 MPa", "52 N/m")
+        .control(control)
+        .stop_load_fraction(0.5)
+        .vtk_every(0)
+        .scene()
 }
 
 fn run(control: &str, threads: usize, tag: &str) -> (Value, String, String) {
-    let out: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("determinism_{tag}"));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = scratch_dir(tag);
     let r = fpz::run::run(&scene(control), &out, threads).unwrap();
     assert!(r.failed.is_none(), "{}", r.summary["status"]);
     (

@@ -38,6 +38,10 @@ use fpz::measured::{load, ImportOptions};
 use fpz::post::field_sampler::Sampler;
 use serde_json::Value;
 
+mod common;
+use common::cn5_1::builtin_cn5_1_coarse;
+use common::scratch::scratch_dir;
+
 const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
 const MM_PER_PX: f64 = 0.03;
 const W: usize = 400;
@@ -222,13 +226,8 @@ fn openings(r: &Value, k: usize) -> Vec<[f64; 4]> {
 
 #[test]
 fn compare_reads_fpz_dic_output_and_detects_wrong_steps() {
-    let d = std::env::temp_dir().join(format!("fpz-dic-compare-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    let scene = fpz::scene::CN5_1
-        .replace("h_min = \"0.5 mm\"", "h_min = \"2 mm\"")
-        .replace("h_max = \"4 mm\"", "h_max = \"8 mm\"")
-        + "\n[output]\nvtk_every = 1\n";
+    let d = scratch_dir("compare");
+    let scene = builtin_cn5_1_coarse() + "\n[output]\nvtk_every = 1\n";
     std::fs::write(d.join("coarse.toml"), scene).unwrap();
     fpz(&d, &["solve", "coarse.toml", "-o", "run"]);
     assert!(d.join(format!("run/steps/step_{STEP:05}.vtu")).is_file());

@@ -52,20 +52,15 @@ use fpz::mesh::generate::{three_point_bending, BeamSpec};
 use fpz::mesh::{gmsh, vtk};
 use fpz::scene::Scene;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
+
+mod common;
+use common::cn5_1::cn5_1_scene;
+use common::scratch::scratch_dir;
 
 const E: f64 = 7000.0;
 const NU: f64 = 0.25;
-
-fn tmp_dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("elastic_beam")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Geometry and mesh of a generated beam (mm).
 #[derive(Clone, Copy)]
@@ -183,7 +178,7 @@ fn cowper() -> f64 {
 fn slender_beam_deflection_na_vs_timoshenko() {
     let t0 = Instant::now();
     let p = 1000.0;
-    let out = tmp_dir("slender");
+    let out = scratch_dir("slender");
     let (bend, shear_c) = timoshenko(p, 160.0, 10.0, 1.0, cowper());
     let (_, shear_56) = timoshenko(p, 160.0, 10.0, 1.0, 5.0 / 6.0);
     let reference = bend + shear_c;
@@ -393,7 +388,7 @@ fn tada_cmod(alpha: f64, p: f64) -> f64 {
 #[test]
 fn cracked_beam_cmod_vs_tada() {
     let t0 = Instant::now();
-    let out = tmp_dir("tada_crack");
+    let out = scratch_dir("tada_crack");
     let p = 1000.0;
     let mut worst: f64 = 0.0;
     for alpha in [0.1, 0.2, 0.3, 0.4, 0.5] {
@@ -429,7 +424,7 @@ fn cracked_beam_cmod_vs_tada() {
 #[test]
 fn notched_slot_cmod_vs_tada_and_notch_width_effect() {
     let t0 = Instant::now();
-    let out = tmp_dir("tada_slot");
+    let out = scratch_dir("tada_slot");
     let p = 1000.0;
     // All five α with the slot w = 0.5 at h_min = 0.25: within 3 % of Tada, above it.
     let mut c50 = 0.0;
@@ -500,7 +495,7 @@ fn notched_slot_cmod_vs_tada_and_notch_width_effect() {
 /// Test 3a: statics.
 #[test]
 fn reactions_balance_and_split_equally() {
-    let out = tmp_dir("reactions");
+    let out = scratch_dir("reactions");
     let p = 1000.0;
     for (kind, form) in [("q4", "qm6"), ("q4", "q4"), ("t3", "qm6")] {
         let s = solve_text(
@@ -528,7 +523,7 @@ fn reactions_balance_and_split_equally() {
 #[test]
 fn t3_and_q4_converge_to_qm6() {
     let t0 = Instant::now();
-    let out = tmp_dir("convergence");
+    let out = scratch_dir("convergence");
     let p = 1000.0;
     let hs = [1.0, 0.5, 0.25];
     let na = |h: f64, kind: &str, form: &str| {
@@ -574,7 +569,7 @@ fn t3_and_q4_converge_to_qm6() {
 /// Test 4: Gmsh writers/readers and the VTK reader around a solve.
 #[test]
 fn gmsh_round_trip_gives_identical_solution_and_vtu_reads_back() {
-    let dir = tmp_dir("readers");
+    let dir = scratch_dir("readers");
     let spec = BeamSpec {
         h_min: 2.0,
         ..BeamSpec::cn5_1()
@@ -589,33 +584,12 @@ fn gmsh_round_trip_gives_identical_solution_and_vtu_reads_back() {
     assert_eq!(ra, mesh, "ASCII round trip changed the mesh");
     assert_eq!(rb, mesh, "binary round trip changed the mesh");
 
-    let tail = r#"
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-
-[[support]]
-group = "support_right"
-y = 0.0
-
-[[load]]
-group = "load"
-fy = "-1000 N"
-
-[analysis]
-control = "load"
-"#;
-    let from_gen = format!("thickness = \"30.9 mm\"\n[mesh.beam]\nh_min = \"2 mm\"\n{tail}");
+    let elastic = cn5_1_scene().control("load");
+    let from_gen = elastic.clone().h_min(2.0).toml();
     let s_gen = solve_text(&from_gen, Path::new("."), &dir.join("gen"));
     for (name, file) in [("ascii", "beam.msh"), ("binary", "beam_bin.msh")] {
         // The mesh path is relative to the scene's directory (base_dir = dir).
-        let text = format!("thickness = \"30.9 mm\"\n[mesh.file]\npath = \"{file}\"\n{tail}");
+        let text = elastic.clone().mesh_file(file).toml();
         let s_file = solve_text(&text, &dir, &dir.join(name));
         for key in ["deflection_na_mm", "cmod_mm", "deflection_mm"] {
             let (g, f) = (num(&s_gen, key), num(&s_file, key));

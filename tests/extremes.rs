@@ -46,7 +46,10 @@ use fpz::element::continuum::{point_results, stiffness, Formulation};
 use fpz::material::elastic::{Elastic, Plane};
 use fpz::scene::Scene;
 use serde_json::Value;
-use std::path::Path;
+
+mod common;
+use common::cn5_1::{cn5_1_scene, Cn5_1Scene};
+use common::scratch::scratch_dir;
 
 // ---------------------------------------------------------------- Lamé thick cylinder
 
@@ -232,52 +235,26 @@ const H: f64 = 62.46;
 const E_ROCK: f64 = 7000.0;
 const FT: f64 = 2.0;
 
-/// The coarse CN5-1 scene; `sub` replaces text of the template (key lines).
-fn cn5_1(sub: &[(&str, &str)]) -> Scene {
-    let mut t = String::from(
-        r#"thickness = "30.9 mm"
-[mesh.beam]
-h_min = "2 mm"
-h_max = "8 mm"
-notch_length = 3.44
-notch_width = 2.0
-[[material]]
-group = "bulk"
-E = 7000.0
-nu = 0.25
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-[[support]]
-group = "support_right"
-y = 0.0
-[[load]]
-group = "load"
-fy = "-1000 N"
-[interface]
-curve = "ligament"
-penalty_factor = 100
-law = { type = "linear", ft = 2.0, gf = 0.052 }
-[analysis]
-control = "cmod"
-step = 0.001
-max_step = 0.004
-stop_load_fraction = 0.5
-[output]
-vtk_every = 0
-"#,
-    );
-    for (a, b) in sub {
-        assert!(t.contains(a), "template has no '{a}'");
-        t = t.replace(a, b);
-    }
-    Scene::parse(&t, "extremes", Path::new(".")).unwrap()
+/// The coarse CN5-1 scene of SETUP (law values in MPa and N/mm) without step sizes.
+fn cn5_1_unstepped() -> Cn5_1Scene {
+    cn5_1_scene()
+        .h_min(2.0)
+        .h_max(8.0)
+        .notch(3.44, 2.0)
+        .linear_law("2.0 MPa", "0.052 N/mm")
+        .penalty_factor(100.0)
+        .control("cmod")
+        .stop_load_fraction(0.5)
+        .vtk_every(0)
+}
+
+/// The coarse CN5-1 scene with CMOD steps 0.001 mm (first) to 0.004 mm (largest).
+fn cn5_1() -> Cn5_1Scene {
+    cn5_1_unstepped().step(0.001).max_step(0.004)
 }
 
 fn solve(tag: &str, scene: &Scene) -> fpz::run::RunOutcome {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("extremes_{tag}"));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = scratch_dir(tag);
     fpz::run::run(scene, &out, 1).unwrap()
 }
 
@@ -285,9 +262,9 @@ fn peak(v: &Value) -> f64 {
     v["peak"]["load_N"].as_f64().unwrap()
 }
 
-/// G_F (N/mm) for a characteristic length l_ch = E G_F / f_t².
+/// G_F (N/mm, as scene text) for a characteristic length l_ch = E G_F / f_t².
 fn gf_for(lch: f64) -> String {
-    format!("gf = {}", lch * FT * FT / E_ROCK)
+    format!("{} N/mm", lch * FT * FT / E_ROCK)
 }
 
 #[test]
@@ -296,7 +273,7 @@ fn penalty_1e1_to_1e6_peak_within_half_a_percent_and_condition_reported() {
     for pf in ["1e1", "1e2", "1e4", "1e6"] {
         let r = solve(
             &format!("penalty_{pf}"),
-            &cn5_1(&[("penalty_factor = 100", &format!("penalty_factor = {pf}"))]),
+            &cn5_1().penalty_factor(pf.parse().unwrap()).scene(),
         );
         assert!(r.failed.is_none(), "penalty {pf}: {}", r.summary["status"]);
         let kappa = r.summary["solver"]["condition_estimate"].as_f64().unwrap();
@@ -319,14 +296,11 @@ fn penalty_1e1_to_1e6_peak_within_half_a_percent_and_condition_reported() {
 fn brittle_end_cmod_and_load_control_name_the_control_that_can() {
     let brittle = gf_for(0.01 * H);
     for control in ["cmod", "load"] {
-        let mut sub = vec![("gf = 0.052", brittle.as_str())];
-        let ctl = format!("control = \"{control}\"");
-        sub.push(("control = \"cmod\"", &ctl));
+        let mut scene = cn5_1().linear_law("2.0 MPa", &brittle).control(control);
         if control == "load" {
-            sub.push(("step = 0.001", "step = 0.1"));
-            sub.push(("max_step = 0.004", "max_step = 0.2"));
+            scene = scene.step(0.1).max_step(0.2);
         }
-        let r = solve(&format!("brittle_{control}"), &cn5_1(&sub));
+        let r = solve(&format!("brittle_{control}"), &scene.scene());
         let status = r.summary["status"].as_str().unwrap().to_string();
         eprintln!("brittle {control}: {status}");
         match &r.failed {
@@ -353,15 +327,13 @@ fn brittle_end_cmod_and_load_control_name_the_control_that_can() {
 fn ductile_end_stays_below_the_plastic_limit() {
     let d = H - 3.44;
     let limit = 2.0 * FT * 30.9 * d * d / 146.8;
-    let reference = peak(&solve("ductile_ref", &cn5_1(&[])).summary);
+    let reference = peak(&solve("ductile_ref", &cn5_1().scene()).summary);
     let r = solve(
         "ductile",
-        &cn5_1(&[
-            ("gf = 0.052", &gf_for(100.0 * H)),
-            ("control = \"cmod\"", "control = \"dissipation\""),
-            ("step = 0.001\n", ""),
-            ("max_step = 0.004\n", ""),
-        ]),
+        &cn5_1_unstepped()
+            .linear_law("2.0 MPa", &gf_for(100.0 * H))
+            .control("dissipation")
+            .scene(),
     );
     assert!(r.failed.is_none(), "{}", r.summary["status"]);
     let p = peak(&r.summary);
@@ -373,9 +345,9 @@ fn ductile_end_stays_below_the_plastic_limit() {
 
 #[test]
 fn tiny_and_huge_first_steps_recover_the_reference_peak() {
-    let reference = peak(&solve("steps_ref", &cn5_1(&[])).summary);
-    for (tag, step) in [("tiny", "step = 1e-6"), ("huge", "step = 0.05")] {
-        let r = solve(tag, &cn5_1(&[("step = 0.001", step)]));
+    let reference = peak(&solve("steps_ref", &cn5_1().scene()).summary);
+    for (tag, step) in [("tiny", 1e-6), ("huge", 0.05)] {
+        let r = solve(tag, &cn5_1().step(step).scene());
         assert!(r.failed.is_none(), "{tag}: {}", r.summary["status"]);
         let p = peak(&r.summary);
         assert!(
@@ -387,11 +359,7 @@ fn tiny_and_huge_first_steps_recover_the_reference_peak() {
     // until it converges, the peak is reached and the stop names the controls that can go on.
     let r = solve(
         "huge_load",
-        &cn5_1(&[
-            ("control = \"cmod\"", "control = \"load\""),
-            ("step = 0.001", "step = 10"),
-            ("max_step = 0.004", "max_step = 20"),
-        ]),
+        &cn5_1().control("load").step(10.0).max_step(20.0).scene(),
     );
     let why = r.failed.expect("load control stops at the peak");
     assert!(r.summary["solver"]["cutbacks"].as_u64().unwrap() > 3);
@@ -409,17 +377,14 @@ fn tiny_and_huge_first_steps_recover_the_reference_peak() {
 #[test]
 fn notch_edge_cases() {
     // zero-width notch: refused before anything is built
-    let s = cn5_1(&[("notch_width = 2.0", "notch_width = 0.0")]);
+    let s = cn5_1().notch(3.44, 0.0).scene();
     let e = fpz::model::Model::build(&s, 1).err().expect("refused");
     assert_eq!(e.exit_code(), 2);
     assert!(e.to_string().contains("zero-width notch"), "{e}");
     // no notch: the crack starts at the bottom face; the peak rises above the notched one and
     // stays below the un-notched plastic limit 2 f_t B H² / S.
-    let notched = peak(&solve("notched", &cn5_1(&[])).summary);
-    let r = solve(
-        "no_notch",
-        &cn5_1(&[("notch_length = 3.44", "notch_length = 0.0")]),
-    );
+    let notched = peak(&solve("notched", &cn5_1().scene()).summary);
+    let r = solve("no_notch", &cn5_1().notch(0.0, 2.0).scene());
     assert!(r.failed.is_none(), "{}", r.summary["status"]);
     let p = peak(&r.summary);
     let limit = 2.0 * FT * 30.9 * H * H / 146.8;
@@ -439,21 +404,9 @@ fn notch_edge_cases() {
 /// mesh (growth 1.15, h_max = 4 — its own converged value, independent of the stretched mesh).
 #[test]
 fn aspect_ratio_1_to_50_next_to_the_ligament() {
-    let fine = [("h_min = \"2 mm\"", "h_min = \"0.5 mm\"")];
-    let reference = solve(
-        "aspect_ref",
-        &cn5_1(&[
-            fine[0],
-            ("h_max = \"8 mm\"", "h_max = \"4 mm\"\ngrowth = 1.15"),
-        ]),
-    );
-    let stretched = solve(
-        "aspect_50",
-        &cn5_1(&[
-            fine[0],
-            ("h_max = \"8 mm\"", "h_max = \"25 mm\"\ngrowth = 50"),
-        ]),
-    );
+    let fine = cn5_1().h_min(0.5);
+    let reference = solve("aspect_ref", &fine.clone().h_max(4.0).growth(1.15).scene());
+    let stretched = solve("aspect_50", &fine.h_max(25.0).growth(50.0).scene());
     assert!(reference.failed.is_none() && stretched.failed.is_none());
     let (p0, p1) = (peak(&reference.summary), peak(&stretched.summary));
     assert!(

@@ -19,23 +19,19 @@ use fpz::output::report::escape;
 use fpz::scene::Scene;
 use std::path::Path;
 
+mod common;
+use common::cn5_1::{builtin_cn5_1_coarse, with_law};
+use common::scratch::scratch_dir;
+
 #[test]
 fn a_run_writes_a_self_contained_report() {
-    let text = fpz::scene::CN5_1
-        .replace("h_min = \"0.5 mm\"", "h_min = \"2 mm\"")
-        .replace("h_max = \"4 mm\"", "h_max = \"8 mm\"")
-        .replace("title = \"CN5-1", "title = \"<CN5-1> & co:")
-        .lines()
-        .map(|l| match l.starts_with("law = ") {
-            true => "law = { type = \"linear\", ft = \"2.0 MPa\", gf = \"52 N/m\" }\n".to_string(),
-            false => format!("{l}\n"),
-        })
-        .collect::<String>()
-        + "\n[output]\nvtk_every = 20\n";
+    let text = with_law(
+        &builtin_cn5_1_coarse().replace("title = \"CN5-1", "title = \"<CN5-1> & co:"),
+        "{ type = \"linear\", ft = \"2.0 MPa\", gf = \"52 N/m\" }",
+    ) + "\n[output]\nvtk_every = 20\n";
     assert!(text.contains("h_min = \"2 mm\""));
     let scene = Scene::parse(&text, "test", Path::new(".")).unwrap();
-    let out = std::env::temp_dir().join(format!("fpz-report-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = scratch_dir("run");
     let outcome = fpz::run::run(&scene, &out, 2).unwrap();
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert_eq!(html.matches("<svg").count(), 3, "three inline figures");

@@ -21,52 +21,26 @@
 //!   (same arithmetic in the same order from a bit-identical state, see src/checkpoint.rs)
 //!   makes the resumed rows equal byte for byte.
 
-use fpz::scene::Scene;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("resume_{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod common;
+use common::cn5_1::{cn5_1_scene, Cn5_1Scene};
+use common::scratch::scratch_dir;
 
-/// The coarse CN5-1 scene with extra `[analysis]` lines and `[output]` table.
-fn scene_text(analysis_extra: &str, vtk_every: usize) -> String {
-    format!(
-        r#"title = "coarse CN5-1"
-thickness = "30.9 mm"
-[mesh.beam]
-h_min = "2 mm"
-h_max = "8 mm"
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-[[support]]
-group = "support_right"
-y = 0.0
-[[load]]
-group = "load"
-fy = "-1000 N"
-[interface]
-curve = "ligament"
-law = {{ type = "linear", ft = "2.0 MPa", gf = "52 N/m" }}
-[analysis]
-control = "cmod"
-step = 0.001
-max_step = 0.004
-stop_load_fraction = 0.5
-{analysis_extra}
-[output]
-vtk_every = {vtk_every}
-"#
-    )
+/// The coarse CN5-1 scene of SETUP, with a .vtu every `vtk_every` steps.
+fn coarse_cn5_1(vtk_every: usize) -> Cn5_1Scene {
+    cn5_1_scene()
+        .title("coarse CN5-1")
+        .h_min(2.0)
+        .h_max(8.0)
+        .linear_law("2.0 MPa", "52 N/m")
+        .control("cmod")
+        .step(0.001)
+        .max_step(0.004)
+        .stop_load_fraction(0.5)
+        .vtk_every(vtk_every)
 }
 
 fn write_scene(dir: &Path, text: &str) -> PathBuf {
@@ -74,10 +48,6 @@ fn write_scene(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("scene.toml");
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn parse(text: &str) -> Scene {
-    Scene::parse(text, "test", Path::new(".")).unwrap()
 }
 
 fn read(p: &Path) -> String {
@@ -135,15 +105,15 @@ fn check_curve(out: &Path) -> usize {
 
 #[test]
 fn stopped_at_max_steps_then_resumed_equals_the_uninterrupted_run() {
-    let full = parse(&scene_text("", 4));
-    let a = scratch("uninterrupted");
+    let full = coarse_cn5_1(4).scene();
+    let a = scratch_dir("uninterrupted");
     let ra = fpz::run::run(&full, &a, 1).unwrap();
     assert!(ra.failed.is_none());
     let steps = ra.summary["solver"]["steps"].as_u64().unwrap();
     assert!(steps > 12, "reference run too short: {steps} steps");
 
-    let b = scratch("stopped");
-    let rb = fpz::run::run(&parse(&scene_text("max_steps = 7", 4)), &b, 1).unwrap();
+    let b = scratch_dir("stopped");
+    let rb = fpz::run::run(&coarse_cn5_1(4).max_steps(7).scene(), &b, 1).unwrap();
     assert!(
         rb.summary["status"]
             .as_str()
@@ -165,9 +135,9 @@ fn stopped_at_max_steps_then_resumed_equals_the_uninterrupted_run() {
     check_pvd(&b);
 
     // The CLI: stop at 5, resume to the end.
-    let c = scratch("cli");
-    let scene5 = write_scene(&c.join("in"), &scene_text("max_steps = 5", 4));
-    let scene_full = write_scene(&c.join("in_full"), &scene_text("", 4));
+    let c = scratch_dir("cli");
+    let scene5 = write_scene(&c.join("in"), &coarse_cn5_1(4).max_steps(5).toml());
+    let scene_full = write_scene(&c.join("in_full"), &coarse_cn5_1(4).toml());
     let out = c.join("out");
     let exe = env!("CARGO_BIN_EXE_fpz");
     let st = Command::new(exe)
@@ -204,10 +174,10 @@ fn stopped_at_max_steps_then_resumed_equals_the_uninterrupted_run() {
 fn non_convergence_keeps_every_converged_step() {
     // One Newton iteration per step converges on the linear elastic branch only; with no room
     // to cut back (min_step) the run stops at the first softening step.
-    let dir = scratch("failed");
+    let dir = scratch_dir("failed");
     let scene = write_scene(
         &dir.join("in"),
-        &scene_text("max_iterations = 1\nmin_step = 0.0005", 2),
+        &coarse_cn5_1(2).max_iterations(1).min_step(0.0005).toml(),
     );
     let out = dir.join("out");
     let st = Command::new(env!("CARGO_BIN_EXE_fpz"))
@@ -244,9 +214,9 @@ fn non_convergence_keeps_every_converged_step() {
 
 #[test]
 fn killed_mid_run_leaves_consistent_files_that_resume() {
-    let dir = scratch("killed");
+    let dir = scratch_dir("killed");
     // vtk every step: the most file traffic, the likeliest moment to be killed mid-write.
-    let scene = write_scene(&dir.join("in"), &scene_text("", 1));
+    let scene = write_scene(&dir.join("in"), &coarse_cn5_1(1).toml());
     let out = dir.join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_fpz"))
         .args([
@@ -275,10 +245,10 @@ fn killed_mid_run_leaves_consistent_files_that_resume() {
     assert!(rows >= 1);
     check_pvd(&out);
     // Resume from what the killed run left and compare with an uninterrupted run.
-    let full = parse(&scene_text("", 1));
+    let full = coarse_cn5_1(1).scene();
     let r = fpz::run::resume(&full, &out, 1).unwrap();
     assert!(r.failed.is_none());
-    let reference = scratch("killed_reference");
+    let reference = scratch_dir("killed_reference");
     fpz::run::run(&full, &reference, 1).unwrap();
     assert_eq!(
         read(&reference.join("curve.csv")),
@@ -289,9 +259,9 @@ fn killed_mid_run_leaves_consistent_files_that_resume() {
 
 #[test]
 fn bad_checkpoints_are_clean_input_errors() {
-    let full = parse(&scene_text("", 0));
+    let full = coarse_cn5_1(0).scene();
     // missing
-    let none = scratch("missing");
+    let none = scratch_dir("missing");
     std::fs::create_dir_all(&none).unwrap();
     let e = fpz::run::resume(&full, &none, 1)
         .err()
@@ -301,8 +271,8 @@ fn bad_checkpoints_are_clean_input_errors() {
     assert!(!none.join("summary.json").exists());
 
     // a real checkpoint, then truncated at every 97th byte and with its length fields garbled
-    let dir = scratch("corrupt");
-    fpz::run::run(&parse(&scene_text("max_steps = 3", 0)), &dir, 1).unwrap();
+    let dir = scratch_dir("corrupt");
+    fpz::run::run(&coarse_cn5_1(0).max_steps(3).scene(), &dir, 1).unwrap();
     let bytes = std::fs::read(dir.join("checkpoint.bin")).unwrap();
     assert!(fpz::checkpoint::decode(&bytes).is_ok());
     for cut in (0..bytes.len()).step_by(97) {
@@ -318,12 +288,7 @@ fn bad_checkpoints_are_clean_input_errors() {
     assert!(e.contains("exceeds the file"), "{e}");
 
     // a checkpoint of another model (finer mesh) is refused with both sizes named
-    let other = Scene::parse(
-        &scene_text("", 0).replace("h_min = \"2 mm\"", "h_min = \"1.5 mm\""),
-        "test",
-        Path::new("."),
-    )
-    .unwrap();
+    let other = coarse_cn5_1(0).h_min(1.5).scene();
     let e = fpz::run::resume(&other, &dir, 1).err().unwrap().to_string();
     assert!(
         e.contains("resume with the scene of the stopped run"),

@@ -9,10 +9,12 @@
 use fpz::scene::Scene;
 use std::path::Path;
 
+mod common;
+use common::cn5_1::builtin_cn5_1_coarse;
+use common::scratch::scratch_dir;
+
 fn scene(half: bool) -> String {
-    let base = include_str!("../scenes/cn5-1.toml")
-        .replace("h_min = \"0.5 mm\"", "h_min = \"2 mm\"")
-        .replace("h_max = \"4 mm\"", "h_max = \"8 mm\"");
+    let base = builtin_cn5_1_coarse();
     let mut s = if half {
         let (a, b) = base.split_once("[[support]]          # pin").unwrap();
         let (_, c) = b.split_once("[[support]]          # roller").unwrap();
@@ -43,7 +45,7 @@ fn curve(dir: &Path) -> Vec<(f64, f64)> {
 
 #[test]
 fn half_model_reproduces_full_model_curve() {
-    let tmp = std::env::temp_dir().join(format!("fpz-symmetry-{}", std::process::id()));
+    let tmp = scratch_dir("runs");
     let mut runs = Vec::new();
     for half in [false, true] {
         let sc = Scene::parse(&scene(half), "symmetry test", Path::new(".")).unwrap();

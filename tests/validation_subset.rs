@@ -25,9 +25,12 @@
 //!   Regenerate with `validation/run` (never from fpz output).
 
 use fpz::run::run;
-use fpz::scene::Scene;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
+
+mod common;
+use common::cn5_1::{cn5_1_scene, Cn5_1Scene};
+use common::scratch::scratch_dir;
 
 fn subset_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -39,12 +42,6 @@ fn numbers() -> Value {
     let f = subset_dir().join("reference_numbers.json");
     let text = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
     serde_json::from_str(&text).expect("reference_numbers.json parses")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("validation_subset_{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -61,38 +58,24 @@ fn assert_rel(what: &str, fpz: f64, reference: f64, tol: f64) {
     );
 }
 
-const BEAM: &str = r#"
-thickness = "30.9 mm"
-[mesh.file]
-path = "mesh_full_h2.msh"
-[[material]]
-group = "bulk"
-E = "7 GPa"
-nu = 0.25
-plane = "stress"
-formulation = "q4"
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-[[support]]
-group = "support_right"
-y = 0.0
-[[load]]
-group = "load"
-fy = "-1000 N"
-"#;
+/// The CN5-1 beam of SETUP on the committed full-beam mesh.
+fn beam(title: &str) -> Cn5_1Scene {
+    cn5_1_scene()
+        .title(title)
+        .mesh_file("mesh_full_h2.msh")
+        .formulation("q4")
+}
 
 #[test]
 fn elastic_cn5_1_matches_scikit_fem_on_the_same_mesh() {
     let refs = numbers();
     let r = &refs["elastic"];
     let tol = num(r, "/tolerance");
-    let text = format!(
-        "title = \"validation subset: elastic\"\n{BEAM}\n[analysis]\ncontrol = \"load\"\n[output]\nvtk_every = 0\n"
-    );
-    let scene = Scene::parse(&text, "validation_subset elastic", &subset_dir()).expect("scene");
-    let out = run(&scene, &scratch("elastic"), 2).expect("elastic run");
+    let scene = beam("validation subset: elastic")
+        .control("load")
+        .vtk_every(0)
+        .scene_in(&subset_dir());
+    let out = run(&scene, &scratch_dir("elastic"), 2).expect("elastic run");
     assert!(out.failed.is_none(), "{:?}", out.failed);
     let s = &out.summary;
     assert_eq!(
@@ -130,15 +113,18 @@ fn cohesive_cn5_1_linear_peak_matches_scikit_fem_half_model() {
         num(r, "/kn_MPa_per_mm"),
         num(r, "/dcmod_mm"),
     );
-    let text = format!(
-        "title = \"validation subset: cohesive linear\"\n{BEAM}\n\
-         [interface]\ncurve = \"ligament\"\nintegration = \"lobatto\"\n\
-         law = {{ type = \"linear\", ft = \"{ft} MPa\", gf = \"{gf} N/mm\", penalty = \"{kn} MPa/mm\" }}\n\
-         [analysis]\ncontrol = \"cmod\"\nstep = {d}\nmin_step = {d}\nmax_step = {d}\nmax_cmod = 0.03\n\
-         [output]\nvtk_every = 0\n"
-    );
-    let scene = Scene::parse(&text, "validation_subset cohesive", &subset_dir()).expect("scene");
-    let out = run(&scene, &scratch("cohesive"), 2).expect("cohesive run");
+    let scene = beam("validation subset: cohesive linear")
+        .linear_law(&format!("{ft} MPa"), &format!("{gf} N/mm"))
+        .law_penalty(&format!("{kn} MPa/mm"))
+        .integration("lobatto")
+        .control("cmod")
+        .step(d)
+        .min_step(d)
+        .max_step(d)
+        .max_cmod(0.03)
+        .vtk_every(0)
+        .scene_in(&subset_dir());
+    let out = run(&scene, &scratch_dir("cohesive"), 2).expect("cohesive run");
     assert!(out.failed.is_none(), "{:?}", out.failed);
     let s = &out.summary;
     assert_rel(
