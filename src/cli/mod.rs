@@ -1,0 +1,74 @@
+//! The `fpz` command line (binary only): the clap definitions of every subcommand, one file
+//! each, mapping arguments to the library's typed options, printing what the library returns
+//! and mapping its errors to exit codes (0 ok, 1 failed run, 2 bad input).
+
+mod calibrate;
+mod check;
+mod mesh;
+mod scene_arg;
+mod solve;
+
+use clap::{Parser, Subcommand};
+use fpz::error::{Error, Result};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "fpz",
+    version,
+    about = "Cohesive-zone finite elements for rock fracture in notched beams"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve a scene and write fields, curve and summary into OUT.
+    Solve(solve::SolveArgs),
+    /// Incremental displacement profiles u(B) − u(A) of a finished run along lines (CSV, SVG).
+    Profile(fpz::post::cli_args::ProfileArgs),
+    /// Compare a finished run with measured displacement fields (DIC, BPM): RMS, jumps, classes.
+    Compare(fpz::post::cli_args::CompareArgs),
+    /// Digital image correlation: displacement fields from speckle images (`fpz dic REF CUR`),
+    /// or synthetic speckle image pairs (`fpz dic synth`).
+    Dic(Box<fpz::dic::cli::DicArgs>),
+    /// Validate a scene (and its mesh), a mesh file or a measured-data table without solving.
+    Check(check::CheckArgs),
+    /// Fit the cohesive law (f_t, G_F, shape) to a peak load and/or a measured load–CMOD curve.
+    Calibrate(calibrate::CalibrateArgs),
+    /// Generate a mesh.
+    Mesh(mesh::MeshArgs),
+    /// The speed–accuracy trade: a ladder of runs, errors vs. time, a recommendation.
+    #[command(after_help = "Examples:
+  fpz study --quick -o study               # CN5-1, h = 4, 2, 1 mm, 6 series
+  fpz study --target 0.5% --jobs 2         # the full ladder, h down to 0.25 mm
+  fpz study --emit-jobs sweep/jobs.txt     # then: parallel < sweep/jobs.txt
+  fpz study --merge sweep/runs -o study    # the table from their outputs")]
+    Study(fpz::study::StudyArgs),
+}
+
+/// Runs the parsed command; `Ok` carries the exit code of a command that ran to its end.
+pub fn execute(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Solve(args) => solve::execute(args),
+        Command::Profile(args) => args.execute().map(|()| ExitCode::SUCCESS),
+        Command::Compare(args) => args.execute().map(|()| ExitCode::SUCCESS),
+        Command::Dic(args) => fpz::dic::cli::run(*args).map(|()| ExitCode::SUCCESS),
+        Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::Mesh(args) => mesh::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::Study(args) => {
+            let exe = std::env::current_exe()
+                .map_err(|e| Error::input(format!("cannot locate the fpz executable: {e}")))?;
+            fpz::study::main(&args, &exe)
+        }
+    }
+}
+
+/// `--threads`/`--jobs`: the number given, or all cores when it is absent or 0.
+fn threads_or_all_cores(arg: Option<usize>) -> usize {
+    arg.filter(|&t| t > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
