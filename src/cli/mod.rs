@@ -4,7 +4,10 @@
 
 mod calibrate;
 mod check;
+mod compare;
 mod mesh;
+mod profile;
+mod run_dir_args;
 mod scene_arg;
 mod solve;
 
@@ -28,9 +31,9 @@ enum Command {
     /// Solve a scene and write fields, curve and summary into OUT.
     Solve(solve::SolveArgs),
     /// Incremental displacement profiles u(B) − u(A) of a finished run along lines (CSV, SVG).
-    Profile(fpz::post::cli_args::ProfileArgs),
+    Profile(profile::ProfileArgs),
     /// Compare a finished run with measured displacement fields (DIC, BPM): RMS, jumps, classes.
-    Compare(fpz::post::cli_args::CompareArgs),
+    Compare(compare::CompareArgs),
     /// Digital image correlation: displacement fields from speckle images (`fpz dic REF CUR`),
     /// or synthetic speckle image pairs (`fpz dic synth`).
     Dic(Box<fpz::dic::cli::DicArgs>),
@@ -53,8 +56,8 @@ enum Command {
 pub fn execute(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Solve(args) => solve::execute(args),
-        Command::Profile(args) => args.execute().map(|()| ExitCode::SUCCESS),
-        Command::Compare(args) => args.execute().map(|()| ExitCode::SUCCESS),
+        Command::Profile(args) => profile::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::Compare(args) => compare::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Dic(args) => fpz::dic::cli::run(*args).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),

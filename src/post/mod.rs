@@ -1,6 +1,5 @@
 //! Post-processing of converged states: fields for VTK, the crack state along the interface.
 
-pub mod cli_args;
 pub mod compare;
 pub mod crack_state;
 pub mod field_sampler;
