@@ -5,6 +5,7 @@
 mod calibrate;
 mod check;
 mod compare;
+mod dic;
 mod mesh;
 mod profile;
 mod run_dir_args;
@@ -36,7 +37,7 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Digital image correlation: displacement fields from speckle images (`fpz dic REF CUR`),
     /// or synthetic speckle image pairs (`fpz dic synth`).
-    Dic(Box<fpz::dic::cli::DicArgs>),
+    Dic(Box<dic::DicArgs>),
     /// Validate a scene (and its mesh), a mesh file or a measured-data table without solving.
     Check(check::CheckArgs),
     /// Fit the cohesive law (f_t, G_F, shape) to a peak load and/or a measured load–CMOD curve.
@@ -58,7 +59,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Solve(args) => solve::execute(args),
         Command::Profile(args) => profile::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => compare::execute(args).map(|()| ExitCode::SUCCESS),
-        Command::Dic(args) => fpz::dic::cli::run(*args).map(|()| ExitCode::SUCCESS),
+        Command::Dic(args) => dic::execute(*args).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Mesh(args) => mesh::execute(args).map(|()| ExitCode::SUCCESS),

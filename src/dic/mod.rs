@@ -25,17 +25,18 @@
 //! 7. [`crack_line`]: the opening profile along a known line from subsets split at the line.
 //! 8. [`output`]: CSV and `.vtu` point fields.
 //! 9. [`accumulate`]: an incremental sequence's totals per reference material point.
+//! 10. [`sequence`]: one current image or a sequence against the reference, every field written.
 //!
 //! Synthetic images: [`speckle`] (the continuous speckle pattern), [`synth_field`] (analytic
 //! displacement fields), [`run_field`] (an fpz run's displacement field), [`render`] (the
-//! camera: pixel integration at exactly back-mapped positions, noise, bit depth).
+//! camera: pixel integration at exactly back-mapped positions, noise, bit depth), [`synth_pair`]
+//! (a reference and a deformed image written together).
 
 pub mod accumulate;
 pub mod bias_plot;
 pub mod bspline;
 #[cfg(target_arch = "x86_64")]
 mod bspline_avx2;
-pub mod cli;
 pub mod crack_line;
 pub mod fft_search;
 pub mod icgn;
@@ -46,6 +47,8 @@ pub mod propagate;
 pub mod quality;
 pub mod render;
 pub mod run_field;
+pub mod sequence;
 pub mod speckle;
 mod subset_sums;
 pub mod synth_field;
+pub mod synth_pair;
