@@ -19,14 +19,17 @@ pub mod forward;
 pub mod law_shape;
 pub mod levenberg_marquardt;
 pub mod mesh_choice;
+pub mod progress;
 pub mod target;
 
+use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
 use crate::output::plot::{self, Chart, Series};
 use crate::scene::Scene;
 use assumption::Assumption;
 use forward::{Extent, Forward, ModelCurve};
+pub use progress::Progress;
 use serde_json::{json, Value};
 use std::path::Path;
 pub use target::Target;
@@ -112,8 +115,18 @@ fn post_peak_rms(base: &ModelCurve, other: &ModelCurve) -> f64 {
     rms(&d)
 }
 
-/// Calibrate the scene's cohesive law to the target.
+/// Calibrate the scene's cohesive law to the target, silently (see [`calibrate_with_progress`]).
 pub fn calibrate(scene: &Scene, opts: &Options) -> Result<Calibration> {
+    calibrate_with_progress(scene, opts, &mut |_| {})
+}
+
+/// Calibrate the scene's cohesive law to the target, telling `progress` of every forward run
+/// of a fit and of every fitted law shape.
+pub fn calibrate_with_progress(
+    scene: &Scene,
+    opts: &Options,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Calibration> {
     opts.target.check()?;
     let scene_law = &scene
         .interface
@@ -150,98 +163,12 @@ pub fn calibrate(scene: &Scene, opts: &Options) -> Result<Calibration> {
         }
     }
     let mut fwd = Forward::new(scene, opts.step, opts.threads)?;
-    let e = fwd.young();
-    let lch0 = e * gf0 / (ft0 * ft0);
-    // How far each run goes: past the last measured CMOD for a curve, to 90 % of the peak after
-    // it for a peak alone; the final runs go on to the scene's stop fraction.
-    let fit_extent = match &opts.target.curve {
-        Some((pts, _)) => Extent {
-            stop_load_fraction: 0.0,
-            max_cmod: Some(pts.iter().map(|p| p.0).fold(0.0, f64::max) + 2.0 * fwd.step()),
-        },
-        None => Extent {
-            stop_load_fraction: 0.9,
-            max_cmod: None,
-        },
-    };
-    let full_extent = Extent {
-        stop_load_fraction: if peak_only {
-            scene.analysis.stop_load_fraction
-        } else {
-            0.0
-        },
-        max_cmod: fit_extent.max_cmod,
-    };
-    let n_residuals = opts.target.curve.as_ref().map_or(0, |c| c.0.len())
-        + usize::from(opts.target.peak_n.is_some());
-    let load_scale = opts
-        .target
-        .curve
-        .iter()
-        .flat_map(|c| c.0.iter().map(|p| p.1))
-        .chain(opts.target.peak_n)
-        .fold(0.0, f64::max);
-    let settings = levenberg_marquardt::Settings {
-        h: (1.0 + ONE_PERCENT).ln(),
-        max_iterations: opts.max_iterations,
-        tol_x: 1e-4,
-        // |r_i| ≲ 1e-4 of the largest target load on average: far below any measurement, and
-        // about the sampling noise of the computed peak.
-        tol_cost: 0.5 * n_residuals as f64 * (1e-4 * load_scale).powi(2),
-        max_retries: 4,
-    };
+    let plan = FitPlan::new(scene, opts, &fwd, assumption, (ft0, gf0));
+    let lch0 = plan.young * gf0 / (ft0 * ft0);
     let mut fits = Vec::new();
     for shape in &shapes {
         let base = law_shape::shape_spec(shape, scene_law)?;
-        let x0 = assumption.start(ft0, gf0);
-        let target = &opts.target;
-        let fit = levenberg_marquardt::minimize(&x0, settings, |x| {
-            let (ft, gf) = assumption.params(x, ft0, gf0);
-            let curve = fwd.curve(&law_shape::with_values(&base, ft, gf), fit_extent)?;
-            let r = residuals(&curve, target);
-            eprintln!(
-                "calibrate: run {:3} {shape:<11} f_t = {ft:.5} MPa, G_F = {:.4} N/m → peak {:.1} N, RMS {:.3} N",
-                fwd.runs,
-                1e3 * gf,
-                curve.peak().1,
-                rms(&r)
-            );
-            Ok(r)
-        })?;
-        let (ft, gf) = assumption.params(&fit.x, ft0, gf0);
-        let run = |fwd: &mut Forward, ft: f64, gf: f64| {
-            fwd.curve(&law_shape::with_values(&base, ft, gf), full_extent)
-        };
-        let curve = run(&mut fwd, ft, gf)?;
-        let up_ft = run(&mut fwd, ft * (1.0 + ONE_PERCENT), gf)?;
-        let up_gf = run(&mut fwd, ft, gf * (1.0 + ONE_PERCENT))?;
-        let sens = |other: &ModelCurve| {
-            let dp = other.peak().1 - curve.peak().1;
-            Sensitivity {
-                peak_per_1_percent_n: dp,
-                peak_per_unit_ln_n: dp / (1.0 + ONE_PERCENT).ln(),
-                post_peak_rms_per_1_percent_n: post_peak_rms(&curve, other),
-            }
-        };
-        eprintln!(
-            "calibrate: {shape}: f_t = {ft:.5} MPa, G_F = {:.4} N/m, RMS {:.3} N ({} LM iterations)",
-            1e3 * gf,
-            rms(&fit.residual),
-            fit.iterations
-        );
-        fits.push(LawFit {
-            law: shape.to_string(),
-            ft_mpa: ft,
-            gf_n_per_mm: gf,
-            lch_mm: e * gf / (ft * ft),
-            peak: curve.peak(),
-            rms_n: rms(&fit.residual),
-            iterations: fit.iterations,
-            converged: fit.converged,
-            sensitivity_ft: sens(&up_ft),
-            sensitivity_gf: sens(&up_gf),
-            curve,
-        });
+        fits.push(fit_shape(&mut fwd, shape, &base, &plan, progress)?);
     }
     let best = if peak_only {
         0
@@ -261,6 +188,145 @@ pub fn calibrate(scene: &Scene, opts: &Options) -> Result<Calibration> {
         solver: fwd.solver,
         step_mm: fwd.step(),
         start: (ft0, gf0),
+    })
+}
+
+/// What the fit of every law shape shares: the target, the tie, the start, the
+/// Levenberg–Marquardt settings and how far the forward runs go.
+struct FitPlan<'a> {
+    target: &'a Target,
+    assumption: Assumption,
+    /// The scene's (f_t, G_F).
+    start: (f64, f64),
+    /// Young's modulus E of the bulk (l_ch = E G_F / f_t²).
+    young: f64,
+    settings: levenberg_marquardt::Settings,
+    /// Runs during the fit.
+    fit_extent: Extent,
+    /// The final run and the sensitivity runs.
+    full_extent: Extent,
+}
+
+impl<'a> FitPlan<'a> {
+    fn new(
+        scene: &Scene,
+        opts: &'a Options,
+        fwd: &Forward,
+        assumption: Assumption,
+        start: (f64, f64),
+    ) -> FitPlan<'a> {
+        let peak_only = opts.target.curve.is_none();
+        // How far each run goes: past the last measured CMOD for a curve, to 90 % of the peak
+        // after it for a peak alone; the final runs go on to the scene's stop fraction.
+        let fit_extent = match &opts.target.curve {
+            Some((pts, _)) => Extent {
+                stop_load_fraction: 0.0,
+                max_cmod: Some(pts.iter().map(|p| p.0).fold(0.0, f64::max) + 2.0 * fwd.step()),
+            },
+            None => Extent {
+                stop_load_fraction: 0.9,
+                max_cmod: None,
+            },
+        };
+        let full_extent = Extent {
+            stop_load_fraction: if peak_only {
+                scene.analysis.stop_load_fraction
+            } else {
+                0.0
+            },
+            max_cmod: fit_extent.max_cmod,
+        };
+        let n_residuals = opts.target.curve.as_ref().map_or(0, |c| c.0.len())
+            + usize::from(opts.target.peak_n.is_some());
+        let load_scale = opts
+            .target
+            .curve
+            .iter()
+            .flat_map(|c| c.0.iter().map(|p| p.1))
+            .chain(opts.target.peak_n)
+            .fold(0.0, f64::max);
+        let settings = levenberg_marquardt::Settings {
+            h: (1.0 + ONE_PERCENT).ln(),
+            max_iterations: opts.max_iterations,
+            tol_x: 1e-4,
+            // |r_i| ≲ 1e-4 of the largest target load on average: far below any measurement,
+            // and about the sampling noise of the computed peak.
+            tol_cost: 0.5 * n_residuals as f64 * (1e-4 * load_scale).powi(2),
+            max_retries: 4,
+        };
+        FitPlan {
+            target: &opts.target,
+            assumption,
+            start,
+            young: fwd.young(),
+            settings,
+            fit_extent,
+            full_extent,
+        }
+    }
+}
+
+/// Fit (f_t, G_F) of one law shape (`base`: the shape's law with the scene's values), then
+/// its final curve and the sensitivity runs at +1 % f_t and +1 % G_F.
+fn fit_shape(
+    fwd: &mut Forward,
+    shape: &str,
+    base: &LawSpec,
+    plan: &FitPlan,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<LawFit> {
+    let (ft0, gf0) = plan.start;
+    let assumption = plan.assumption;
+    let x0 = assumption.start(ft0, gf0);
+    let target = plan.target;
+    let fit = levenberg_marquardt::minimize(&x0, plan.settings, |x| {
+        let (ft, gf) = assumption.params(x, ft0, gf0);
+        let curve = fwd.curve(&law_shape::with_values(base, ft, gf), plan.fit_extent)?;
+        let r = residuals(&curve, target);
+        progress(&Progress::Run {
+            run: fwd.runs,
+            law: shape,
+            ft_mpa: ft,
+            gf_n_per_mm: gf,
+            peak_n: curve.peak().1,
+            rms_n: rms(&r),
+        });
+        Ok(r)
+    })?;
+    let (ft, gf) = assumption.params(&fit.x, ft0, gf0);
+    let run = |fwd: &mut Forward, ft: f64, gf: f64| {
+        fwd.curve(&law_shape::with_values(base, ft, gf), plan.full_extent)
+    };
+    let curve = run(fwd, ft, gf)?;
+    let up_ft = run(fwd, ft * (1.0 + ONE_PERCENT), gf)?;
+    let up_gf = run(fwd, ft, gf * (1.0 + ONE_PERCENT))?;
+    let sens = |other: &ModelCurve| {
+        let dp = other.peak().1 - curve.peak().1;
+        Sensitivity {
+            peak_per_1_percent_n: dp,
+            peak_per_unit_ln_n: dp / (1.0 + ONE_PERCENT).ln(),
+            post_peak_rms_per_1_percent_n: post_peak_rms(&curve, other),
+        }
+    };
+    progress(&Progress::Fitted {
+        law: shape,
+        ft_mpa: ft,
+        gf_n_per_mm: gf,
+        rms_n: rms(&fit.residual),
+        iterations: fit.iterations,
+    });
+    Ok(LawFit {
+        law: shape.to_string(),
+        ft_mpa: ft,
+        gf_n_per_mm: gf,
+        lch_mm: plan.young * gf / (ft * ft),
+        peak: curve.peak(),
+        rms_n: rms(&fit.residual),
+        iterations: fit.iterations,
+        converged: fit.converged,
+        sensitivity_ft: sens(&up_ft),
+        sensitivity_gf: sens(&up_gf),
+        curve,
     })
 }
 

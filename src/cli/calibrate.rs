@@ -1,9 +1,10 @@
-//! `fpz calibrate`: fit the cohesive law to a target, print the fit's JSON on stdout.
+//! `fpz calibrate`: fit the cohesive law to a target, print the fit's JSON on stdout and each
+//! forward run and fitted shape on stderr.
 
 use super::scene_arg::load_scene;
 use super::threads_or_all_cores as threads;
 use fpz::calibrate::assumption::Assumption;
-use fpz::calibrate::Target;
+use fpz::calibrate::{Progress, Target};
 use fpz::error::Result;
 use std::path::PathBuf;
 
@@ -67,7 +68,7 @@ pub fn execute(a: CalibrateArgs) -> Result<()> {
         max_iterations: a.max_iterations,
         threads: threads(a.threads),
     };
-    let cal = fpz::calibrate::calibrate(&scene, &opts)?;
+    let cal = fpz::calibrate::calibrate_with_progress(&scene, &opts, &mut print_progress)?;
     cal.write(
         &a.out,
         &format!("{}: calibrated load–CMOD curve", scene.title),
@@ -78,4 +79,31 @@ pub fn execute(a: CalibrateArgs) -> Result<()> {
     );
     eprintln!("fpz: wrote {}", a.out.display());
     Ok(())
+}
+
+/// One line on stderr per forward run of a fit and per fitted law shape.
+fn print_progress(p: &Progress) {
+    match *p {
+        Progress::Run {
+            run,
+            law,
+            ft_mpa: ft,
+            gf_n_per_mm: gf,
+            peak_n,
+            rms_n,
+        } => eprintln!(
+            "calibrate: run {run:3} {law:<11} f_t = {ft:.5} MPa, G_F = {:.4} N/m → peak {peak_n:.1} N, RMS {rms_n:.3} N",
+            1e3 * gf,
+        ),
+        Progress::Fitted {
+            law,
+            ft_mpa: ft,
+            gf_n_per_mm: gf,
+            rms_n,
+            iterations,
+        } => eprintln!(
+            "calibrate: {law}: f_t = {ft:.5} MPa, G_F = {:.4} N/m, RMS {rms_n:.3} N ({iterations} LM iterations)",
+            1e3 * gf,
+        ),
+    }
 }
