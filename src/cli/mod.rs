@@ -11,9 +11,10 @@ mod profile;
 mod run_dir_args;
 mod scene_arg;
 mod solve;
+mod study;
 
 use clap::{Parser, Subcommand};
-use fpz::error::{Error, Result};
+use fpz::error::Result;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -45,12 +46,7 @@ enum Command {
     /// Generate a mesh.
     Mesh(mesh::MeshArgs),
     /// The speed–accuracy trade: a ladder of runs, errors vs. time, a recommendation.
-    #[command(after_help = "Examples:
-  fpz study --quick -o study               # CN5-1, h = 4, 2, 1 mm, 6 series
-  fpz study --target 0.5% --jobs 2         # the full ladder, h down to 0.25 mm
-  fpz study --emit-jobs sweep/jobs.txt     # then: parallel < sweep/jobs.txt
-  fpz study --merge sweep/runs -o study    # the table from their outputs")]
-    Study(fpz::study::StudyArgs),
+    Study(study::StudyArgs),
 }
 
 /// Runs the parsed command; `Ok` carries the exit code of a command that ran to its end.
@@ -63,11 +59,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Mesh(args) => mesh::execute(args).map(|()| ExitCode::SUCCESS),
-        Command::Study(args) => {
-            let exe = std::env::current_exe()
-                .map_err(|e| Error::input(format!("cannot locate the fpz executable: {e}")))?;
-            fpz::study::main(&args, &exe)
-        }
+        Command::Study(args) => study::execute(args),
     }
 }
 
