@@ -1,45 +1,41 @@
 //! The cohesive law being fitted: its shape (linear, bilinear, exponential) and its two fitted
 //! parameters, the tensile strength f_t (MPa) and the fracture energy G_F (N/mm). Every other
 //! parameter (penalty, shear stiffness, β, μ, bilinear kink ratios) stays as the scene gives it.
+//! The shapes are the laws set by f_t and G_F ([`LawSpec::KINDS`]).
 
 use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
-use crate::units::Quantity;
 
-/// The shapes `fpz calibrate --laws` accepts (the `bpm` law has no (f_t, G_F) pair to fit).
-pub const SHAPES: [&str; 3] = ["linear", "bilinear", "exponential"];
+/// The shapes `fpz calibrate --laws` accepts: every law set by f_t and G_F (the `bpm` law has
+/// no (f_t, G_F) pair to fit).
+pub fn shapes() -> Vec<&'static str> {
+    LawSpec::KINDS
+        .iter()
+        .filter(|k| k.has_strength_and_energy)
+        .map(|k| k.name)
+        .collect()
+}
 
 /// Check a `--laws` entry.
 pub fn parse_shape(name: &str) -> Result<&'static str> {
     let n = name.trim();
-    SHAPES.iter().copied().find(|s| *s == n).ok_or_else(|| {
+    let shapes = shapes();
+    shapes.iter().copied().find(|s| *s == n).ok_or_else(|| {
         Error::input(format!(
             "--laws: unknown law shape '{n}'; calibrate fits: {}",
-            SHAPES.join(", ")
+            shapes.join(", ")
         ))
     })
 }
 
-/// (f_t, G_F) of a law spec; `None` for the `bpm` law.
+/// (f_t, G_F) of a law spec; `None` for a law without them (`bpm`).
 pub fn values(spec: &LawSpec) -> Option<(f64, f64)> {
-    match spec {
-        LawSpec::Linear(p) => Some((p.ft.0, p.gf.0)),
-        LawSpec::Bilinear(p) => Some((p.ft.0, p.gf.0)),
-        LawSpec::Exponential(p) => Some((p.ft.0, p.gf.0)),
-        LawSpec::Bpm(_) => None,
-    }
+    spec.strength_and_energy()
 }
 
 /// The same law with f_t and G_F replaced.
 pub fn with_values(spec: &LawSpec, ft: f64, gf: f64) -> LawSpec {
-    let mut s = spec.clone();
-    match &mut s {
-        LawSpec::Linear(p) => (p.ft, p.gf) = (Quantity(ft), Quantity(gf)),
-        LawSpec::Bilinear(p) => (p.ft, p.gf) = (Quantity(ft), Quantity(gf)),
-        LawSpec::Exponential(p) => (p.ft, p.gf) = (Quantity(ft), Quantity(gf)),
-        LawSpec::Bpm(_) => {}
-    }
-    s
+    spec.with_strength_and_energy(ft, gf)
 }
 
 /// A law of the given shape starting from the scene's law: the scene's own law if it has that
@@ -49,14 +45,46 @@ pub fn shape_spec(shape: &str, scene_law: &LawSpec) -> Result<LawSpec> {
         return Ok(scene_law.clone());
     }
     let (ft, gf) = values(scene_law).ok_or_else(|| {
-        Error::input(
-            "calibrate: the scene's law is 'bpm', which has no (f_t, G_F) pair; \
-             use a linear, bilinear or exponential law in the scene",
-        )
+        Error::input(format!(
+            "calibrate: the scene's law is '{}', which has no (f_t, G_F) pair; \
+             use a {} law in the scene",
+            scene_law.name(),
+            either(&shapes())
+        ))
     })?;
     let mut text = format!("type = \"{shape}\"\nft = {ft:?}\ngf = {gf:?}\n");
     if let Some(k) = scene_law.penalty() {
         text.push_str(&format!("penalty = {k:?}\n"));
     }
     toml::from_str(&text).map_err(|e| Error::input(format!("calibrate: law '{shape}': {e}")))
+}
+
+/// "a, b or c".
+fn either(names: &[&str]) -> String {
+    match names.split_last() {
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_the_laws_set_by_strength_and_energy() {
+        assert_eq!(shapes(), ["linear", "bilinear", "exponential"]);
+        let bpm: LawSpec =
+            toml::from_str("type = \"bpm\"\nkn = 1e4\nft = 3\nkn_over_knp = 200").unwrap();
+        assert_eq!(
+            shape_spec("linear", &bpm).unwrap_err().to_string(),
+            "calibrate: the scene's law is 'bpm', which has no (f_t, G_F) pair; use a linear, \
+             bilinear or exponential law in the scene"
+        );
+        let linear: LawSpec = toml::from_str("type = \"linear\"\nft = 3\ngf = 0.06").unwrap();
+        let fitted = with_values(&linear, 2.0, 0.05);
+        assert_eq!(values(&fitted), Some((2.0, 0.05)));
+        assert_eq!(with_values(&bpm, 2.0, 0.05), bpm);
+    }
 }

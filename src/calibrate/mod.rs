@@ -38,7 +38,7 @@ pub const ONE_PERCENT: f64 = 0.01;
 #[derive(Clone, Debug)]
 pub struct Options {
     pub target: Target,
-    /// Law shapes to try (see [`law_shape::SHAPES`]); empty = the scene's own law.
+    /// Law shapes to try (see [`law_shape::shapes`]); empty = the scene's own law.
     pub laws: Vec<String>,
     /// `--fix`; `None` = the default for the target (l_ch for a peak, nothing for a curve).
     pub fix: Option<Assumption>,

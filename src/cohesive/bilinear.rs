@@ -15,12 +15,9 @@
 //! must hold less than G_F) and δ_c > δ_1, i.e. K_n > f_t² / ((2 − (1 + ψ) r) G_F)
 //! (Petersson's values: K_n > 1.0714 f_t²/G_F).
 
-use super::common::{
-    default_beta, default_mu, penalty_too_soft, positive, resolve_penalty, with_scene_mixed_mode,
-    DamageLaw, Envelope,
-};
-use crate::units::{EnergyPerArea, Quantity, Ratio, StiffnessPerArea, Stress};
-use serde::Deserialize;
+use super::common::{penalty_too_soft, positive, DamageLaw, Envelope};
+use super::params::{softening_law_params, SofteningParams};
+use crate::units::{Quantity, Ratio};
 
 /// Petersson's kink stress ratio σ_1/f_t.
 pub const PETERSSON_KINK_STRESS_RATIO: f64 = 1.0 / 3.0;
@@ -187,42 +184,27 @@ fn default_kink_opening_ratio() -> Ratio {
     Quantity(PETERSSON_KINK_OPENING_RATIO)
 }
 
-/// Scene parameters of `type = "bilinear"`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BilinearParams {
-    /// f_t.
-    pub ft: Stress,
-    /// G_F.
-    pub gf: EnergyPerArea,
-    /// K_n; absent → the caller's default (from E/h).
-    #[serde(default)]
-    pub penalty: Option<StiffnessPerArea>,
-    /// K_s; absent → β² K_n.
-    #[serde(default)]
-    pub shear_stiffness: Option<StiffnessPerArea>,
-    #[serde(default = "default_beta")]
-    pub beta: Ratio,
-    #[serde(default = "default_mu")]
-    pub mu: Ratio,
-    /// ψ = σ_1/f_t (default 1/3).
-    #[serde(default = "default_kink_stress_ratio")]
-    pub kink_stress_ratio: Ratio,
-    /// r = w_1 f_t/G_F (default 0.8).
-    #[serde(default = "default_kink_opening_ratio")]
-    pub kink_opening_ratio: Ratio,
+softening_law_params! {
+    /// Scene parameters of `type = "bilinear"`.
+    pub struct BilinearParams {
+        /// ψ = σ_1/f_t (default 1/3).
+        #[serde(default = "default_kink_stress_ratio")]
+        pub kink_stress_ratio: Ratio,
+        /// r = w_1 f_t/G_F (default 0.8).
+        #[serde(default = "default_kink_opening_ratio")]
+        pub kink_opening_ratio: Ratio,
+    }
 }
 
-impl BilinearParams {
-    pub fn build(&self, default_penalty: f64) -> Result<BilinearLaw, String> {
-        let kn = resolve_penalty(self.penalty, default_penalty);
-        let envelope = BilinearSoftening::new(
+impl SofteningParams for BilinearParams {
+    type Envelope = BilinearSoftening;
+    fn envelope(&self, penalty: f64) -> Result<BilinearSoftening, String> {
+        BilinearSoftening::new(
             self.ft.value(),
             self.gf.value(),
-            kn,
+            penalty,
             self.kink_stress_ratio.value(),
             self.kink_opening_ratio.value(),
-        )?;
-        with_scene_mixed_mode(envelope, self.shear_stiffness, self.beta, self.mu)
+        )
     }
 }

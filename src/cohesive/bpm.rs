@@ -6,7 +6,9 @@
 //! area, G_F = ½ f_t δ_c. Once broken the bond keeps Coulomb friction, μ = 0.5 by default.
 //! K_n is the physical bond stiffness here, not a numerical penalty, so it is required.
 
-use super::common::{default_beta, positive, DamageLaw, Envelope};
+use super::common::{positive, DamageLaw, Envelope};
+use super::params::{default_beta, LawParams};
+use super::CohesiveLaw;
 use crate::units::{Quantity, Ratio, StiffnessPerArea, Stress};
 use serde::Deserialize;
 
@@ -156,4 +158,19 @@ impl BpmParams {
             self.mu.value(),
         )
     }
+}
+
+impl LawParams for BpmParams {
+    const HAS_STRENGTH_AND_ENERGY: bool = false;
+    /// K_n is the scene's `kn`: `default_penalty` is not used.
+    fn build_law(&self, _default_penalty: f64) -> Result<Box<dyn CohesiveLaw>, String> {
+        Ok(Box::new(self.build()?))
+    }
+    fn penalty(&self) -> Option<f64> {
+        Some(self.kn.value())
+    }
+    fn strength_and_energy(&self) -> Option<(f64, f64)> {
+        None
+    }
+    fn set_strength_and_energy(&mut self, _ft: f64, _gf: f64) {}
 }

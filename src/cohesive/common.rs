@@ -32,7 +32,6 @@
 //!   mode-I measure; it is the exact dissipation when K_s = β² K_n (the default).
 
 use super::{CohesiveLaw, History, PointState, Response};
-use crate::units::{Ratio, StiffnessPerArea};
 
 /// The 1D mode-I part of a law: the intrinsic curve (penalty ramp, then softening envelope).
 pub trait Envelope: std::fmt::Debug + Send + Sync + 'static {
@@ -101,36 +100,6 @@ pub(super) fn penalty_too_soft(law: &str, kn: f64, minimum: f64) -> String {
          would reach past the softening branch (δ_0 = f_t/K_n ≥ δ_c); use K_n > {minimum:.6e} \
          MPa/mm, in practice 10–1000 times more (a stiff penalty keeps the elastic opening small)"
     )
-}
-
-/// serde default for `beta`.
-pub(super) fn default_beta() -> Ratio {
-    crate::units::Quantity(1.0)
-}
-
-/// serde default for `mu`.
-pub(super) fn default_mu() -> Ratio {
-    crate::units::Quantity(0.0)
-}
-
-/// The penalty a scene gave, or the caller's default (from E/h).
-/// The damage law of an envelope with the scene's mixed-mode parameters (K_s, β, μ).
-pub(super) fn with_scene_mixed_mode<E: Envelope>(
-    envelope: E,
-    shear_stiffness: Option<StiffnessPerArea>,
-    beta: Ratio,
-    mu: Ratio,
-) -> Result<DamageLaw<E>, String> {
-    DamageLaw::from_envelope(
-        envelope,
-        shear_stiffness.map(|k| k.value()),
-        beta.value(),
-        mu.value(),
-    )
-}
-
-pub(super) fn resolve_penalty(penalty: Option<StiffnessPerArea>, default_penalty: f64) -> f64 {
-    penalty.map_or(default_penalty, |k| k.value())
 }
 
 impl<E: Envelope> DamageLaw<E> {

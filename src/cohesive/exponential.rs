@@ -10,12 +10,8 @@
 //! Note D(δ_c) = G_F − 1e-3 (G_s + ½ f_t δ_c) ≈ 0.995 G_F: the last half percent of G_F is
 //! dissipated beyond δ_c.
 
-use super::common::{
-    default_beta, default_mu, penalty_too_soft, positive, resolve_penalty, with_scene_mixed_mode,
-    DamageLaw, Envelope,
-};
-use crate::units::{EnergyPerArea, Ratio, StiffnessPerArea, Stress};
-use serde::Deserialize;
+use super::common::{penalty_too_soft, positive, DamageLaw, Envelope};
+use super::params::{softening_law_params, SofteningParams};
 
 /// σ(δ_c)/f_t: the residual traction fraction taken as traction-free.
 pub const TRACTION_FREE_FRACTION: f64 = 1e-3;
@@ -104,30 +100,14 @@ impl DamageLaw<ExponentialSoftening> {
     }
 }
 
-/// Scene parameters of `type = "exponential"`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExponentialParams {
-    /// f_t.
-    pub ft: Stress,
-    /// G_F.
-    pub gf: EnergyPerArea,
-    /// K_n; absent → the caller's default (from E/h).
-    #[serde(default)]
-    pub penalty: Option<StiffnessPerArea>,
-    /// K_s; absent → β² K_n.
-    #[serde(default)]
-    pub shear_stiffness: Option<StiffnessPerArea>,
-    #[serde(default = "default_beta")]
-    pub beta: Ratio,
-    #[serde(default = "default_mu")]
-    pub mu: Ratio,
+softening_law_params! {
+    /// Scene parameters of `type = "exponential"`.
+    pub struct ExponentialParams {}
 }
 
-impl ExponentialParams {
-    pub fn build(&self, default_penalty: f64) -> Result<ExponentialLaw, String> {
-        let kn = resolve_penalty(self.penalty, default_penalty);
-        let envelope = ExponentialSoftening::new(self.ft.value(), self.gf.value(), kn)?;
-        with_scene_mixed_mode(envelope, self.shear_stiffness, self.beta, self.mu)
+impl SofteningParams for ExponentialParams {
+    type Envelope = ExponentialSoftening;
+    fn envelope(&self, penalty: f64) -> Result<ExponentialSoftening, String> {
+        ExponentialSoftening::new(self.ft.value(), self.gf.value(), penalty)
     }
 }

@@ -3,12 +3,8 @@
 //! whose area ½ f_t δ_c is G_F exactly, whatever the penalty. Requires δ_c > δ_0, i.e.
 //! K_n > f_t² / (2 G_F).
 
-use super::common::{
-    default_beta, default_mu, penalty_too_soft, positive, resolve_penalty, with_scene_mixed_mode,
-    DamageLaw, Envelope,
-};
-use crate::units::{EnergyPerArea, Ratio, StiffnessPerArea, Stress};
-use serde::Deserialize;
+use super::common::{penalty_too_soft, positive, DamageLaw, Envelope};
+use super::params::{softening_law_params, SofteningParams};
 
 /// The linear envelope σ(κ) = f_t (δ_c − κ)/(δ_c − δ_0).
 #[derive(Clone, Debug, PartialEq)]
@@ -90,30 +86,14 @@ impl DamageLaw<LinearSoftening> {
     }
 }
 
-/// Scene parameters of `type = "linear"`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinearParams {
-    /// f_t.
-    pub ft: Stress,
-    /// G_F.
-    pub gf: EnergyPerArea,
-    /// K_n; absent → the caller's default (from E/h).
-    #[serde(default)]
-    pub penalty: Option<StiffnessPerArea>,
-    /// K_s; absent → β² K_n.
-    #[serde(default)]
-    pub shear_stiffness: Option<StiffnessPerArea>,
-    #[serde(default = "default_beta")]
-    pub beta: Ratio,
-    #[serde(default = "default_mu")]
-    pub mu: Ratio,
+softening_law_params! {
+    /// Scene parameters of `type = "linear"`.
+    pub struct LinearParams {}
 }
 
-impl LinearParams {
-    pub fn build(&self, default_penalty: f64) -> Result<LinearLaw, String> {
-        let kn = resolve_penalty(self.penalty, default_penalty);
-        let envelope = LinearSoftening::new(self.ft.value(), self.gf.value(), kn)?;
-        with_scene_mixed_mode(envelope, self.shear_stiffness, self.beta, self.mu)
+impl SofteningParams for LinearParams {
+    type Envelope = LinearSoftening;
+    fn envelope(&self, penalty: f64) -> Result<LinearSoftening, String> {
+        LinearSoftening::new(self.ft.value(), self.gf.value(), penalty)
     }
 }

@@ -10,16 +10,26 @@
 //! unloading and reloading are secant (towards the origin), compression is a penalty contact
 //! (t_n = K_n δ_n for δ_n < 0), and a fully damaged point in compression carries Coulomb
 //! friction |t_t| ≤ μ |t_n|.
+//!
+//! # Adding a law
+//!
+//! A file `foo.rs` with the envelope σ(κ) (`impl Envelope`), its scene parameters declared by
+//! `softening_law_params! { pub struct FooParams { /* own fields */ } }` and
+//! `impl SofteningParams for FooParams` (how they make the envelope); `pub mod foo;` below; and
+//! one line `"foo" => Foo(super::foo::FooParams),` in the `law_spec!` list in `spec.rs`. A law
+//! not set by f_t and G_F implements [`LawParams`] itself, as `bpm.rs` does.
 
 pub mod bilinear;
 pub mod bpm;
 mod common;
 pub mod exponential;
 pub mod linear;
+mod params;
 pub mod spec;
 
 pub use common::{DamageLaw, Envelope};
-pub use spec::LawSpec;
+pub use params::{LawParams, SofteningParams};
+pub use spec::{LawKind, LawSpec};
 
 /// State of one integration point that must survive from step to step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
