@@ -39,7 +39,7 @@ pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
     write_atomic(path, plan.ascii(mesh).as_bytes())
 }
 
-/// As [`write`], but MSH 4.1 binary (little-endian, 8-byte `size_t`).
+/// As [`write()`], but MSH 4.1 binary (little-endian, 8-byte `size_t`).
 pub fn write_binary(path: &Path, mesh: &Mesh) -> Result<()> {
     let plan = Plan::new(mesh)?;
     check_file_name(path)?;
