@@ -7,7 +7,7 @@
 //!
 //! Data flow: [`scene::Scene`] → [`model::Model::build`] (mesh read or generated, interface
 //! inserted, dofs, bulk stiffness) → [`solver::path::run`] (Newton with a path constraint) →
-//! [`run`] (recorder: curve, VTK, summary).
+//! [`run`] (recorder: curve, VTK, summary, checkpoints).
 //!
 //! ## Glossary of symbols
 //!
@@ -41,7 +41,6 @@
 
 pub mod assembly;
 pub mod calibrate;
-pub mod checkpoint;
 pub mod cohesive;
 pub mod dic;
 pub mod dofs;
@@ -53,7 +52,6 @@ pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod post;
-pub mod progress;
 pub mod run;
 pub mod scene;
 pub mod shape;

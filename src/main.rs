@@ -192,6 +192,9 @@ fn execute(cli: Cli) -> Result<ExitCode> {
             } else {
                 fpz::run::run(&scene, &out, threads(t))?
             };
+            for w in &outcome.warnings {
+                eprintln!("fpz: warning: {w}");
+            }
             let s = &outcome.summary;
             println!("{}", serde_json::to_string_pretty(s).expect("json"));
             eprintln!("fpz: wrote {}", out.display());

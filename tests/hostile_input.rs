@@ -293,7 +293,7 @@ fn measured_table_reader_and_checkpoint_decoder_survive_mutations() {
     fpz::run::run(&scene, &dir, 1).unwrap();
     let ck = std::fs::read(dir.join("checkpoint.bin")).unwrap();
     fuzz("checkpoint", &[ck], 256, |b| {
-        let _ = fpz::checkpoint::decode(b);
+        let _ = fpz::run::checkpoint::decode(b);
     });
 }
 

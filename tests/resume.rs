@@ -238,7 +238,7 @@ fn non_convergence_keeps_every_converged_step() {
     // the checkpoint is the last converged step
     let free = summary["mesh"]["free_dofs"].as_u64().unwrap() as usize;
     let cells = summary["mesh"]["interface_cells"].as_u64().unwrap() as usize;
-    let ck = fpz::checkpoint::read(&out, free, cells).unwrap();
+    let ck = fpz::run::checkpoint::read(&out, free, cells).unwrap();
     assert_eq!(ck.cursor.steps, steps);
 }
 
@@ -304,17 +304,17 @@ fn bad_checkpoints_are_clean_input_errors() {
     let dir = scratch("corrupt");
     fpz::run::run(&parse(&scene_text("max_steps = 3", 0)), &dir, 1).unwrap();
     let bytes = std::fs::read(dir.join("checkpoint.bin")).unwrap();
-    assert!(fpz::checkpoint::decode(&bytes).is_ok());
+    assert!(fpz::run::checkpoint::decode(&bytes).is_ok());
     for cut in (0..bytes.len()).step_by(97) {
         assert!(
-            fpz::checkpoint::decode(&bytes[..cut]).is_err(),
+            fpz::run::checkpoint::decode(&bytes[..cut]).is_err(),
             "cut at {cut}"
         );
     }
     // the first vector length (after magic and two sizes) set to u64::MAX: no allocation
     let mut huge = bytes.clone();
     huge[24..32].copy_from_slice(&u64::MAX.to_le_bytes());
-    let e = fpz::checkpoint::decode(&huge).unwrap_err().to_string();
+    let e = fpz::run::checkpoint::decode(&huge).unwrap_err().to_string();
     assert!(e.contains("exceeds the file"), "{e}");
 
     // a checkpoint of another model (finer mesh) is refused with both sizes named

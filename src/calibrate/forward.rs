@@ -11,7 +11,7 @@ use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::scene::{AnalysisSpec, Control, Scene};
-use crate::solver::path;
+use crate::solver::{corrector, path};
 use crate::units::Quantity;
 
 /// A computed load–CMOD curve: (CMOD mm, load N) per converged step, CMOD increasing.
@@ -163,10 +163,10 @@ impl Forward {
         let mut points = Vec::new();
         let scale = self.scale;
         // Only the load–CMOD points are needed: the states stay pending (no field recovery).
-        let mut corrector = path::Corrector::new(&self.model, &a, self.threads)?;
-        let stats = path::run_resumable(&self.model, &a, &mut corrector, None, |rec, _, _, _| {
-            if let Some(c) = rec.cmod {
-                points.push((c, rec.lambda.abs() * scale));
+        let mut corrector = corrector::select(&self.model, &a, self.threads)?;
+        let stats = path::run_resumable(&self.model, &a, corrector.as_mut(), None, |step| {
+            if let Some(c) = step.rec.cmod {
+                points.push((c, step.rec.lambda.abs() * scale));
             }
             Ok(())
         })?;

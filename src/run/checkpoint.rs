@@ -15,34 +15,17 @@ use crate::error::{Error, Result};
 use crate::output::atomic;
 use crate::post::crack_state::CrackState;
 use crate::scene::Control;
+use crate::solver::cursor::Cursor;
 use crate::solver::newton::State;
 use crate::solver::path::StepRecord;
+use crate::solver::step_size::StepSize;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"FPZCKPT2";
 /// File name inside the output directory.
 pub const FILE: &str = "checkpoint.bin";
 
-/// The stepper's position after a converged step: what `solver::path` needs to go on.
-#[derive(Clone, Debug)]
-pub struct Cursor {
-    pub committed: State,
-    pub rec: StepRecord,
-    /// Control in force for the next step.
-    pub control: Control,
-    pub step_size: f64,
-    pub min_step: f64,
-    pub max_step: f64,
-    /// Largest |λ| so far.
-    pub peak: f64,
-    /// The committed state before the last step (the arc-length direction is their Δu).
-    pub previous: Option<State>,
-    pub steps: usize,
-    pub newton_iterations: usize,
-    pub cutbacks: usize,
-}
-
-/// What the recorder (run.rs) has written so far.
+/// What the recorder (src/run/recorder.rs) has written so far.
 #[derive(Clone, Debug, Default)]
 pub struct Recorded {
     pub curve_csv: String,
@@ -152,7 +135,7 @@ pub fn encode(ck: &Checkpoint) -> Vec<u8> {
     w.state(&c.committed);
     w.rec(&c.rec);
     w.control(c.control);
-    for v in [c.step_size, c.min_step, c.max_step, c.peak] {
+    for v in [c.step.size, c.step.min, c.step.max, c.peak] {
         w.f64(v);
     }
     w.u64(c.previous.is_some() as u64);
@@ -353,9 +336,11 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
             committed,
             rec,
             control,
-            step_size,
-            min_step,
-            max_step,
+            step: StepSize {
+                size: step_size,
+                min: min_step,
+                max: max_step,
+            },
             peak,
             previous,
             steps,
