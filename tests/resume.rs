@@ -18,7 +18,7 @@
 //!
 //! REFERENCES
 //!   The uninterrupted run of the same scene is the reference: determinism of the stepping
-//!   (same arithmetic in the same order from a bit-identical state, see src/checkpoint.rs)
+//!   (same arithmetic in the same order from a bit-identical state, see src/run/checkpoint.rs)
 //!   makes the resumed rows equal byte for byte.
 
 use fpz::scene::Scene;

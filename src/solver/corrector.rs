@@ -2,7 +2,7 @@
 //! constraint g(Δu, Δλ) = 0, and what the path loop asks of the states they return.
 //!
 //! Two implementations: the full sparse Newton ([`FullNewton`], src/solver/newton.rs) and the
-//! Newton on the condensed interface ([`Condensed`], src/solver/condensed.rs), whose states
+//! Newton on the condensed interface ([`Condensed`], src/solver/condensed/), whose states
 //! are *pending* (interface dofs only) until [`Corrector::whole`] recovers their field, and
 //! which runs arc-length steps on a full Newton of its own.
 

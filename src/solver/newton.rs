@@ -124,7 +124,7 @@ pub fn step_energy(energy0: f64, correction: f64, load_work: f64) -> f64 {
 }
 
 /// The full sparse Newton as a [`Corrector`]: every state it returns is whole. Its
-/// [`Workspace`] (symbolic analysis, work arrays) is created when the first step needs it.
+/// workspace (symbolic analysis, work arrays) is created when the first step needs it.
 pub struct FullNewton {
     /// The reference load q as a functional (qᵀu: the work).
     q: Functional,
