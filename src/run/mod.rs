@@ -15,7 +15,7 @@ mod linear;
 mod path_following;
 mod progress;
 mod recorder;
-pub mod summary;
+mod summary;
 mod tables;
 
 use crate::error::{Error, Result};
