@@ -37,8 +37,9 @@ pub struct Scene {
     pub interface: Option<InterfaceSpec>,
     #[serde(default)]
     pub analysis: AnalysisSpec,
-    #[serde(default)]
-    pub measure: MeasureSpec,
+    /// The `[measure]` table: where CMOD and deflection are probed.
+    #[serde(default, rename = "measure")]
+    pub probes: ProbeSpec,
     #[serde(default)]
     pub output: OutputSpec,
     /// Directory of the scene file (to resolve relative mesh paths); not a TOML key.
@@ -185,7 +186,7 @@ pub enum Control {
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Solver {
+pub enum SolverChoice {
     /// Condensed when the bulk is linear and the interface is small, else full.
     Auto,
     /// Sparse Newton on all dofs.
@@ -218,7 +219,7 @@ pub struct AnalysisSpec {
     /// Node group and component for displacement control.
     pub displacement: Option<DisplacementControl>,
     #[serde(default = "auto")]
-    pub solver: Solver,
+    pub solver: SolverChoice,
     /// Threads for assembly, element kernels and the dense interface work (0 = all cores); the
     /// sparse factorization uses one below 2 M unknowns, where a second was never faster.
     #[serde(default)]
@@ -240,8 +241,8 @@ fn tolerance() -> f64 {
 fn max_iterations() -> usize {
     25
 }
-fn auto() -> Solver {
-    Solver::Auto
+fn auto() -> SolverChoice {
+    SolverChoice::Auto
 }
 
 impl Default for AnalysisSpec {
@@ -268,7 +269,7 @@ pub enum Component {
 /// whose groups are absent from the mesh is left out of the summary.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MeasureSpec {
+pub struct ProbeSpec {
     /// CMOD = mean u_x(second) − mean u_x(first).
     #[serde(default = "cmod_groups")]
     pub cmod: [String; 2],
@@ -300,7 +301,7 @@ fn supports_na() -> [String; 2] {
     ["support_left_na".into(), "support_right_na".into()]
 }
 
-impl Default for MeasureSpec {
+impl Default for ProbeSpec {
     fn default() -> Self {
         toml::from_str("").expect("defaults parse")
     }

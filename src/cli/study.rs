@@ -89,7 +89,7 @@ pub fn execute(args: StudyArgs) -> Result<ExitCode> {
     }
     let total = runs.len();
     let done = AtomicUsize::new(0);
-    let report = |i: usize, r: &Result<execute::Measure>| {
+    let report = |i: usize, r: &Result<execute::ChildCost>| {
         let k = done.fetch_add(1, Ordering::SeqCst) + 1;
         let id = runs[i].0.id();
         match r {

@@ -24,7 +24,7 @@ impl Probes {
     /// The scene's probe groups on `mesh`; on a half model (`symmetry`) one side of a pair
     /// may be absent and its mirror stands in. The support groups are the reaction groups.
     pub(super) fn resolve(mesh: &Mesh, scene: &Scene, symmetry: bool) -> Result<Probes> {
-        let m = &scene.measure;
+        let m = &scene.probes;
         let get = |n: &str| mesh.group_nodes(n).filter(|v| !v.is_empty());
         let pair = |p: &[String; 2]| match (get(&p[0]), get(&p[1])) {
             (Some(a), Some(b)) => Some([a, b]),

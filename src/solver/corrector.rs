@@ -8,7 +8,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::scene::{AnalysisSpec, Control, Solver};
+use crate::scene::{AnalysisSpec, Control, SolverChoice};
 use crate::solver::condensed::{self, Condensed};
 use crate::solver::linear::SparseSolver;
 use crate::solver::newton::{Constraint, FullNewton, Functional, Outcome, State};
@@ -74,8 +74,8 @@ pub trait Corrector {
 /// arc length; it falls back to the full one if the condensation cannot be built).
 pub fn select(model: &Model, spec: &AnalysisSpec, threads: usize) -> Result<Box<dyn Corrector>> {
     let condense = match spec.solver {
-        Solver::Full => false,
-        Solver::Condensed => {
+        SolverChoice::Full => false,
+        SolverChoice::Condensed => {
             if spec.control == Control::ArcLength {
                 return Err(Error::input(
                     "analysis.solver = \"condensed\" does not support control = \"arc_length\" (use \"dissipation\", or solver = \"full\")",
@@ -83,12 +83,12 @@ pub fn select(model: &Model, spec: &AnalysisSpec, threads: usize) -> Result<Box<
             }
             true
         }
-        Solver::Auto => spec.control != Control::ArcLength && condensed::fits(model),
+        SolverChoice::Auto => spec.control != Control::ArcLength && condensed::fits(model),
     };
     if condense {
         match Condensed::new(model, threads) {
             Ok(c) => return Ok(Box::new(c)),
-            Err(_) if spec.solver == Solver::Auto => {}
+            Err(_) if spec.solver == SolverChoice::Auto => {}
             Err(e) => return Err(e),
         }
     }

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 /// What the parent measured of one child solve.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Measure {
+pub struct ChildCost {
     pub wall_s: f64,
     /// User + system CPU time of the child.
     pub cpu_s: f64,
@@ -29,14 +29,14 @@ pub struct Measure {
     pub exit_code: i32,
 }
 
-pub const MEASURE_FILE: &str = "measure.json";
+pub const COST_FILE: &str = "measure.json";
 
 /// Run `exe solve scene -o out --threads 1`, measuring it; stderr goes to `out/solve.log`.
 /// Writes `out/measure.json`.
-pub fn solve_measured(exe: &Path, scene: &Path, out: &Path) -> Result<Measure> {
+pub fn solve_measured(exe: &Path, scene: &Path, out: &Path) -> Result<ChildCost> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     // A stale result of an earlier attempt must not pass for this run's.
-    for f in ["summary.json", "curve.csv", MEASURE_FILE] {
+    for f in ["summary.json", "curve.csv", COST_FILE] {
         let p = out.join(f);
         if p.exists() {
             std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
@@ -58,14 +58,14 @@ pub fn solve_measured(exe: &Path, scene: &Path, out: &Path) -> Result<Measure> {
         .spawn()
         .map_err(|e| Error::io(exe, e))?;
     let (exit_code, cpu_s, peak_rss_kb) = wait_with_rusage(child)?;
-    let m = Measure {
+    let m = ChildCost {
         wall_s: t0.elapsed().as_secs_f64(),
         cpu_s,
         peak_rss_kb,
         exit_code,
     };
     let text = serde_json::to_string_pretty(&m).expect("measure serializes");
-    write_atomic(&out.join(MEASURE_FILE), text.as_bytes())?;
+    write_atomic(&out.join(COST_FILE), text.as_bytes())?;
     Ok(m)
 }
 
@@ -120,10 +120,10 @@ pub fn run_parallel(
     exe: &Path,
     list: &[Job],
     jobs: usize,
-    report: impl Fn(usize, &Result<Measure>) + Sync,
-) -> Vec<Result<Measure>> {
+    report: impl Fn(usize, &Result<ChildCost>) + Sync,
+) -> Vec<Result<ChildCost>> {
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Measure>>>> =
+    let results: Mutex<Vec<Option<Result<ChildCost>>>> =
         Mutex::new((0..list.len()).map(|_| None).collect());
     std::thread::scope(|s| {
         for _ in 0..jobs.clamp(1, list.len().max(1)) {

@@ -10,7 +10,7 @@
 //!   the reference peak load;
 //! - traction-free length at peak: value − ref in mm (absolute: the CN5-1 answer is 0).
 
-use super::execute::{Measure, MEASURE_FILE};
+use super::execute::{ChildCost, COST_FILE};
 use super::ladder::RunSpec;
 use super::scene_edit::id_from_title;
 use crate::error::{Error, Result};
@@ -35,7 +35,7 @@ pub struct RunData {
     pub traction_free_mm: f64,
     /// (CMOD mm, load N) per converged step.
     pub curve: Vec<(f64, f64)>,
-    pub measure: Option<Measure>,
+    pub cost: Option<ChildCost>,
 }
 
 fn num(v: &Value, path: &[&str]) -> Option<f64> {
@@ -81,8 +81,8 @@ pub fn read_run(dir: &Path) -> Result<Option<RunData>> {
         };
         curve.push((c, p.abs()));
     }
-    let mp = dir.join(MEASURE_FILE);
-    let measure = if mp.is_file() {
+    let mp = dir.join(COST_FILE);
+    let cost = if mp.is_file() {
         let t = std::fs::read_to_string(&mp).map_err(|e| Error::io(&mp, e))?;
         Some(serde_json::from_str(&t).map_err(|e| Error::parse(&mp, e.line(), e.to_string()))?)
     } else {
@@ -101,7 +101,7 @@ pub fn read_run(dir: &Path) -> Result<Option<RunData>> {
         cmod_at_peak_mm,
         traction_free_mm,
         curve,
-        measure,
+        cost,
     }))
 }
 

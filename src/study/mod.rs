@@ -27,7 +27,7 @@ pub mod scene_edit;
 pub mod table;
 
 use crate::error::Result;
-use execute::{Job, Measure};
+use execute::{ChildCost, Job};
 use ladder::{RunSpec, Series};
 use std::path::{Path, PathBuf};
 
@@ -64,7 +64,7 @@ pub fn run(
     out: &Path,
     jobs: usize,
     target: f64,
-    report: impl Fn(usize, &Result<Measure>) + Sync,
+    report: impl Fn(usize, &Result<ChildCost>) + Sync,
 ) -> Result<table::Table> {
     let runs_dir = out.join("runs");
     let list: Vec<Job> = jobs::write_scenes(runs, &out.join("scenes"), &runs_dir)?;

@@ -107,7 +107,7 @@ pub fn build(mut runs: Vec<RunData>, target: f64) -> Result<Table> {
     let mut rows: Vec<Row> = runs
         .iter()
         .map(|r| {
-            let m = r.measure.as_ref();
+            let m = r.cost.as_ref();
             Row {
                 id: r.spec.id(),
                 spec: r.spec,
