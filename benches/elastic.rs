@@ -37,10 +37,10 @@
 //! re-timed, so it covers what `fpz solve` of this scene holds: mesh, model, K, factor.
 //! "RSS before" is read before the case; it holds what the allocator kept from the previous one.
 
-use fpz::assembly::{cell_dofs, mat_vec, Pattern};
 use fpz::dofs::{DofMap, FIXED};
 use fpz::element::continuum;
 use fpz::mesh::generate::three_point_bending;
+use fpz::model::assembly::{cell_dofs, mat_vec, Pattern};
 use fpz::model::Model;
 use fpz::scene::{MeshSpec, Scene};
 use fpz::solver::linear::{SparseSolver, Structure};

@@ -39,7 +39,6 @@
 //!
 //! Units throughout: mm, N, MPa (N/mm²); energies internally in N·mm, reported in J.
 
-pub mod assembly;
 pub mod calibrate;
 pub mod cohesive;
 pub mod dic;

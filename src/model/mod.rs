@@ -8,9 +8,10 @@
 //! [`Model::build`] runs the steps in order, one file each: the mesh and its groups
 //! (`mesh_load`), materials (`materials`), the interface (`interface`), supports and loads
 //! (`boundary_conditions`), probes (`probes`), then the bulk stiffness
-//! ([`crate::assembly::bulk`]). The half-model mirror u⁺ = M u⁻ is in `symmetry`; the
-//! cohesive pass f_coh is [`crate::assembly::interface`].
+//! ([`assembly::bulk`]). The half-model mirror u⁺ = M u⁻ is in `symmetry`; the
+//! cohesive pass f_coh is [`assembly::interface`].
 
+pub mod assembly;
 mod boundary_conditions;
 mod interface;
 mod materials;
@@ -18,13 +19,11 @@ mod mesh_load;
 mod probes;
 pub(crate) mod symmetry;
 
-pub use crate::assembly::interface::{CohesiveSums, TangentSink};
+pub use assembly::interface::{CohesiveSums, TangentSink};
 pub use interface::InterfaceCell;
 pub use materials::BulkCell;
 pub use probes::Probes;
 
-use crate::assembly::bulk::{self, BoundaryCell};
-use crate::assembly::{interface as cohesive_pass, Pattern};
 use crate::cohesive::{CohesiveLaw, History};
 use crate::dofs::DofMap;
 use crate::element::cohesive::InterfaceRule;
@@ -32,6 +31,8 @@ use crate::error::Result;
 use crate::material::elastic::Elastic;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
+use assembly::bulk::{self, BoundaryCell};
+use assembly::{interface as cohesive_pass, Pattern};
 
 pub struct Model {
     pub mesh: Mesh,

@@ -6,9 +6,9 @@
 //! their twins; each interface cell is folded onto its minus face and carries half the energy.
 
 use super::Model;
-use crate::assembly::cell_dofs;
 use crate::dofs::FIXED;
 use crate::element::cohesive::InterfaceEval;
+use crate::model::assembly::cell_dofs;
 
 /// Reflection about a line with unit normal n: M = I − 2 n nᵀ.
 pub(crate) fn mirror(n: [f64; 2]) -> [[f64; 2]; 2] {

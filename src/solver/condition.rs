@@ -12,8 +12,8 @@
 //! max K_ii / min K_ii is reported alongside (a cheaper, cruder indicator of the penalty's
 //! scale).
 
-use crate::assembly::Pattern;
 use crate::error::Result;
+use crate::model::assembly::Pattern;
 use crate::model::Model;
 use crate::solver::linear::{SparseSolver, Structure};
 
@@ -93,7 +93,7 @@ pub fn estimate_factored(
     let mut y = vec![0.0; n];
     let mut lambda_max = 0.0;
     for _ in 0..iterations {
-        crate::assembly::mat_vec(pattern, values, &x, &mut y);
+        crate::model::assembly::mat_vec(pattern, values, &x, &mut y);
         lambda_max = x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>();
         let ny = norm(&y);
         if ny == 0.0 || !ny.is_finite() {

@@ -2,8 +2,8 @@
 //! balance of a step — trapezoidal external work against the change of stored plus dissipated
 //! energy, whose excess reveals a jump across a snap-back.
 
-use crate::assembly::mat_vec;
 use crate::error::Result;
+use crate::model::assembly::mat_vec;
 use crate::model::Model;
 use crate::solver::corrector::Corrector;
 use crate::solver::dot;

@@ -7,9 +7,9 @@
 //! by two solves with one factorization: K_t a = q, K_t b = −r, δu = b + δλ a, and
 //! δλ = −(g + cᵀb)/(cᵀa + c_λ) for a linear constraint (Crisfield's quadratic for arc length).
 
-use crate::assembly::mat_vec;
 use crate::cohesive::History;
 use crate::error::{Error, Result};
+use crate::model::assembly::mat_vec;
 use crate::model::Model;
 use crate::solver::corrector::Corrector;
 use crate::solver::dot;

@@ -84,7 +84,7 @@ impl Condensed {
         let mut is_i = vec![false; n];
         for (ic, ke) in model.interfaces.iter().zip(&k_elastic) {
             let scale = ke.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-            let cell_dofs = crate::assembly::cell_dofs(&model.mesh.cells[ic.cell].nodes);
+            let cell_dofs = crate::model::assembly::cell_dofs(&model.mesh.cells[ic.cell].nodes);
             for (a, d) in cell_dofs.into_iter().enumerate() {
                 let e = model.dofs.eq[d];
                 if e != FIXED && ke[a].iter().any(|v| v.abs() > 1e-14 * scale) {
@@ -262,7 +262,7 @@ impl Corrector for Condensed {
 fn cell_positions(model: &Model, local: &[usize], i: usize) -> [usize; 8] {
     let nodes = &model.mesh.cells[model.interfaces[i].cell].nodes;
     let mut loc = [NONE; 8];
-    for (slot, d) in loc.iter_mut().zip(crate::assembly::cell_dofs(nodes)) {
+    for (slot, d) in loc.iter_mut().zip(crate::model::assembly::cell_dofs(nodes)) {
         if model.dofs.eq[d] != FIXED {
             *slot = local[model.dofs.eq[d]];
         }
