@@ -15,7 +15,7 @@
 //!   * The page layout decided in src/output/report.rs (three charts: the load–CMOD curve and
 //!     the two crack-state charts).
 
-use fpz::output::report::escape;
+use fpz::output::xml::escape;
 use fpz::scene::Scene;
 use std::path::Path;
 

@@ -23,7 +23,7 @@ pub mod target;
 
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
-use crate::output::plot::{self, Chart, Series};
+use crate::output::chart::{Chart, Series};
 use crate::scene::Scene;
 use assumption::Assumption;
 use forward::{Extent, Forward, ModelCurve};
@@ -310,7 +310,7 @@ impl Calibration {
     }
 
     /// The fitted curves against the target, as one SVG chart.
-    pub fn figure(&self, title: &str) -> Result<String> {
+    pub fn figure(&self, title: &str) -> String {
         let mut chart = Chart::new(title, "CMOD (mm)", "load (N)");
         for f in &self.fits {
             chart = chart.with(Series::line(
@@ -333,7 +333,7 @@ impl Calibration {
                 vec![(c, p)],
             ));
         }
-        plot::svg(&chart)
+        chart.svg()
     }
 
     /// Write `calibration.json` and `calibration.svg` into `out` (created if needed).
@@ -341,6 +341,6 @@ impl Calibration {
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
         let text = serde_json::to_string_pretty(&self.to_json()).expect("json");
         write_atomic(&out.join("calibration.json"), text.as_bytes())?;
-        write_atomic(&out.join("calibration.svg"), self.figure(title)?.as_bytes())
+        write_atomic(&out.join("calibration.svg"), self.figure(title).as_bytes())
     }
 }

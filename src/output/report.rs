@@ -9,25 +9,10 @@
 
 use crate::error::Result;
 use crate::output::atomic::write_atomic;
-use crate::output::plot::{self, Chart, Series};
+use crate::output::chart::{Chart, Series};
+use crate::output::xml::escape;
 use serde_json::Value;
 use std::path::Path;
-
-/// Escape text for HTML element content and attribute values.
-pub fn escape(text: &str) -> String {
-    let mut s = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => s.push_str("&amp;"),
-            '<' => s.push_str("&lt;"),
-            '>' => s.push_str("&gt;"),
-            '"' => s.push_str("&quot;"),
-            '\'' => s.push_str("&#39;"),
-            _ => s.push(c),
-        }
-    }
-    s
-}
 
 /// An SVG chart made fit for inlining in HTML: the namespace attributes are implied by the
 /// HTML parser, so they are dropped (the page then holds no `http` reference at all).
@@ -170,8 +155,8 @@ pub fn csv_columns(text: &str, names: &[&str]) -> Vec<Vec<f64>> {
     cols
 }
 
-fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    x.iter().copied().zip(y.iter().copied()).collect()
+fn zip(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
+    x.iter().zip(y).map(|(&a, &b)| [a, b]).collect()
 }
 
 /// The number of `<svg>` figures [`write_run_report`] puts on a page.
@@ -180,21 +165,27 @@ pub const RUN_REPORT_FIGURES: usize = 3;
 /// Write `out/report.html` for a finished path-following run in `out` (reads `curve.csv` and
 /// `crack_state.csv` there; a missing file gives an empty chart, not an error).
 pub fn write_run_report(out: &Path, title: &str, scene_text: &str, summary: &Value) -> Result<()> {
-    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap_or_default();
-    let curve = csv_columns(&read("curve.csv"), &["load_N", "cmod_mm"]);
-    let crack = csv_columns(
-        &read("crack_state.csv"),
-        &[
-            "load_N",
-            "cmod_mm",
-            "traction_free_length_mm",
-            "process_zone_length_mm",
-        ],
-    );
-    let load: Vec<f64> = curve[0].iter().map(|p| p.abs()).collect();
-    let crack_load: Vec<f64> = crack[0].iter().map(|p| p.abs()).collect();
     let title = if title.is_empty() { "fpz run" } else { title };
     let mut page = Page::new(title);
+    peak_paragraphs(&mut page, summary);
+    run_figures(&mut page, out);
+    page.heading("Summary");
+    let mut rows = Vec::new();
+    flatten("", summary, &mut rows);
+    page.table(&rows);
+    page.heading("Files");
+    page.links(&run_files(out));
+    page.heading("Scene");
+    if scene_text.is_empty() {
+        page.paragraph("(scene text not available)");
+    } else {
+        page.preformatted(scene_text);
+    }
+    page.write(&out.join("report.html"))
+}
+
+/// The status and the crack state at the peak, in words.
+fn peak_paragraphs(page: &mut Page, summary: &Value) {
     if let Some(s) = summary.get("status").and_then(Value::as_str) {
         page.paragraph(&format!("Status: {s}"));
     }
@@ -214,38 +205,50 @@ pub fn write_run_report(out: &Path, title: &str, scene_text: &str, summary: &Val
             f("traction_free_length_mm"),
         ));
     }
+}
+
+/// The [`RUN_REPORT_FIGURES`] charts of a run: the load–CMOD curve (`curve.csv`) and the crack
+/// state against load and CMOD (`crack_state.csv`).
+fn run_figures(page: &mut Page, out: &Path) {
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap_or_default();
+    let curve = csv_columns(&read("curve.csv"), &["load_N", "cmod_mm"]);
+    let crack = csv_columns(
+        &read("crack_state.csv"),
+        &[
+            "load_N",
+            "cmod_mm",
+            "traction_free_length_mm",
+            "process_zone_length_mm",
+        ],
+    );
+    let load: Vec<f64> = curve[0].iter().map(|p| p.abs()).collect();
+    let crack_load: Vec<f64> = crack[0].iter().map(|p| p.abs()).collect();
     page.heading("Load–CMOD curve");
     let c1 = Chart::new("Load against CMOD", "CMOD (mm)", "load (N)")
         .with(Series::line("fpz", zip(&curve[1], &load)));
     page.figure(
-        &plot::svg(&c1)?,
+        &c1.svg(),
         "Load against crack-mouth opening, every converged step (curve.csv).",
     );
     page.heading("Crack state");
-    let c2 = Chart::new(
-        "Crack state against load",
-        "load (N)",
-        "length along the ligament (mm)",
-    )
-    .with(Series::line("traction-free", zip(&crack_load, &crack[2])))
-    .with(Series::line("process zone", zip(&crack_load, &crack[3])));
+    let lengths = |title: &str, x_label: &str, x: &[f64]| {
+        Chart::new(title, x_label, "length along the ligament (mm)")
+            .with(Series::line("traction-free", zip(x, &crack[2])))
+            .with(Series::line("process zone", zip(x, &crack[3])))
+            .svg()
+    };
     page.figure(
-        &plot::svg(&c2)?,
+        &lengths("Crack state against load", "load (N)", &crack_load),
         "Traction-free and process-zone lengths against the load, in step order (the branch after the peak returns to lower loads; crack_state.csv).",
     );
-    let c3 = Chart::new(
-        "Crack state against CMOD",
-        "CMOD (mm)",
-        "length along the ligament (mm)",
-    )
-    .with(Series::line("traction-free", zip(&crack[1], &crack[2])))
-    .with(Series::line("process zone", zip(&crack[1], &crack[3])));
-    page.figure(&plot::svg(&c3)?, "The same lengths against CMOD.");
-    page.heading("Summary");
-    let mut rows = Vec::new();
-    flatten("", summary, &mut rows);
-    page.table(&rows);
-    page.heading("Files");
+    page.figure(
+        &lengths("Crack state against CMOD", "CMOD (mm)", &crack[1]),
+        "The same lengths against CMOD.",
+    );
+}
+
+/// Relative links to the run's files that exist: the VTK collection, the tables, each step.
+fn run_files(out: &Path) -> Vec<(String, String)> {
     let mut links = Vec::new();
     for name in ["fields.pvd", "curve.csv", "crack_state.csv", "summary.json"] {
         if out.join(name).exists() {
@@ -270,14 +273,7 @@ pub fn write_run_report(out: &Path, title: &str, scene_text: &str, summary: &Val
                 .map(|n| (format!("steps/{n}"), format!("steps/{n}"))),
         );
     }
-    page.links(&links);
-    page.heading("Scene");
-    if scene_text.is_empty() {
-        page.paragraph("(scene text not available)");
-    } else {
-        page.preformatted(scene_text);
-    }
-    page.write(&out.join("report.html"))
+    links
 }
 
 /// Hook for `fpz compare`: write `out/report.html` with the comparison's JSON report as a

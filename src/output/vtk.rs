@@ -44,6 +44,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::mesh::{CellKind, Mesh};
 use crate::output::vtu_xml;
+use crate::output::xml::escape;
 
 /// Values of a point or cell field; one entry per node or cell.
 #[derive(Clone, Debug, PartialEq)]
@@ -327,7 +328,7 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<()> {
             s,
             "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>",
             fmt_f64(*t),
-            xml_escape(file)
+            escape(file)
         );
     }
     s.push_str("  </Collection>\n</VTKFile>\n");
@@ -337,21 +338,6 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<()> {
 /// Shortest round-trip decimal form (`1`, `0.25`, `1e-7`).
 fn fmt_f64(x: f64) -> String {
     format!("{x:?}").trim_end_matches(".0").to_string()
-}
-
-fn xml_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            _ => out.push(c),
-        }
-    }
-    out
 }
 
 #[cfg(test)]
@@ -445,6 +431,6 @@ mod tests {
     fn pvd_format() {
         assert_eq!(fmt_f64(1.0), "1");
         assert_eq!(fmt_f64(0.25), "0.25");
-        assert_eq!(xml_escape("a&\"b"), "a&amp;&quot;b");
+        assert_eq!(escape("a&\"b"), "a&amp;&quot;b");
     }
 }

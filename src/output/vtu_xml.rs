@@ -15,6 +15,8 @@ use flate2::Compression;
 use std::fmt::Write as _;
 use std::io::Write as _;
 
+use crate::output::xml::escape;
+
 const BLOCK: usize = 32 * 1024;
 
 /// One data array: its XML attributes and little-endian bytes.
@@ -74,7 +76,7 @@ fn encode(bytes: &[u8], level: u32, out: &mut String) {
 fn array_xml(a: &Array, level: u32, out: &mut String) {
     let _ = write!(out, "<DataArray type=\"{}\"", a.vtk_type);
     if !a.name.is_empty() {
-        let _ = write!(out, " Name=\"{}\"", xml_escape(a.name));
+        let _ = write!(out, " Name=\"{}\"", escape(a.name));
     }
     if a.components > 1 {
         let _ = write!(out, " NumberOfComponents=\"{}\"", a.components);
@@ -82,13 +84,6 @@ fn array_xml(a: &Array, level: u32, out: &mut String) {
     out.push_str(" format=\"binary\">\n");
     encode(&a.bytes, level, out);
     out.push_str("\n</DataArray>\n");
-}
-
-pub fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// The whole `<VTKFile>` element of an unstructured grid. `points` are xyz triples.

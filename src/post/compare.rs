@@ -49,10 +49,10 @@ use serde_json::{json, Value};
 use crate::error::{Error, Result};
 use crate::measured::{self, ImportOptions, MeasuredField};
 use crate::output::atomic::write_atomic;
+use crate::output::chart::{Chart, Series, PALETTE};
 use crate::post::field_sampler::{Sampler, Side};
 use crate::post::profiles::{choose, increment, sample_line, Line};
 use crate::post::run_dir::RunDir;
-use crate::post::svg_plot::{line_chart, Series, COLORS};
 
 /// Options of `fpz compare`.
 #[derive(Clone, Debug)]
@@ -381,12 +381,9 @@ pub fn run_compare(run_dir: &Path, out: &Path, o: &CompareOptions) -> Result<Val
                 .map(|&i| [src.xy[i][0], 1e3 * corrected[i][0]])
                 .collect();
             pts.sort_by(|p, q| p[0].total_cmp(&q[0]));
-            entry.1.push(Series {
-                label: src.label.clone(),
-                color: COLORS[(si + 1) % COLORS.len()],
-                points: pts,
-                markers_only: true,
-            });
+            entry.1.push(
+                Series::points(src.label.clone(), pts).colour(PALETTE[(si + 1) % PALETTE.len()]),
+            );
         }
         let all = stats(&keep);
         source_reports.push(json!({
@@ -420,23 +417,19 @@ pub fn run_compare(run_dir: &Path, out: &Path, o: &CompareOptions) -> Result<Val
         let prof = sample_line(&sampler, &inc.du, Line::Horizontal(y), lo, hi, spacing);
         series.insert(
             0,
-            Series {
-                label: "fpz model".into(),
-                color: COLORS[0],
-                points: prof.iter().map(|p| [p.x, 1e3 * p.dux]).collect(),
-                markers_only: false,
-            },
+            Series::line("fpz model", prof.iter().map(|p| [p.x, 1e3 * p.dux])),
         );
         let name = format!("compare_y{y}.svg");
-        let svg = line_chart(
-            &format!(
+        let mut chart = Chart::new(
+            format!(
                 "Δu_x along y = {y} mm: {} → {} ({:.0} N → {:.0} N)",
                 a.spec, b.spec, a.load_n, b.load_n
             ),
             "x (mm)",
             "Δu_x (µm)",
-            &series,
         );
+        chart.series = series;
+        let svg = chart.svg();
         page_figures.push((
             svg.clone(),
             format!("Δu_x along y = {y} mm: model and measured sources"),

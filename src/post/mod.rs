@@ -7,4 +7,3 @@ pub mod field_sampler;
 pub mod fields;
 pub mod profiles;
 pub mod run_dir;
-pub mod svg_plot;

@@ -16,9 +16,9 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::output::atomic::write_atomic;
+use crate::output::chart::{Chart, Series};
 use crate::post::field_sampler::{Sampler, Side};
 use crate::post::run_dir::{RunDir, StepField};
-use crate::post::svg_plot::{line_chart, Series, COLORS};
 
 /// How a state of the run is named on the command line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -429,7 +429,7 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
             all.split_once('\n').map_or("", |(_, r)| r)
         });
         files.push((out.join(format!("profile_{tag}.csv")), body));
-        let (xs, label) = match line {
+        let (xs, label): (Vec<[f64; 2]>, String) = match line {
             Line::Horizontal(y) => (
                 pts.iter().map(|p| [p.x, 1e3 * p.dux]).collect(),
                 format!("Δu_x along y = {y} mm"),
@@ -439,24 +439,18 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
                 format!("Δu_x along x = {x} mm"),
             ),
         };
-        let series = vertical_series(line, &pts).unwrap_or_else(|| {
-            vec![Series {
-                label: "fpz".into(),
-                color: COLORS[0],
-                points: xs,
-                markers_only: false,
-            }]
-        });
-        let svg = line_chart(
-            &format!("{label}: {states}"),
+        let series = vertical_series(line, &pts).unwrap_or_else(|| vec![Series::line("fpz", xs)]);
+        let mut chart = Chart::new(
+            format!("{label}: {states}"),
             if matches!(line, Line::Horizontal(_)) {
                 "x (mm)"
             } else {
                 "y (mm)"
             },
             "Δu_x (µm)",
-            &series,
         );
+        chart.series = series;
+        let svg = chart.svg();
         files.push((out.join(format!("profile_{tag}.svg")), svg));
         let jump = sampler.interface.and_then(|(_, s)| centre_jump(&pts, s));
         report_lines.push(serde_json::json!({
@@ -495,16 +489,13 @@ fn vertical_series(line: &Line, pts: &[ProfilePoint]) -> Option<Vec<Series>> {
     Some(
         [Side::Minus, Side::Plus]
             .iter()
-            .enumerate()
-            .map(|(i, &s)| Series {
-                label: format!("fpz, {} face", s.name()),
-                color: COLORS[i],
-                points: pts
-                    .iter()
-                    .filter(|p| p.side == s)
-                    .map(|p| [p.y, 1e3 * p.dux])
-                    .collect(),
-                markers_only: false,
+            .map(|&s| {
+                Series::line(
+                    format!("fpz, {} face", s.name()),
+                    pts.iter()
+                        .filter(|p| p.side == s)
+                        .map(|p| [p.y, 1e3 * p.dux]),
+                )
             })
             .collect(),
     )
