@@ -578,7 +578,7 @@ fn a_vtu_declaring_an_impossible_uncompressed_size_is_refused() {
     let p = Path::new("huge.vtu");
     for err in [
         fpz::mesh::vtk::read_bytes(p, text.as_bytes()).unwrap_err(),
-        match fpz::post::run_dir::vtk_arrays(p, text.as_bytes()) {
+        match fpz::mesh::vtk::arrays::read_arrays(p, text.as_bytes()) {
             Err(e) => e,
             Ok(_) => panic!("vtk_arrays read it"),
         },

@@ -9,12 +9,12 @@ use std::path::Path;
 
 use super::RawField;
 use crate::error::{Error, Result};
-use crate::post::run_dir::vtk_arrays;
+use crate::mesh::vtk::arrays::read_arrays;
 
 /// Reads a measured VTK file (see the module docs).
 pub fn read(path: &Path) -> Result<RawField> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let a = vtk_arrays(path, &bytes)?;
+    let a = read_arrays(path, &bytes)?;
     let file = path.display();
     let d = a.point_array(&["displacement", "u"]).ok_or_else(|| {
         Error::input(format!(

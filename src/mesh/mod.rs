@@ -9,7 +9,6 @@ pub mod generate;
 pub mod gmsh;
 pub mod interface;
 pub mod vtk;
-pub mod vtk_guard;
 
 /// The kinds of cell fpz computes with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]

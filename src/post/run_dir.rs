@@ -7,16 +7,16 @@
 //! * linear runs: `summary.json` and `fields.vtu` (one state, the solution at λ = 1).
 //!
 //! A step's `.vtu` gives the mesh (nodes, cells; interface cells come back as zero-area quads
-//! `[m0, m1, p1, p0]`), the point array `displacement` and the interface cell arrays. The mesh
-//! is read by [`crate::mesh::vtk::read_bytes`]; the data arrays by [`vtk_arrays`].
+//! `[m0, m1, p1, p0]`), the point array `displacement` and the interface cell arrays, all from
+//! one parse by the VTK reader ([`crate::mesh::vtk`]).
 
 use std::collections::BTreeMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
-use vtkio::model::{Attribute, DataSet, Vtk};
-
 use crate::error::{Error, Result};
+use crate::mesh::vtk::arrays::VtkArrays;
+use crate::mesh::vtk::file::VtkFile;
+use crate::mesh::vtk::to_mesh::to_mesh;
 use crate::mesh::Mesh;
 
 /// One row of `curve.csv`.
@@ -165,155 +165,6 @@ pub fn read_curve(path: &Path) -> Result<Vec<CurveRow>> {
     Ok(rows)
 }
 
-/// A data array read from a VTK file: name, components per entry, values (row-major).
-#[derive(Clone, Debug)]
-pub struct Array {
-    pub name: String,
-    pub components: usize,
-    pub values: Vec<f64>,
-}
-
-/// Points (x, y, z) and the point and cell data arrays of a VTK file (all pieces appended).
-#[derive(Clone, Debug, Default)]
-pub struct VtkArrays {
-    pub points: Vec<[f64; 3]>,
-    pub point: Vec<Array>,
-    pub cell: Vec<Array>,
-}
-
-impl VtkArrays {
-    /// The first point array whose name matches one of `names` (case-insensitive).
-    pub fn point_array(&self, names: &[&str]) -> Option<&Array> {
-        names
-            .iter()
-            .find_map(|n| self.point.iter().find(|a| a.name.eq_ignore_ascii_case(n)))
-    }
-    pub fn cell_array(&self, name: &str) -> Option<&Array> {
-        self.cell.iter().find(|a| a.name == name)
-    }
-}
-
-/// Reads points and data arrays from an XML (`<VTKFile …>`) or legacy VTK file.
-pub fn vtk_arrays(path: &Path, bytes: &[u8]) -> Result<VtkArrays> {
-    let file = path.display().to_string();
-    let start = bytes
-        .iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(bytes.len());
-    let xml = bytes[start..].starts_with(b"<") || bytes[start..].starts_with(b"\xEF\xBB\xBF<");
-    if xml {
-        // A corrupt compressed-array header would make vtkio's allocation abort the process.
-        crate::mesh::vtk_guard::check(bytes).map_err(|m| Error::input(format!("{file}: {m}")))?;
-    }
-    let parsed = catch_unwind(AssertUnwindSafe(|| -> std::result::Result<Vtk, String> {
-        if xml {
-            let x = vtkio::xml::VTKFile::parse(bytes).map_err(|e| e.to_string())?;
-            Vtk::try_from(x).map_err(|e| e.to_string())
-        } else {
-            vtkio::parser::parse_be(bytes)
-                .map(|(_, v)| v)
-                .map_err(|_| "legacy VTK file does not parse".to_string())
-        }
-    }));
-    let vtk = match parsed {
-        Ok(Ok(v)) => v,
-        Ok(Err(m)) => {
-            return Err(Error::input(format!(
-                "{file}: not a readable VTK file: {m}"
-            )))
-        }
-        Err(_) => return Err(Error::input(format!("{file}: corrupt VTK file"))),
-    };
-    let mut out = VtkArrays::default();
-    let mut add = |pts: &vtkio::model::IOBuffer,
-                   pd: Vec<Attribute>,
-                   cd: Vec<Attribute>,
-                   n_cells: usize|
-     -> Result<()> {
-        let xyz = pts
-            .cast_into::<f64>()
-            .ok_or_else(|| Error::input(format!("{file}: point coordinates are not numbers")))?;
-        let base_points = out.points.len();
-        let base_cells = out
-            .cell
-            .first()
-            .map_or(0, |a| a.values.len() / a.components.max(1));
-        out.points
-            .extend(xyz.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
-        let n_points = out.points.len() - base_points;
-        append_arrays(&file, &mut out.point, pd, n_points, base_points)?;
-        append_arrays(&file, &mut out.cell, cd, n_cells, base_cells)?;
-        Ok(())
-    };
-    match vtk.data {
-        DataSet::UnstructuredGrid { pieces, .. } => {
-            for piece in pieces {
-                let p = piece
-                    .into_loaded_piece_data(None)
-                    .map_err(|e| Error::input(format!("{file}: {e}")))?;
-                let n = p.cells.types.len();
-                add(&p.points, p.data.point, p.data.cell, n)?;
-            }
-        }
-        DataSet::PolyData { pieces, .. } => {
-            for piece in pieces {
-                let p = piece
-                    .into_loaded_piece_data(None)
-                    .map_err(|e| Error::input(format!("{file}: {e}")))?;
-                let n = p.num_cells();
-                add(&p.points, p.data.point, p.data.cell, n)?;
-            }
-        }
-        _ => {
-            return Err(Error::input(format!(
-                "{file}: only unstructured grids and poly data are read"
-            )))
-        }
-    }
-    Ok(out)
-}
-
-/// Appends the data arrays of one piece; arrays must be present in every piece.
-fn append_arrays(
-    file: &str,
-    into: &mut Vec<Array>,
-    attrs: Vec<Attribute>,
-    n: usize,
-    base: usize,
-) -> Result<()> {
-    for a in attrs {
-        let Attribute::DataArray(d) = a else { continue };
-        let components = d.elem.num_comp() as usize;
-        let Some(values) = d.data.cast_into::<f64>() else {
-            continue;
-        };
-        if components == 0 || values.len() != components * n {
-            return Err(Error::input(format!(
-                "{file}: data array `{}` has {} values, expected {} × {n}",
-                d.name,
-                values.len(),
-                components
-            )));
-        }
-        match into.iter_mut().find(|x| x.name == d.name) {
-            Some(x) if x.components == components => x.values.extend(values),
-            Some(_) => {
-                return Err(Error::input(format!(
-                    "{file}: data array `{}` changes its component count between pieces",
-                    d.name
-                )))
-            }
-            None if base == 0 => into.push(Array {
-                name: d.name,
-                components,
-                values,
-            }),
-            None => {}
-        }
-    }
-    Ok(())
-}
-
 /// One state of a run: mesh, nodal displacement and the interface cell data.
 #[derive(Clone, Debug)]
 pub struct StepField {
@@ -328,8 +179,9 @@ impl StepField {
     /// Reads a `.vtu` written by fpz: the mesh and the point array `displacement`.
     pub fn read(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        let mesh = crate::mesh::vtk::read_bytes(path, &bytes)?;
-        let arrays = vtk_arrays(path, &bytes)?;
+        let vtk = VtkFile::parse(path, &bytes)?;
+        let mesh = to_mesh(path, &vtk)?;
+        let arrays = VtkArrays::of(path, &vtk)?;
         let d = arrays.point_array(&["displacement"]).ok_or_else(|| {
             Error::input(format!("{}: no point array `displacement`", path.display()))
         })?;
