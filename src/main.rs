@@ -226,7 +226,7 @@ fn execute(cli: Cli) -> Result<ExitCode> {
                 .any(|e| file.to_lowercase().ends_with(e))
             {
                 // Measured displacements (DIC / BPM tables).
-                let raw = fpz::measured::read_raw(Path::new(&file))?;
+                let raw = fpz::results::measured::read_raw(Path::new(&file))?;
                 println!(
                     "{file}: valid measured data — {} points{}",
                     raw.xy.len(),

@@ -15,12 +15,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use fpz::measured::columns::Unit;
-use fpz::measured::ImportOptions;
-use fpz::post::compare::{run_compare, CompareOptions};
-use fpz::post::field_sampler::Sampler;
-use fpz::post::profiles::{choose, increment};
-use fpz::post::run_dir::RunDir;
+use fpz::results::compare::{run_compare, CompareOptions};
+use fpz::results::field_sampler::Sampler;
+use fpz::results::measured::columns::Unit;
+use fpz::results::measured::ImportOptions;
+use fpz::results::run_dir::RunDir;
+use fpz::results::states::{choose, increment};
 
 const T: [f64; 2] = [3.0e-3, -2.0e-3];
 const OMEGA: f64 = 2.0e-4;

@@ -32,10 +32,10 @@ use std::process::Command;
 use std::fmt::Write as _;
 
 use fpz::dic::image_io::{write_grey, GreyImage};
-use fpz::measured::columns::Unit;
-use fpz::measured::table::read_str;
-use fpz::measured::{load, ImportOptions};
-use fpz::post::field_sampler::Sampler;
+use fpz::results::field_sampler::Sampler;
+use fpz::results::measured::columns::Unit;
+use fpz::results::measured::table::read_str;
+use fpz::results::measured::{load, ImportOptions};
 use serde_json::Value;
 
 const FPZ: &str = env!("CARGO_BIN_EXE_fpz");

@@ -278,7 +278,7 @@ fn measured_table_reader_and_checkpoint_decoder_survive_mutations() {
         256,
         |b| {
             if let Ok(text) = std::str::from_utf8(b) {
-                let _ = fpz::measured::table::read_str(Path::new("fuzz.csv"), text);
+                let _ = fpz::results::measured::table::read_str(Path::new("fuzz.csv"), text);
             }
         },
     );

@@ -11,8 +11,8 @@
 
 use std::path::{Path, PathBuf};
 
-use fpz::measured::columns::Unit;
-use fpz::measured::{load, read_raw, to_model_frame, ImportOptions};
+use fpz::results::measured::columns::Unit;
+use fpz::results::measured::{load, read_raw, to_model_frame, ImportOptions};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -19,9 +19,11 @@ use fpz::mesh::generate::{three_point_bending, BeamSpec, GeneratedKind};
 use fpz::mesh::interface::insert;
 use fpz::mesh::CellKind;
 use fpz::output::vtk::{write_vtu, Attribute, Field};
-use fpz::post::field_sampler::{Sampler, Side};
-use fpz::post::profiles::{choose, run_profile, ProfileOptions, StateSpec};
-use fpz::post::run_dir::{RunDir, StepField};
+use fpz::results::field_sampler::{Sampler, Side};
+use fpz::results::profiles::{run_profile, ProfileOptions};
+use fpz::results::run_dir::RunDir;
+use fpz::results::states::{choose, StateSpec};
+use fpz::results::step_field::StepField;
 
 fn scratch(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("fpz-profiles-{tag}-{}", std::process::id()));

@@ -3,7 +3,7 @@
 //! Pixel `(x, y)` sees the model point `X_mm = c_x + M (x − (W−1)/2)`, `Y_mm = c_y − M (y − (H−1)/2)`
 //! (`M` mm/px, `c` the model point at the image centre, model y up, image y down). The model
 //! displacement there (sampled inside the containing bulk cell by
-//! [`crate::post::field_sampler::Sampler`], on the side of the interface the point lies on, so
+//! [`crate::results::field_sampler::Sampler`], on the side of the interface the point lies on, so
 //! the crack opening stays a jump) becomes `u = u_x / M`, `v = −u_y / M` px, times `scale`.
 //! Points outside the mesh (the notch, beyond the beam) do not move.
 
@@ -11,8 +11,8 @@ use std::path::Path;
 
 use crate::dic::synth_field::DisplacementField;
 use crate::error::{Error, Result};
-use crate::post::field_sampler::{Sampler, Side};
-use crate::post::run_dir::StepField;
+use crate::results::field_sampler::{Sampler, Side};
+use crate::results::step_field::StepField;
 
 /// The camera's view of the model.
 #[derive(Clone, Copy, Debug)]

@@ -1,14 +1,14 @@
 //! Command-line arguments of `fpz profile` and `fpz compare` (clap), and what each does:
-//! parse the options, call [`crate::post::profiles::run_profile`] /
-//! [`crate::post::compare::run_compare`], print the JSON report.
+//! parse the options, call [`crate::results::profiles::run_profile`] /
+//! [`crate::results::compare::run_compare`], print the JSON report.
 
 use std::path::PathBuf;
 
 use crate::error::{Error, Result};
-use crate::measured::table::parse_unit;
-use crate::measured::ImportOptions;
-use crate::post::compare::{run_compare, CompareOptions};
-use crate::post::profiles::{parse_values, run_profile, ProfileOptions};
+use crate::results::compare::{run_compare, CompareOptions};
+use crate::results::measured::table::parse_unit;
+use crate::results::measured::ImportOptions;
+use crate::results::profiles::{parse_values, run_profile, ProfileOptions};
 
 /// `fpz profile RUN_DIR …`
 #[derive(clap::Args, Debug)]

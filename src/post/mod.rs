@@ -1,9 +1,8 @@
-//! Post-processing of converged states: fields for VTK, the crack state along the interface.
+//! Post-processing of a live, converged state while a run is going: the fields written to VTK
+//! ([`fields`]) and the crack state along the interface ([`crack_state`]). Reading what a run
+//! left on disk is [`crate::results`]. (`cli_args`: the clap arguments of `fpz profile` and
+//! `fpz compare`, on their way to the binary.)
 
 pub mod cli_args;
-pub mod compare;
 pub mod crack_state;
-pub mod field_sampler;
 pub mod fields;
-pub mod profiles;
-pub mod run_dir;

@@ -6,7 +6,7 @@
 //! A fixed range is taken as given (log: its decades).
 //!
 //! Ticks: linear — multiples of the "nice" step s = m·10^k, m ∈ {1, 2, 5, 10}, the smallest
-//! s ≥ (hi − lo)/5; log — every decade, labelled `1e<k>`.
+//! s ≥ (hi − lo)/6; log — every decade, labelled `1e<k>`.
 
 use super::{Axis, Scale};
 
@@ -97,7 +97,7 @@ fn decades(lo: f64, hi: f64) -> (f64, f64) {
 
 /// Multiples of the nice step inside [lo, hi].
 fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let raw = (hi - lo).max(1e-300) / 5.0;
+    let raw = (hi - lo).max(1e-300) / 6.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
         .iter()

@@ -87,142 +87,200 @@ pub fn read_str(path: &Path, text: &str) -> Result<RawField> {
     };
     let cells = split(first, sep);
     let header = cells.iter().any(|c| c.parse::<f64>().is_err());
-    // Column index of each role, and the declared units.
-    let mut col = [None::<usize>; 7];
-    let roles = [
-        Role::X,
-        Role::Y,
-        Role::U,
-        Role::V,
-        Role::Exx,
-        Role::Eyy,
-        Role::Exy,
-    ];
-    let mut names: Vec<String> = Vec::new();
-    let (mut coord_unit, mut disp_unit) = (None, None);
-    let mut status_col = None;
-    if header {
-        // Declared unit of every column.
-        let mut units: Vec<Option<Unit>> = Vec::new();
-        for (j, c) in cells.iter().enumerate() {
-            let (role, unit) = classify(c).map_err(|u| {
-                Error::parse(
-                    path,
-                    first_no,
-                    format!(
-                        "column {} (`{c}`): unknown unit `{u}` (known: mm, px, m, um)",
-                        j + 1
-                    ),
-                )
-            })?;
-            names.push(c.trim().to_string());
-            units.push(unit);
-            if role == Role::Status {
-                status_col = Some(j);
-                continue;
-            }
-            let Some(r) = roles.iter().position(|&r| r == role) else {
-                continue;
-            };
-            match col[r] {
-                None => col[r] = Some(j),
-                // A calibrated export: the mm column beside one in other units wins.
-                Some(k) if (units[k] == Some(Unit::Mm)) != (unit == Some(Unit::Mm)) => {
-                    if unit == Some(Unit::Mm) {
-                        col[r] = Some(j);
-                    }
-                }
-                Some(_) => {
-                    return Err(Error::parse(
-                        path,
-                        first_no,
-                        format!(
-                            "column {} (`{c}`): a second `{}` column",
-                            j + 1,
-                            role.name()
-                        ),
-                    ))
-                }
-            }
-        }
-        for r in 0..4 {
-            if col[r].is_none() {
-                return Err(Error::parse(
-                    path,
-                    first_no,
-                    format!(
-                        "header lacks a `{}` column (found: {}); expected columns x, y, u, v",
-                        roles[r].name(),
-                        names.join(", ")
-                    ),
-                ));
-            }
-        }
-        // fpz dic's own CSV (`zncc` and `status` columns): its undeclared x, y, u, v are pixels.
-        let fpz_dic = status_col.is_some() && names.iter().any(|n| n.eq_ignore_ascii_case("zncc"));
-        for (r, j) in col.iter().take(4).enumerate() {
-            let j = j.expect("checked");
-            let unit = units[j].or(fpz_dic.then_some(Unit::Px));
-            let slot = if r < 2 {
-                &mut coord_unit
-            } else {
-                &mut disp_unit
-            };
-            if let Some(u) = unit {
-                match *slot {
-                    Some(prev) if prev != u => {
-                        return Err(Error::parse(
-                            path,
-                            first_no,
-                            format!(
-                                "column {} (`{}`): unit {u:?} differs from the other {} column's {prev:?}",
-                                j + 1,
-                                names[j],
-                                if r < 2 { "coordinate" } else { "displacement" }
-                            ),
-                        ))
-                    }
-                    _ => *slot = Some(u),
-                }
-            }
-        }
+    let layout = if header {
+        header_layout(path, first_no, &cells)?
     } else {
-        if cells.len() < 4 {
-            return Err(Error::parse(
-                path,
-                first_no,
-                format!(
-                    "{} columns; a table without header needs x y u v [exx eyy exy]",
-                    cells.len()
-                ),
-            ));
-        }
-        for (r, c) in col.iter_mut().enumerate() {
-            if r < cells.len() {
-                *c = Some(r);
-            }
-        }
-        names = ["x", "y", "u", "v", "exx", "eyy", "exy"]
-            .iter()
-            .take(cells.len().min(7))
-            .map(|s| s.to_string())
-            .collect();
-        names.resize(cells.len(), "other".into());
-    }
-    let has_strain = col[4..].iter().all(|c| c.is_some());
-    let mut out = RawField {
-        coord_unit,
-        disp_unit,
-        strain: has_strain.then(Vec::new),
-        ..RawField::default()
+        plain_layout(path, first_no, &cells)?
     };
     let data = std::iter::once((first_no, first))
         .filter(|_| !header)
         .chain(lines);
+    read_rows(path, sep, &layout, data)
+}
+
+/// The roles of `Layout::col`, in order.
+const ROLES: [Role; 7] = [
+    Role::X,
+    Role::Y,
+    Role::U,
+    Role::V,
+    Role::Exx,
+    Role::Eyy,
+    Role::Exy,
+];
+
+/// Where a table's values are: the column of each of [`ROLES`], the column names, the declared
+/// units and the `status` column.
+struct Layout {
+    col: [Option<usize>; 7],
+    names: Vec<String>,
+    coord_unit: Option<Unit>,
+    disp_unit: Option<Unit>,
+    status_col: Option<usize>,
+}
+
+/// The layout a header line declares (line `first_no`, split into `cells`).
+fn header_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout> {
+    let mut col = [None::<usize>; 7];
+    let mut names: Vec<String> = Vec::new();
+    let mut status_col = None;
+    // Declared unit of every column.
+    let mut units: Vec<Option<Unit>> = Vec::new();
+    for (j, c) in cells.iter().enumerate() {
+        let (role, unit) = classify(c).map_err(|u| {
+            Error::parse(
+                path,
+                first_no,
+                format!(
+                    "column {} (`{c}`): unknown unit `{u}` (known: mm, px, m, um)",
+                    j + 1
+                ),
+            )
+        })?;
+        names.push(c.trim().to_string());
+        units.push(unit);
+        if role == Role::Status {
+            status_col = Some(j);
+            continue;
+        }
+        let Some(r) = ROLES.iter().position(|&r| r == role) else {
+            continue;
+        };
+        match col[r] {
+            None => col[r] = Some(j),
+            // A calibrated export: the mm column beside one in other units wins.
+            Some(k) if (units[k] == Some(Unit::Mm)) != (unit == Some(Unit::Mm)) => {
+                if unit == Some(Unit::Mm) {
+                    col[r] = Some(j);
+                }
+            }
+            Some(_) => {
+                return Err(Error::parse(
+                    path,
+                    first_no,
+                    format!(
+                        "column {} (`{c}`): a second `{}` column",
+                        j + 1,
+                        role.name()
+                    ),
+                ))
+            }
+        }
+    }
+    for r in 0..4 {
+        if col[r].is_none() {
+            return Err(Error::parse(
+                path,
+                first_no,
+                format!(
+                    "header lacks a `{}` column (found: {}); expected columns x, y, u, v",
+                    ROLES[r].name(),
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut layout = Layout {
+        col,
+        names,
+        coord_unit: None,
+        disp_unit: None,
+        status_col,
+    };
+    declared_units(path, first_no, &units, &mut layout)?;
+    Ok(layout)
+}
+
+/// The units of the coordinate and the displacement columns (the two of each kind must agree).
+/// fpz dic's own CSV (`zncc` and `status` columns): its undeclared x, y, u, v are pixels.
+fn declared_units(
+    path: &Path,
+    first_no: usize,
+    units: &[Option<Unit>],
+    layout: &mut Layout,
+) -> Result<()> {
+    let names = &layout.names;
+    let fpz_dic =
+        layout.status_col.is_some() && names.iter().any(|n| n.eq_ignore_ascii_case("zncc"));
+    for (r, j) in layout.col.iter().take(4).enumerate() {
+        let j = j.expect("checked");
+        let unit = units[j].or(fpz_dic.then_some(Unit::Px));
+        let slot = if r < 2 {
+            &mut layout.coord_unit
+        } else {
+            &mut layout.disp_unit
+        };
+        if let Some(u) = unit {
+            match *slot {
+                Some(prev) if prev != u => return Err(Error::parse(
+                    path,
+                    first_no,
+                    format!(
+                        "column {} (`{}`): unit {u:?} differs from the other {} column's {prev:?}",
+                        j + 1,
+                        names[j],
+                        if r < 2 { "coordinate" } else { "displacement" }
+                    ),
+                )),
+                _ => *slot = Some(u),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The layout of a table without header: `x y u v [exx eyy exy]` by position.
+fn plain_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout> {
+    if cells.len() < 4 {
+        return Err(Error::parse(
+            path,
+            first_no,
+            format!(
+                "{} columns; a table without header needs x y u v [exx eyy exy]",
+                cells.len()
+            ),
+        ));
+    }
+    let mut col = [None::<usize>; 7];
+    for (r, c) in col.iter_mut().enumerate() {
+        if r < cells.len() {
+            *c = Some(r);
+        }
+    }
+    let mut names: Vec<String> = ["x", "y", "u", "v", "exx", "eyy", "exy"]
+        .iter()
+        .take(cells.len().min(7))
+        .map(|s| s.to_string())
+        .collect();
+    names.resize(cells.len(), "other".into());
+    Ok(Layout {
+        col,
+        names,
+        coord_unit: None,
+        disp_unit: None,
+        status_col: None,
+    })
+}
+
+/// The points of the data lines (line number, text).
+fn read_rows<'a>(
+    path: &Path,
+    sep: Sep,
+    layout: &Layout,
+    data: impl Iterator<Item = (usize, &'a str)>,
+) -> Result<RawField> {
+    let (col, names) = (&layout.col, &layout.names);
+    let has_strain = col[4..].iter().all(|c| c.is_some());
+    let mut out = RawField {
+        coord_unit: layout.coord_unit,
+        disp_unit: layout.disp_unit,
+        strain: has_strain.then(Vec::new),
+        ..RawField::default()
+    };
     let width = names.len();
     for (ln, line) in data {
         let cells = split(line, sep);
-        if let Some(j) = status_col.filter(|&j| j < cells.len()) {
+        if let Some(j) = layout.status_col.filter(|&j| j < cells.len()) {
             let st = cells[j].trim_matches('"');
             if !(st.eq_ignore_ascii_case("ok") || st == "0") {
                 out.skipped += 1;

@@ -11,7 +11,7 @@
 //! minus face, nodes 2, 3 on the plus face. A bulk cell touching a plus-face node is on the plus
 //! side, one touching a minus-face node on the minus side; other cells take the side of their
 //! centroid relative to the (straight, vertical) interface line x = x_c. A point on the line
-//! belongs to both sides: [`Sampler::weights`] takes the side wanted.
+//! belongs to both sides: [`Sampler::sample`] takes the side wanted.
 
 use crate::error::{Error, Result};
 use crate::mesh::{CellKind, Mesh};
@@ -39,14 +39,12 @@ impl Side {
 /// Point location and interpolation on one mesh.
 pub struct Sampler<'a> {
     mesh: &'a Mesh,
-    /// Bulk (non-interface) cells.
-    bulk: Vec<usize>,
     /// Side of every cell of `mesh.cells` (interface cells: `Side::None`).
     side: Vec<Side>,
     /// x of the interface line, and the sign of (x − x_c) on the plus side.
     pub interface: Option<(f64, f64)>,
     /// Interface cells: (cell, [m0, m1], [p0, p1]).
-    pub interface_cells: Vec<(usize, [usize; 2], [usize; 2])>,
+    pub interface_cells: Vec<InterfaceCell>,
     grid: Grid,
     /// Bounding box `[x0, y0, x1, y1]` of every cell of `mesh.cells` (padded by the tolerance):
     /// the cheap rejection before the local-coordinate solve.
@@ -77,6 +75,129 @@ fn area(mesh: &Mesh, nodes: &[usize]) -> f64 {
         * 0.5
 }
 
+/// An interface cell: (cell, [m0, m1], [p0, p1]).
+pub type InterfaceCell = (usize, [usize; 2], [usize; 2]);
+
+/// The bulk cells, and the interface cells: fpz's own, or zero-area quads in the VTK order
+/// [m0, m1, p1, p0].
+fn split_cells(mesh: &Mesh, scale: f64) -> (Vec<usize>, Vec<InterfaceCell>) {
+    let mut bulk = Vec::new();
+    let mut interface_cells = Vec::new();
+    for (c, cell) in mesh.cells.iter().enumerate() {
+        let zero_area =
+            cell.nodes.len() == 4 && area(mesh, &cell.nodes).abs() <= 1e-12 * scale * scale;
+        match cell.kind {
+            CellKind::Interface4 => interface_cells.push((
+                c,
+                [cell.nodes[0], cell.nodes[1]],
+                [cell.nodes[2], cell.nodes[3]],
+            )),
+            // The VTK order [m0, m1, p1, p0].
+            CellKind::Quad4 if zero_area => interface_cells.push((
+                c,
+                [cell.nodes[0], cell.nodes[1]],
+                [cell.nodes[3], cell.nodes[2]],
+            )),
+            _ => bulk.push(c),
+        }
+    }
+    (bulk, interface_cells)
+}
+
+/// The side of every cell and the interface line (x_c, sign of x − x_c on the plus side): a bulk
+/// cell touching a face node takes that face's side, the others the side of their centroid.
+/// Fails if the interface cells do not lie on one vertical line.
+fn sides(
+    mesh: &Mesh,
+    bulk: &[usize],
+    interface_cells: &[InterfaceCell],
+    scale: f64,
+) -> Result<(Vec<Side>, Option<(f64, f64)>)> {
+    let mut side = vec![Side::None; mesh.cells.len()];
+    if interface_cells.is_empty() {
+        return Ok((side, None));
+    }
+    let xs: Vec<f64> = interface_cells
+        .iter()
+        .flat_map(|(_, m, p)| [m[0], m[1], p[0], p[1]])
+        .map(|k| mesh.nodes[k][0])
+        .collect();
+    let xc = xs.iter().sum::<f64>() / xs.len() as f64;
+    if xs.iter().any(|x| (x - xc).abs() > 1e-9 * scale) {
+        return Err(Error::input(
+            "profiles need the interface on one vertical line x = const",
+        ));
+    }
+    let mut face = vec![0i8; mesh.nodes.len()];
+    for (_, m, p) in interface_cells {
+        for &k in m {
+            face[k] = -1;
+        }
+        for &k in p {
+            face[k] = 1;
+        }
+    }
+    let centroid_x = |c: usize| {
+        let n = &mesh.cells[c].nodes;
+        n.iter().map(|&k| mesh.nodes[k][0]).sum::<f64>() / n.len() as f64
+    };
+    let mut plus_sign = 0.0;
+    for &c in bulk {
+        let f = mesh.cells[c]
+            .nodes
+            .iter()
+            .map(|&k| face[k])
+            .find(|&f| f != 0);
+        side[c] = match f {
+            Some(1) => Side::Plus,
+            Some(_) => Side::Minus,
+            None => continue,
+        };
+        if plus_sign == 0.0 {
+            let s = (centroid_x(c) - xc).signum();
+            plus_sign = if side[c] == Side::Plus { s } else { -s };
+        }
+    }
+    if plus_sign == 0.0 {
+        plus_sign = 1.0;
+    }
+    for &c in bulk {
+        if side[c] == Side::None {
+            side[c] = if (centroid_x(c) - xc) * plus_sign > 0.0 {
+                Side::Plus
+            } else {
+                Side::Minus
+            };
+        }
+    }
+    Ok((side, Some((xc, plus_sign))))
+}
+
+/// The bounding box `[x0, y0, x1, y1]` of every cell.
+fn bounding_boxes(mesh: &Mesh) -> Vec<[f64; 4]> {
+    mesh.cells
+        .iter()
+        .map(|cell| {
+            let mut b = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for &k in &cell.nodes {
+                let q = mesh.nodes[k];
+                b = [
+                    b[0].min(q[0]),
+                    b[1].min(q[1]),
+                    b[2].max(q[0]),
+                    b[3].max(q[1]),
+                ];
+            }
+            b
+        })
+        .collect()
+}
+
 impl<'a> Sampler<'a> {
     /// Builds the locator. Fails if interface cells exist but do not lie on one vertical line.
     pub fn new(mesh: &'a Mesh) -> Result<Self> {
@@ -88,106 +209,9 @@ impl<'a> Sampler<'a> {
             }
         }
         let scale = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-300);
-        let mut bulk = Vec::new();
-        let mut interface_cells = Vec::new();
-        for (c, cell) in mesh.cells.iter().enumerate() {
-            let zero_area =
-                cell.nodes.len() == 4 && area(mesh, &cell.nodes).abs() <= 1e-12 * scale * scale;
-            match cell.kind {
-                CellKind::Interface4 => interface_cells.push((
-                    c,
-                    [cell.nodes[0], cell.nodes[1]],
-                    [cell.nodes[2], cell.nodes[3]],
-                )),
-                // The VTK order [m0, m1, p1, p0].
-                CellKind::Quad4 if zero_area => interface_cells.push((
-                    c,
-                    [cell.nodes[0], cell.nodes[1]],
-                    [cell.nodes[3], cell.nodes[2]],
-                )),
-                _ => bulk.push(c),
-            }
-        }
-        let mut side = vec![Side::None; mesh.cells.len()];
-        let mut interface = None;
-        if !interface_cells.is_empty() {
-            let xs: Vec<f64> = interface_cells
-                .iter()
-                .flat_map(|(_, m, p)| [m[0], m[1], p[0], p[1]])
-                .map(|k| mesh.nodes[k][0])
-                .collect();
-            let xc = xs.iter().sum::<f64>() / xs.len() as f64;
-            if xs.iter().any(|x| (x - xc).abs() > 1e-9 * scale) {
-                return Err(Error::input(
-                    "profiles need the interface on one vertical line x = const",
-                ));
-            }
-            let mut face = vec![0i8; mesh.nodes.len()];
-            for (_, m, p) in &interface_cells {
-                for &k in m {
-                    face[k] = -1;
-                }
-                for &k in p {
-                    face[k] = 1;
-                }
-            }
-            let centroid_x = |c: usize| {
-                let n = &mesh.cells[c].nodes;
-                n.iter().map(|&k| mesh.nodes[k][0]).sum::<f64>() / n.len() as f64
-            };
-            let mut plus_sign = 0.0;
-            for &c in &bulk {
-                let f = mesh.cells[c]
-                    .nodes
-                    .iter()
-                    .map(|&k| face[k])
-                    .find(|&f| f != 0);
-                side[c] = match f {
-                    Some(1) => Side::Plus,
-                    Some(_) => Side::Minus,
-                    None => continue,
-                };
-                if plus_sign == 0.0 {
-                    let s = (centroid_x(c) - xc).signum();
-                    plus_sign = if side[c] == Side::Plus { s } else { -s };
-                }
-            }
-            if plus_sign == 0.0 {
-                plus_sign = 1.0;
-            }
-            for &c in &bulk {
-                if side[c] == Side::None {
-                    side[c] = if (centroid_x(c) - xc) * plus_sign > 0.0 {
-                        Side::Plus
-                    } else {
-                        Side::Minus
-                    };
-                }
-            }
-            interface = Some((xc, plus_sign));
-        }
-        let mut bbox: Vec<[f64; 4]> = mesh
-            .cells
-            .iter()
-            .map(|cell| {
-                let mut b = [
-                    f64::INFINITY,
-                    f64::INFINITY,
-                    f64::NEG_INFINITY,
-                    f64::NEG_INFINITY,
-                ];
-                for &k in &cell.nodes {
-                    let q = mesh.nodes[k];
-                    b = [
-                        b[0].min(q[0]),
-                        b[1].min(q[1]),
-                        b[2].max(q[0]),
-                        b[3].max(q[1]),
-                    ];
-                }
-                b
-            })
-            .collect();
+        let (bulk, interface_cells) = split_cells(mesh, scale);
+        let (side, interface) = sides(mesh, &bulk, &interface_cells, scale)?;
+        let mut bbox = bounding_boxes(mesh);
         let grid = Grid::new(&bbox, &bulk, lo, hi);
         let pad = 1e-9 * scale;
         for b in &mut bbox {
@@ -195,7 +219,6 @@ impl<'a> Sampler<'a> {
         }
         Ok(Sampler {
             mesh,
-            bulk,
             side,
             interface,
             interface_cells,
@@ -203,11 +226,6 @@ impl<'a> Sampler<'a> {
             bbox,
             scale,
         })
-    }
-
-    /// Number of bulk cells.
-    pub fn bulk_cells(&self) -> usize {
-        self.bulk.len()
     }
 
     /// True if `x` lies on the interface line (within 1e-9 of the mesh size).
@@ -228,14 +246,6 @@ impl<'a> Sampler<'a> {
                 }
             }
         }
-    }
-
-    /// Interpolation weights (node, N_i) of the point `p` in a bulk cell containing it, on the
-    /// given side (`Side::None`: any cell). `None` if no such cell contains the point.
-    pub fn weights(&self, p: [f64; 2], side: Side) -> Option<Vec<(usize, f64)>> {
-        let (c, n) = self.locate(p, side)?;
-        let nodes = &self.mesh.cells[c].nodes;
-        Some(nodes.iter().copied().zip(n).collect())
     }
 
     /// The bulk cell containing `p` on `side` and the shape function values at `p` (the first
