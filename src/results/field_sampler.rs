@@ -41,8 +41,7 @@ pub struct Sampler<'a> {
     mesh: &'a Mesh,
     /// Side of every cell of `mesh.cells` (interface cells: `Side::None`).
     side: Vec<Side>,
-    /// x of the interface line, and the sign of (x − x_c) on the plus side.
-    pub interface: Option<(f64, f64)>,
+    pub interface: Option<InterfaceLine>,
     /// Interface cells: (cell, [m0, m1], [p0, p1]).
     pub interface_cells: Vec<InterfaceCell>,
     grid: Grid,
@@ -74,6 +73,9 @@ fn area(mesh: &Mesh, nodes: &[usize]) -> f64 {
         .sum::<f64>()
         * 0.5
 }
+
+/// The interface line: x_c, and the sign of (x − x_c) on the plus side.
+pub type InterfaceLine = (f64, f64);
 
 /// An interface cell: (cell, [m0, m1], [p0, p1]).
 pub type InterfaceCell = (usize, [usize; 2], [usize; 2]);
@@ -112,7 +114,7 @@ fn sides(
     bulk: &[usize],
     interface_cells: &[InterfaceCell],
     scale: f64,
-) -> Result<(Vec<Side>, Option<(f64, f64)>)> {
+) -> Result<(Vec<Side>, Option<InterfaceLine>)> {
     let mut side = vec![Side::None; mesh.cells.len()];
     if interface_cells.is_empty() {
         return Ok((side, None));

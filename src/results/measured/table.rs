@@ -212,16 +212,18 @@ fn declared_units(
         };
         if let Some(u) = unit {
             match *slot {
-                Some(prev) if prev != u => return Err(Error::parse(
-                    path,
-                    first_no,
-                    format!(
+                Some(prev) if prev != u => {
+                    return Err(Error::parse(
+                        path,
+                        first_no,
+                        format!(
                         "column {} (`{}`): unit {u:?} differs from the other {} column's {prev:?}",
                         j + 1,
                         names[j],
                         if r < 2 { "coordinate" } else { "displacement" }
                     ),
-                )),
+                    ))
+                }
                 _ => *slot = Some(u),
             }
         }
