@@ -3,7 +3,7 @@
 //! measured VTK point data ([`super::arrays`]) are all read through [`VtkFile::parse`].
 //!
 //! The format is chosen by content (first non-blank byte after an optional UTF-8 BOM: `<` XML,
-//! `#` legacy). An XML file passes the size checks of [`super::guard`] before vtkio sees it (a
+//! `#` legacy). An XML file passes the size checks of `guard.rs` before vtkio sees it (a
 //! corrupt compressed-array header would abort the process in vtkio's allocation). Every vtkio
 //! call runs under [`no_panic`], which turns a panic into an error. A legacy file whose parse
 //! fails at a header naming a `vtktype*` data type is retried with that token renamed to the

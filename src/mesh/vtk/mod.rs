@@ -1,5 +1,5 @@
 //! Reading VTK files (`.vtu`/`.vtp` XML and legacy `.vtk`) with `vtkio` 0.7.0-rc2 (features
-//! `xml` + `flate2`): one reader ([`file`]: format, size guard ([`guard`]), panic guard) whose
+//! `xml` + `flate2`): one reader ([`file`]: format, size guard (`guard.rs`), panic guard) whose
 //! result becomes a [`Mesh`] ([`to_mesh`], via [`read`]) or the points and named data arrays
 //! ([`arrays`]: a run's step fields, measured VTK point data).
 //!

@@ -6,21 +6,22 @@
 //! A chart is a title, two axes ([`Axis`]: linear or log₁₀, range from the data or fixed) and
 //! [`Series`] of (x, y) points drawn as a line, a dashed line or circles (hollow or filled, with
 //! an optional tooltip per point). Points that cannot be drawn (non-finite; ≤ 0 on a log axis)
-//! are left out and lift the pen of a line. Axis ranges, ticks and labels: [`axis`]; drawing:
-//! [`render`].
+//! are left out and lift the pen of a line. Axis ranges, ticks and labels: `axis.rs`; drawing:
+//! `render.rs`.
 //!
 //! # Own code rather than `plotters` (measured)
 //!
-//! On the report's load–CMOD chart of the default CN5-1 run (72 points, release build, mean of
-//! 2000 renders): `plotters` 0.3.7 (SVG backend) took 295 µs and wrote 21.3 kB; this module
-//! takes 31 µs and writes 2.6 kB (plotters draws every minor grid line as its own element).
-//! plotters does log axes, legends and markers, but no per-point tooltip (`<title>`), which the
-//! study figure uses to name the run behind each point, and without a font backend it only
-//! estimates text widths, as this module does. One own module of ~500 lines also drops three
-//! crates (`plotters`, `plotters-backend`, `plotters-svg`) from the build.
+//! The report's load–CMOD chart of the default CN5-1 run (72 points), both renderers in one
+//! release binary, mean of 3000 renders, three rounds: `plotters` 0.3.7 (SVG backend, as fpz
+//! used it) 154–166 µs and 21.3 kB per chart; this module 28 µs and 2.6 kB (plotters writes
+//! every minor grid line and every attribute of every element). plotters has log axes, legends
+//! and markers, but no per-point tooltip (`<title>`), which the study figure uses to name the
+//! run behind each point; without a font backend it estimates text widths, as this module does.
+//! Dropping it removes three crates (`plotters`, `plotters-backend`, `plotters-svg`; ~6 s of a
+//! clean release build on this machine) for ~650 lines here.
 
-pub mod axis;
-pub mod render;
+mod axis;
+mod render;
 
 /// Colours of successive series (colour-blind friendly: Okabe–Ito).
 pub const PALETTE: [&str; 6] = [
