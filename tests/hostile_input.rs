@@ -274,7 +274,7 @@ fn measured_table_reader_and_checkpoint_decoder_survive_mutations() {
         256,
         |b| {
             if let Ok(text) = std::str::from_utf8(b) {
-                let _ = fpz::measured::table::read_str(Path::new("fuzz.csv"), text);
+                let _ = fpz::results::measured::table::read_str(Path::new("fuzz.csv"), text);
             }
         },
     );
@@ -574,7 +574,7 @@ fn a_vtu_declaring_an_impossible_uncompressed_size_is_refused() {
     let p = Path::new("huge.vtu");
     for err in [
         fpz::mesh::vtk::read_bytes(p, text.as_bytes()).unwrap_err(),
-        match fpz::post::run_dir::vtk_arrays(p, text.as_bytes()) {
+        match fpz::mesh::vtk::arrays::read_arrays(p, text.as_bytes()) {
             Err(e) => e,
             Ok(_) => panic!("vtk_arrays read it"),
         },

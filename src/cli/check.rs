@@ -44,7 +44,7 @@ fn check_scene(file: &str) -> Result<()> {
 
 /// Measured displacements (DIC / BPM tables).
 fn check_measured(file: &str) -> Result<()> {
-    let raw = fpz::measured::read_raw(Path::new(file))?;
+    let raw = fpz::results::measured::read_raw(Path::new(file))?;
     println!(
         "{file}: valid measured data — {} points{}",
         raw.xy.len(),

@@ -3,10 +3,10 @@
 
 use super::run_dir_args::{default_states, range};
 use fpz::error::{Error, Result};
-use fpz::measured::table::parse_unit;
-use fpz::measured::ImportOptions;
-use fpz::post::compare::{run_compare, CompareOptions};
-use fpz::post::profiles::parse_values;
+use fpz::results::compare::{run_compare, CompareOptions};
+use fpz::results::measured::table::parse_unit;
+use fpz::results::measured::ImportOptions;
+use fpz::results::profiles::parse_values;
 use std::path::PathBuf;
 
 /// `fpz compare RUN_DIR --measured FILE …`

@@ -3,7 +3,7 @@
 
 use super::run_dir_args::{default_states, range};
 use fpz::error::Result;
-use fpz::post::profiles::{parse_values, run_profile, ProfileOptions};
+use fpz::results::profiles::{parse_values, run_profile, ProfileOptions};
 use std::path::PathBuf;
 
 /// `fpz profile RUN_DIR …`

@@ -2,7 +2,7 @@
 //! `lo,hi` ranges.
 
 use fpz::error::{Error, Result};
-use fpz::post::profiles::parse_values;
+use fpz::results::profiles::parse_values;
 use std::path::Path;
 
 /// `lo,hi` with lo < hi; `what` names the option in the error.
