@@ -3,8 +3,8 @@
 //! may also be a string with a unit ("7 GPa", "60 N/m", "3.44 mm").
 
 use crate::cohesive::LawSpec;
-use crate::element::cohesive::InterfaceRule;
 use crate::element::continuum::Formulation;
+use crate::element::interface_cell::InterfaceRule;
 use crate::error::{Error, Result};
 use crate::material::elastic::Plane;
 use crate::mesh::generate::{BeamSpec, GeneratedKind};

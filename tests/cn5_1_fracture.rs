@@ -32,7 +32,7 @@
 //!     stiff penalty gives spurious traction oscillations; Newton–Cotes/Lobatto does not.
 
 use fpz::cohesive::CohesiveLaw;
-use fpz::element::cohesive::{evaluate, integration_points};
+use fpz::element::interface_cell::{evaluate, integration_points};
 use fpz::model::Model;
 use fpz::scene::Scene;
 use fpz::solver::newton::State;

@@ -22,7 +22,7 @@
 
 use fpz::cohesive::linear::LinearLaw;
 use fpz::cohesive::{CohesiveLaw, History, PointState};
-use fpz::element::cohesive::{
+use fpz::element::interface_cell::{
     evaluate, integration_points, local_jump, InterfaceEval, InterfaceGeometry, InterfaceRule,
 };
 

@@ -1,3 +1,3 @@
 pub mod bbar;
-pub mod cohesive;
 pub mod continuum;
+pub mod interface_cell;

@@ -4,7 +4,7 @@
 //! inserted cell gets its mid-surface geometry.
 
 use crate::cohesive::CohesiveLaw;
-use crate::element::cohesive::{InterfaceGeometry, InterfaceRule};
+use crate::element::interface_cell::{InterfaceGeometry, InterfaceRule};
 use crate::error::{Error, Result};
 use crate::material::elastic::Elastic;
 use crate::mesh::{interface, Mesh};

@@ -26,7 +26,7 @@ pub use probes::Probes;
 
 use crate::cohesive::{CohesiveLaw, History};
 use crate::dofs::DofMap;
-use crate::element::cohesive::InterfaceRule;
+use crate::element::interface_cell::InterfaceRule;
 use crate::error::Result;
 use crate::material::elastic::Elastic;
 use crate::mesh::Mesh;

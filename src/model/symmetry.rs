@@ -7,7 +7,7 @@
 
 use super::Model;
 use crate::dofs::FIXED;
-use crate::element::cohesive::InterfaceEval;
+use crate::element::interface_cell::InterfaceEval;
 use crate::model::assembly::cell_dofs;
 
 /// Reflection about a line with unit normal n: M = I − 2 n nᵀ.

@@ -7,7 +7,7 @@
 //! the curve.
 
 use crate::cohesive::PointState;
-use crate::element::cohesive as icell;
+use crate::element::interface_cell;
 use crate::model::Model;
 use crate::solver::newton::State;
 
@@ -34,14 +34,14 @@ pub fn crack_state(model: &Model, state: &State) -> CrackState {
     };
     let mut u_full = vec![0.0; model.dofs.n_total()];
     model.expand_interface(&state.u, &mut u_full);
-    let points = icell::integration_points(model.rule);
+    let points = interface_cell::integration_points(model.rule);
     let mut s0 = 0.0; // arc length at the start of the cell
     for (i, ic) in model.interfaces.iter().enumerate() {
         let g = &ic.geometry;
         let ue = model.interface_dofs(i, &u_full);
         let hist = state.history.get(i).copied().unwrap_or_default();
         for (k, &(xi, w)) in points.iter().enumerate() {
-            let jump = icell::local_jump(g, xi, &ue);
+            let jump = interface_cell::local_jump(g, xi, &ue);
             let share = w * 0.5 * g.length;
             let s = s0 + 0.5 * (xi + 1.0) * g.length;
             let st = law.state(jump, &hist[k]);

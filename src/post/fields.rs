@@ -2,8 +2,8 @@
 //! nodal values recovered by averaging the element extrapolations), von Mises and principal
 //! stresses; interface cells carry opening, sliding, tractions, damage and state.
 
-use crate::element::cohesive as icell;
 use crate::element::continuum;
+use crate::element::interface_cell;
 use crate::error::{Error, Result};
 use crate::material::elastic::{principal, von_mises};
 use crate::model::Model;
@@ -153,7 +153,7 @@ fn interface_fields(model: &Model, state: &State, u_full: &[f64]) -> InterfaceFi
         let ue = model.interface_dofs(i, u_full);
         // Evaluate against the state's own (committed) history: the response is elastic
         // with respect to it, so tractions and states are those of the converged step.
-        let ev = icell::evaluate(
+        let ev = interface_cell::evaluate(
             &ic.geometry,
             model.rule,
             law,

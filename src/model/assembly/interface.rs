@@ -6,7 +6,7 @@
 use super::cell_dofs;
 use crate::cohesive::History;
 use crate::dofs::FIXED;
-use crate::element::cohesive::{self as icell, InterfaceEval};
+use crate::element::interface_cell::{self, InterfaceEval};
 use crate::model::symmetry::{fold_mirror, mirror};
 use crate::model::Model;
 
@@ -44,10 +44,10 @@ pub fn cohesive_forces(
     let Some(law) = model.law.as_deref() else {
         return sums;
     };
-    let rule_points = icell::integration_points(model.rule);
+    let rule_points = interface_cell::integration_points(model.rule);
     for (i, ic) in model.interfaces.iter().enumerate() {
         let ue = model.interface_dofs(i, u_full);
-        let mut ev = icell::evaluate(
+        let mut ev = interface_cell::evaluate(
             &ic.geometry,
             model.rule,
             law,

@@ -5,7 +5,7 @@
 //! solved by two solves with A₀ changed on the softening points only (src/solver/low_rank.rs).
 
 use super::Condensed;
-use crate::element::cohesive::InterfaceRule;
+use crate::element::interface_cell::InterfaceRule;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::solver::dot;
