@@ -39,6 +39,7 @@
 //!
 //! Units throughout: mm, N, MPa (N/mm²); energies internally in N·mm, reported in J.
 
+pub mod atomic_file;
 pub mod calibrate;
 pub mod cohesive;
 pub mod dic;

@@ -22,9 +22,9 @@ pub mod mesh_choice;
 pub mod progress;
 pub mod target;
 
+use crate::atomic_file::write_atomic;
 use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 use crate::output::chart::{Chart, Series};
 use crate::scene::Scene;
 use assumption::Assumption;

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use image::{DynamicImage, ImageBuffer, ImageFormat, Luma};
 
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 
 /// A grey image, row-major: `data[j * width + i]` is pixel column `i`, row `j`.
 #[derive(Clone, Debug, PartialEq)]

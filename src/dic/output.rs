@@ -11,11 +11,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::atomic_file::write_atomic;
 use crate::dic::crack_line::Station;
 use crate::dic::propagate::DicField;
 use crate::error::Result;
 use crate::mesh::{Cell, CellKind, Mesh};
-use crate::output::atomic::write_atomic;
 use crate::output::vtk::{write_vtu, Attribute, Field};
 
 /// Pixel → model millimetres: `x_mm = ox + M x`, `y_mm = oy − M y` (model y up), so

@@ -7,8 +7,8 @@
 //! `curve.csv` and `crack_state.csv`); [`write_compare_report`] is the hook for `fpz compare`
 //! output (sections and figures made by the comparison).
 
+use crate::atomic_file::write_atomic;
 use crate::error::Result;
-use crate::output::atomic::write_atomic;
 use crate::output::chart::{Chart, Series};
 use crate::output::xml::escape;
 use serde_json::Value;

@@ -42,6 +42,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::mesh::vtk::group_names::percent_encode;
 use crate::mesh::{CellKind, Mesh};
 use crate::output::vtu_xml;
 use crate::output::xml::escape;
@@ -126,7 +127,7 @@ pub fn write_vtu(
     cell_data: &[Field],
 ) -> Result<()> {
     let bytes = vtu_bytes(path, mesh, point_data, cell_data)?;
-    crate::output::atomic::write_replace(path, &bytes)
+    crate::atomic_file::write_replace(path, &bytes)
 }
 
 /// The bytes of the `.vtu` file [`write_vtu`] writes (`path` only names the file in errors).
@@ -278,38 +279,6 @@ fn to_array(f: &Field) -> vtu_xml::Array<'_> {
     }
 }
 
-/// Percent-encodes the bytes that could break the XML comment or the `id=name` list.
-pub(crate) fn percent_encode(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for &b in s.as_bytes() {
-        match b {
-            b'%' | b' ' | b'-' | b'<' | b'>' | b'&' | b'=' | 0..=0x20 | 0x7f..=0xff => {
-                let _ = write!(out, "%{b:02X}");
-            }
-            _ => out.push(b as char),
-        }
-    }
-    out
-}
-
-/// Inverse of [`percent_encode`]; `None` on a malformed escape or invalid UTF-8.
-pub(crate) fn percent_decode(s: &str) -> Option<String> {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%' {
-            let hex = s.get(i + 1..i + 3)?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
 /// Writes a ParaView Collection (`.pvd`) listing `entries` as `(timestep, relative .vtu path)`,
 /// atomically. Fails with `Error::Input` on a non-finite timestep.
 pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<()> {
@@ -332,7 +301,7 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<()> {
         );
     }
     s.push_str("  </Collection>\n</VTKFile>\n");
-    crate::output::atomic::write_replace(path, s.as_bytes())
+    crate::atomic_file::write_replace(path, s.as_bytes())
 }
 
 /// Shortest round-trip decimal form (`1`, `0.25`, `1e-7`).
@@ -374,20 +343,6 @@ mod tests {
         m.groups.cells.clear();
         m.groups.cells.insert("z".into(), vec![1]);
         assert_eq!(group_ids(&m).0, vec![-1, 0]);
-    }
-
-    #[test]
-    fn percent_roundtrip() {
-        for s in ["bulk", "notch tip", "a-b%c<d>&e=f", "Größe", ""] {
-            let e = percent_encode(s);
-            assert!(
-                !e.contains(' ') && !e.contains('-') && !e.contains('='),
-                "{e}"
-            );
-            assert_eq!(percent_decode(&e).as_deref(), Some(s));
-        }
-        assert_eq!(percent_decode("%4"), None);
-        assert_eq!(percent_decode("%zz"), None);
     }
 
     #[test]

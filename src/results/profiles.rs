@@ -10,8 +10,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 use crate::output::chart::{Chart, Series};
 use crate::results::field_sampler::{Sampler, Side};
 use crate::results::run_dir::RunDir;

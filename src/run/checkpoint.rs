@@ -10,9 +10,9 @@
 //! against the bytes that remain before anything is allocated: a truncated or corrupted file
 //! is a clean error, never a panic or a huge allocation.
 
+use crate::atomic_file;
 use crate::cohesive::History;
 use crate::error::{Error, Result};
-use crate::output::atomic;
 use crate::post::crack_state::CrackState;
 use crate::scene::Control;
 use crate::solver::cursor::Cursor;
@@ -165,7 +165,7 @@ pub fn encode(ck: &Checkpoint) -> Vec<u8> {
 
 /// Writes `OUT/checkpoint.bin` atomically.
 pub fn write(out: &Path, ck: &Checkpoint) -> Result<()> {
-    atomic::write_replace(&path(out), &encode(ck))
+    atomic_file::write_replace(&path(out), &encode(ck))
 }
 
 // ------------------------------------------------------------------ decoding

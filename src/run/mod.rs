@@ -11,6 +11,7 @@
 //! `progress.rs` (the terminal progress line).
 
 pub mod checkpoint;
+pub mod curve;
 mod linear;
 mod path_following;
 mod progress;

@@ -3,9 +3,10 @@
 //! `steps/step_NNNNN.vtu` listed in `fields.pvd`; it keeps the peak, shows progress and
 //! writes `checkpoint.bin` (at most once a second while running, and after the last step).
 
+use super::curve;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::output::{curve, vtk};
+use crate::output::vtk;
 use crate::post::crack_state::{crack_state, CrackState};
 use crate::post::fields::fields;
 use crate::run::checkpoint::{self, Checkpoint, Recorded};

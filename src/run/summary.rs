@@ -4,10 +4,10 @@
 //! order of serde_json's maps — the summary passes through a [`serde_json::Value`], which is
 //! what the caller and the report read.
 
+use crate::atomic_file;
 use crate::cohesive::CohesiveLaw;
 use crate::error::Result;
 use crate::model::Model;
-use crate::output::atomic;
 use crate::post::crack_state::CrackState;
 use crate::scene::Control;
 use crate::solver::condition::ConditionEstimate;
@@ -269,6 +269,6 @@ pub fn under_resolution_warning(model: &Model, peak: Option<&CrackState>) -> Vec
 pub fn write(out: &Path, summary: &impl Serialize) -> Result<Value> {
     let value = serde_json::to_value(summary).expect("the summary serializes");
     let text = serde_json::to_string_pretty(&value).expect("summary serializes");
-    atomic::write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    atomic_file::write_atomic(&out.join("summary.json"), text.as_bytes())?;
     Ok(value)
 }

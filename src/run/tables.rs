@@ -1,8 +1,8 @@
 //! The per-step tables `curve.csv` (rows: src/output/curve.rs) and `crack_state.csv` (rows:
 //! here), written through one appending CSV writer.
 
+use crate::atomic_file;
 use crate::error::{Error, Result};
-use crate::output::atomic;
 use crate::post::crack_state::CrackState;
 use crate::solver::path::StepRecord;
 use std::fmt::Write;
@@ -61,7 +61,7 @@ impl Table {
     /// Bring the file up to date with the text.
     pub fn write(&mut self) -> Result<()> {
         match self.written {
-            None => atomic::write_replace(&self.path, self.text.as_bytes())?,
+            None => atomic_file::write_replace(&self.path, self.text.as_bytes())?,
             Some(old) => append(&self.path, &self.text.as_bytes()[old..])?,
         }
         self.written = Some(self.text.len());

@@ -8,8 +8,8 @@
 //! the solve's own `summary.json` and `curve.csv`; `--merge` reads exactly these files, so a
 //! study run here and one run through `--emit-jobs` build the same table.
 
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -9,8 +9,8 @@
 use super::execute::Job;
 use super::ladder::RunSpec;
 use super::metrics::{read_run, RunData};
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 use std::path::{Path, PathBuf};
 
 /// Quote for POSIX sh: '…' with every ' written as '\''.

@@ -1,13 +1,13 @@
 //! The writer: a mesh as Gmsh MSH 4.1, ASCII or binary, laid out by [`Plan`] and written
-//! through the one atomic writer ([`crate::output::atomic`]).
+//! through the one atomic writer ([`crate::atomic_file`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use super::plan::Plan;
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
-use crate::output::atomic::write_atomic;
 
 /// Writes `mesh` as a Gmsh MSH 4.1 ASCII file, atomically (a temporary file in the same
 /// directory, renamed at the end).

@@ -297,7 +297,7 @@ fn group_names_comment(bytes: &[u8]) -> BTreeMap<i64, String> {
     for item in list.split_whitespace() {
         if let Some((id, name)) = item.split_once('=') {
             if let (Ok(id), Some(name)) =
-                (id.parse::<i64>(), crate::output::vtk::percent_decode(name))
+                (id.parse::<i64>(), super::group_names::percent_decode(name))
             {
                 out.insert(id, name);
             }

@@ -59,6 +59,7 @@ use crate::mesh::Mesh;
 
 pub mod arrays;
 pub mod file;
+pub mod group_names;
 mod guard;
 pub mod to_mesh;
 

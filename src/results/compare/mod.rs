@@ -49,8 +49,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 
+use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::atomic::write_atomic;
 use crate::output::chart::{Chart, Series};
 use crate::results::field_sampler::Sampler;
 use crate::results::measured::{self, ImportOptions, MeasuredField};
