@@ -1,4 +1,4 @@
-//! The per-step tables `curve.csv` (rows: src/output/curve.rs) and `crack_state.csv` (rows:
+//! The per-step tables `curve.csv` (rows: [`super::curve`]) and `crack_state.csv` (rows:
 //! here), written through one appending CSV writer.
 
 use crate::atomic_file;
