@@ -74,7 +74,7 @@ pub(super) fn with_scene_mixed_mode<E: Envelope>(
 /// `gf`, `penalty`, `shear_stiffness`, `beta`, `mu` followed by the law's own fields, its
 /// typed `build`, and its [`LawParams`]. The law implements [`SofteningParams`] itself.
 ///
-/// ```ignore
+/// ```text
 /// softening_law_params! {
 ///     /// Scene parameters of `type = "linear"`.
 ///     pub struct LinearParams {}
