@@ -79,6 +79,11 @@ impl BeamSpec {
         }
     }
 
+    /// Whether the point (x, y) lies in the notch slot |x| < w/2, y < a.
+    fn inside_notch(&self, x: f64, y: f64) -> bool {
+        x.abs() < 0.5 * self.notch_width && y < self.notch_length
+    }
+
     fn check(&self) -> Result<()> {
         let fields = [
             ("height", self.height),
@@ -229,19 +234,26 @@ fn y_lines(spec: &BeamSpec) -> Vec<f64> {
     ys
 }
 
-/// Generate the notched beam.
-pub fn three_point_bending(spec: &BeamSpec) -> Result<Mesh> {
-    spec.check()?;
-    // Bound the grid before allocating it: ≤ H/h_min rows (uniform ≤ h_min in y) and
-    // ≤ L/h_min columns; then ≤ MAX_GRID grid points in all.
-    const MAX_LINES: f64 = 1e6;
-    const MAX_GRID: usize = 20_000_000;
+/// Most grid lines in either direction before the grid is built (H/h_min rows, L/h_min
+/// columns at most, the y spacing being uniform ≤ h_min).
+const MAX_LINES: f64 = 1e6;
+/// Most grid points nx · ny.
+const MAX_GRID: usize = 20_000_000;
+
+/// Refuse an h_min that would give more than `MAX_LINES` grid lines, before any line is made.
+fn check_line_count(spec: &BeamSpec) -> Result<()> {
     if spec.height / spec.h_min > MAX_LINES || spec.length / spec.h_min > MAX_LINES {
         return Err(Error::input(format!(
             "beam generator: h_min = {} is too small for a {} × {} beam (more than {MAX_LINES:e} grid lines)",
             spec.h_min, spec.length, spec.height
         )));
     }
+    Ok(())
+}
+
+/// All x-lines, left to right: the lines for x ≥ 0 plus a line at the pin edge
+/// load_width/2 (if not already one), mirrored to x < 0 unless only the half x ≥ 0 is meshed.
+fn all_x_lines(spec: &BeamSpec) -> Vec<f64> {
     let mut half = x_lines(spec);
     let wl = 0.5 * spec.load_width;
     if wl > 0.0 && !half.iter().any(|&x| (x - wl).abs() < 1e-9) {
@@ -254,118 +266,198 @@ pub fn three_point_bending(spec: &BeamSpec) -> Result<Mesh> {
         half.iter().rev().map(|x| -x).collect()
     };
     xs.extend_from_slice(&half[1..]);
-    let ys = y_lines(spec);
-    let (nx, ny) = (xs.len(), ys.len());
-    if nx.saturating_mul(ny) > MAX_GRID {
-        return Err(Error::input(format!(
-            "beam generator: {nx} × {ny} grid points exceed the limit of {MAX_GRID} (h_min = {}, h_max = {}, growth = {}); coarsen the mesh",
-            spec.h_min, spec.h_max, spec.growth
-        )));
-    }
-    let (w2, a) = (0.5 * spec.notch_width, spec.notch_length);
-    let inside_notch = |xc: f64, yc: f64| xc.abs() < w2 && yc < a;
+    xs
+}
 
-    // Cells on the grid; grid node (i, j) gets a mesh index when first used.
-    let mut index = vec![usize::MAX; nx * ny];
-    let mut nodes = Vec::new();
-    let mut id = |i: usize, j: usize, nodes: &mut Vec<[f64; 2]>| {
-        let k = j * nx + i;
-        if index[k] == usize::MAX {
-            index[k] = nodes.len();
-            nodes.push([xs[i], ys[j]]);
+/// Marks a grid point no cell uses (inside the notch).
+const UNUSED: usize = usize::MAX;
+
+/// The tensor grid of x- and y-lines, and the mesh node index of each grid point (i, j), stored
+/// at j · nx + i (`UNUSED` until a cell uses the point).
+struct Grid {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    index: Vec<usize>,
+}
+
+impl Grid {
+    /// The grid of the lines `xs` × `ys`; error if it has more than `MAX_GRID` points.
+    fn new(spec: &BeamSpec, xs: Vec<f64>, ys: Vec<f64>) -> Result<Grid> {
+        let (nx, ny) = (xs.len(), ys.len());
+        if nx.saturating_mul(ny) > MAX_GRID {
+            return Err(Error::input(format!(
+                "beam generator: {nx} × {ny} grid points exceed the limit of {MAX_GRID} (h_min = {}, h_max = {}, growth = {}); coarsen the mesh",
+                spec.h_min, spec.h_max, spec.growth
+            )));
         }
-        index[k]
-    };
-    let mut cells = Vec::new();
-    for j in 0..ny - 1 {
-        for i in 0..nx - 1 {
-            let (xc, yc) = (0.5 * (xs[i] + xs[i + 1]), 0.5 * (ys[j] + ys[j + 1]));
-            if inside_notch(xc, yc) {
-                continue;
-            }
-            let q = [
-                id(i, j, &mut nodes),
-                id(i + 1, j, &mut nodes),
-                id(i + 1, j + 1, &mut nodes),
-                id(i, j + 1, &mut nodes),
-            ];
-            match spec.kind {
-                GeneratedKind::Q4 => cells.push(Cell {
-                    kind: CellKind::Quad4,
-                    nodes: q.to_vec(),
-                }),
-                GeneratedKind::T3 => {
-                    // Diagonal pointing away from the centre line, so the mesh is mirror-symmetric.
-                    let (t1, t2) = if xc > 0.0 {
-                        ([q[0], q[1], q[2]], [q[0], q[2], q[3]])
-                    } else {
-                        ([q[0], q[1], q[3]], [q[1], q[2], q[3]])
-                    };
-                    for t in [t1, t2] {
-                        cells.push(Cell {
-                            kind: CellKind::Tri3,
-                            nodes: t.to_vec(),
-                        });
-                    }
-                }
-            }
-        }
+        let index = vec![UNUSED; nx * ny];
+        Ok(Grid { xs, ys, index })
     }
 
-    let find_x = |x: f64| xs.iter().position(|&v| (v - x).abs() < 1e-9);
-    let find_y = |y: f64| ys.iter().position(|&v| (v - y).abs() < 1e-9);
-    let node_at = |x: f64, y: f64| -> Result<usize> {
-        let (i, j) = (find_x(x), find_y(y));
-        match (i, j) {
-            (Some(i), Some(j)) if index[j * nx + i] != usize::MAX => Ok(index[j * nx + i]),
+    fn nx(&self) -> usize {
+        self.xs.len()
+    }
+
+    fn ny(&self) -> usize {
+        self.ys.len()
+    }
+
+    /// Mesh node index of grid point (i, j), `UNUSED` if no cell holds it.
+    fn node(&self, i: usize, j: usize) -> usize {
+        self.index[j * self.nx() + i]
+    }
+
+    /// Mesh node index of grid point (i, j); the point becomes the next node of `nodes` when
+    /// first used.
+    fn number(&mut self, i: usize, j: usize, nodes: &mut Vec<[f64; 2]>) -> usize {
+        let k = j * self.nx() + i;
+        if self.index[k] == UNUSED {
+            self.index[k] = nodes.len();
+            nodes.push([self.xs[i], self.ys[j]]);
+        }
+        self.index[k]
+    }
+
+    /// Index of the x-line at x (within 1e-9).
+    fn find_x(&self, x: f64) -> Option<usize> {
+        self.xs.iter().position(|&v| (v - x).abs() < 1e-9)
+    }
+
+    /// Index of the y-line at y (within 1e-9).
+    fn find_y(&self, y: f64) -> Option<usize> {
+        self.ys.iter().position(|&v| (v - y).abs() < 1e-9)
+    }
+
+    /// The mesh node at the grid point (x, y); error if there is none.
+    fn node_at(&self, x: f64, y: f64) -> Result<usize> {
+        match (self.find_x(x), self.find_y(y)) {
+            (Some(i), Some(j)) if self.node(i, j) != UNUSED => Ok(self.node(i, j)),
             _ => Err(Error::input(format!(
                 "beam generator: no node at ({x}, {y}) — internal grid error"
             ))),
         }
-    };
-    let mut groups = Groups::default();
-    let (s2, h) = (0.5 * spec.span, spec.height);
-    let mut point = |name: &str, x: f64, y: f64| -> Result<()> {
-        if !(spec.half && x < 0.0) {
-            groups.nodes.insert(name.to_string(), vec![node_at(x, y)?]);
-        }
-        Ok(())
-    };
-    point("support_left", -s2, 0.0)?;
-    point("support_right", s2, 0.0)?;
-    point("load", 0.0, h)?;
-    point("notch_mouth_left", -w2, 0.0)?;
-    point("notch_mouth_right", w2, 0.0)?;
-    point("mid_na", 0.0, 0.5 * h)?;
-    point("support_left_na", -s2, 0.5 * h)?;
-    point("support_right_na", s2, 0.5 * h)?;
+    }
+}
 
-    let i0 = find_x(0.0).expect("x = 0 is a grid line");
-    let ja = find_y(a).expect("y = a is a grid line");
+/// The cells of every grid square outside the notch, row by row from the bottom, left to
+/// right, and their nodes numbered in order of first use (corners counter-clockwise from the
+/// bottom left).
+fn grid_cells(spec: &BeamSpec, grid: &mut Grid) -> (Vec<[f64; 2]>, Vec<Cell>) {
+    let mut nodes = Vec::new();
+    let mut cells = Vec::new();
+    for j in 0..grid.ny() - 1 {
+        for i in 0..grid.nx() - 1 {
+            let xc = 0.5 * (grid.xs[i] + grid.xs[i + 1]);
+            let yc = 0.5 * (grid.ys[j] + grid.ys[j + 1]);
+            if spec.inside_notch(xc, yc) {
+                continue;
+            }
+            let q = [
+                grid.number(i, j, &mut nodes),
+                grid.number(i + 1, j, &mut nodes),
+                grid.number(i + 1, j + 1, &mut nodes),
+                grid.number(i, j + 1, &mut nodes),
+            ];
+            push_square(spec.kind, q, xc, &mut cells);
+        }
+    }
+    (nodes, cells)
+}
+
+/// The cell(s) of one grid square with corners `q` (counter-clockwise) centred at x = xc: one
+/// Q4, or two T3 split along the diagonal pointing away from the centre line, so the mesh is
+/// mirror-symmetric about x = 0.
+fn push_square(kind: GeneratedKind, q: [usize; 4], xc: f64, cells: &mut Vec<Cell>) {
+    match kind {
+        GeneratedKind::Q4 => cells.push(Cell {
+            kind: CellKind::Quad4,
+            nodes: q.to_vec(),
+        }),
+        GeneratedKind::T3 => {
+            let (t1, t2) = if xc > 0.0 {
+                ([q[0], q[1], q[2]], [q[0], q[2], q[3]])
+            } else {
+                ([q[0], q[1], q[3]], [q[1], q[2], q[3]])
+            };
+            for t in [t1, t2] {
+                cells.push(Cell {
+                    kind: CellKind::Tri3,
+                    nodes: t.to_vec(),
+                });
+            }
+        }
+    }
+}
+
+/// The one-node groups: supports (±S/2, 0), load (0, H), notch mouth (±w/2, 0), neutral-axis
+/// points (0, H/2) and (±S/2, H/2); with `half`, those at x < 0 are left out.
+fn point_groups(spec: &BeamSpec, grid: &Grid, groups: &mut Groups) -> Result<()> {
+    let (s2, w2, h) = (0.5 * spec.span, 0.5 * spec.notch_width, spec.height);
+    let points = [
+        ("support_left", -s2, 0.0),
+        ("support_right", s2, 0.0),
+        ("load", 0.0, h),
+        ("notch_mouth_left", -w2, 0.0),
+        ("notch_mouth_right", w2, 0.0),
+        ("mid_na", 0.0, 0.5 * h),
+        ("support_left_na", -s2, 0.5 * h),
+        ("support_right_na", s2, 0.5 * h),
+    ];
+    for (name, x, y) in points {
+        if !(spec.half && x < 0.0) {
+            groups
+                .nodes
+                .insert(name.to_string(), vec![grid.node_at(x, y)?]);
+        }
+    }
+    Ok(())
+}
+
+/// The edge groups: `ligament` (centre-line edges from the notch tip y = a up to the top),
+/// `top` and `bottom` (the used edges of the top and bottom rows whose midpoint x is outside
+/// the notch width), and with load_width > 0 `load_patch` (top edges with |x| ≤ load_width/2).
+fn edge_groups(spec: &BeamSpec, grid: &Grid, groups: &mut Groups) {
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let i0 = grid.find_x(0.0).expect("x = 0 is a grid line");
+    let ja = grid
+        .find_y(spec.notch_length)
+        .expect("y = a is a grid line");
     let ligament: Vec<[usize; 2]> = (ja..ny - 1)
-        .map(|j| [index[j * nx + i0], index[(j + 1) * nx + i0]])
+        .map(|j| [grid.node(i0, j), grid.node(i0, j + 1)])
         .collect();
     groups.edges.insert("ligament".into(), ligament);
     let row_edges = |j: usize| -> Vec<[usize; 2]> {
         (0..nx - 1)
             .filter_map(|i| {
-                let (p, q) = (index[j * nx + i], index[j * nx + i + 1]);
-                (p != usize::MAX
-                    && q != usize::MAX
-                    && !inside_notch(0.5 * (xs[i] + xs[i + 1]), 0.0))
+                let (p, q) = (grid.node(i, j), grid.node(i + 1, j));
+                (p != UNUSED
+                    && q != UNUSED
+                    && !spec.inside_notch(0.5 * (grid.xs[i] + grid.xs[i + 1]), 0.0))
                 .then_some([p, q])
             })
             .collect()
     };
     groups.edges.insert("top".into(), row_edges(ny - 1));
+    let wl = 0.5 * spec.load_width;
     if wl > 0.0 {
         let patch = (0..nx - 1)
-            .filter(|&i| xs[i] >= -wl - 1e-9 && xs[i + 1] <= wl + 1e-9)
-            .map(|i| [index[(ny - 1) * nx + i], index[(ny - 1) * nx + i + 1]])
+            .filter(|&i| grid.xs[i] >= -wl - 1e-9 && grid.xs[i + 1] <= wl + 1e-9)
+            .map(|i| [grid.node(i, ny - 1), grid.node(i + 1, ny - 1)])
             .collect();
         groups.edges.insert("load_patch".into(), patch);
     }
     groups.edges.insert("bottom".into(), row_edges(0));
+}
+
+/// Generate the notched beam.
+pub fn three_point_bending(spec: &BeamSpec) -> Result<Mesh> {
+    spec.check()?;
+    check_line_count(spec)?;
+    let mut grid = Grid::new(spec, all_x_lines(spec), y_lines(spec))?;
+    let (nodes, cells) = grid_cells(spec, &mut grid);
+    let mut groups = Groups::default();
+    point_groups(spec, &grid, &mut groups)?;
+    edge_groups(spec, &grid, &mut groups);
     groups
         .cells
         .insert("bulk".into(), (0..cells.len()).collect());

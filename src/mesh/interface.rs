@@ -72,10 +72,19 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-/// Split `mesh` along the edge group `curve` and insert interface cells into the cell block
-/// `block`. The chain runs from its end node with the smaller index (for the generated beam:
-/// the notch tip) to the other end.
-pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
+/// A cell edge as an unordered node pair (smaller index first).
+fn edge_key(a: usize, b: usize) -> (usize, usize) {
+    (a.min(b), a.max(b))
+}
+
+/// The edges of a cell, node k to node k + 1 around it, as unordered pairs.
+fn cell_edges(cell: &Cell) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let n = cell.nodes.len();
+    (0..n).map(move |k| edge_key(cell.nodes[k], cell.nodes[(k + 1) % n]))
+}
+
+/// The edges of the edge group `curve`; error if there is no such group or it is empty.
+fn curve_edges(mesh: &Mesh, curve: &str) -> Result<Vec<[usize; 2]>> {
     let edges = mesh.groups.edges.get(curve).cloned().ok_or_else(|| {
         Error::input(format!(
             "interface curve '{curve}' is not an edge group of the mesh; edge groups: {}",
@@ -92,50 +101,66 @@ pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
             "interface curve '{curve}' has no edges"
         )));
     }
-    // Every curve edge must be an edge of a continuum cell.
-    let mut cell_edges: HashSet<(usize, usize)> = HashSet::new();
+    Ok(edges)
+}
+
+/// For every node, the continuum cells (not interface cells) that hold it, in cell order;
+/// error unless every curve edge is an edge of a continuum cell.
+fn continuum_cells_of_nodes(
+    mesh: &Mesh,
+    curve: &str,
+    edges: &[[usize; 2]],
+) -> Result<HashMap<usize, Vec<usize>>> {
+    let mut continuum_edges: HashSet<(usize, usize)> = HashSet::new();
     let mut cells_of_node: HashMap<usize, Vec<usize>> = HashMap::new();
     for (c, cell) in mesh.cells.iter().enumerate() {
         if cell.kind == CellKind::Interface4 {
             continue;
         }
-        let n = cell.nodes.len();
-        for k in 0..n {
-            let (a, b) = (cell.nodes[k], cell.nodes[(k + 1) % n]);
-            cell_edges.insert((a.min(b), a.max(b)));
+        continuum_edges.extend(cell_edges(cell));
+        for &a in &cell.nodes {
             cells_of_node.entry(a).or_default().push(c);
         }
     }
-    for &[a, b] in &edges {
-        if !cell_edges.contains(&(a.min(b), a.max(b))) {
+    for &[a, b] in edges {
+        if !continuum_edges.contains(&edge_key(a, b)) {
             return Err(Error::input(format!(
                 "interface curve '{curve}': edge from node {a} {:?} to node {b} {:?} is not an edge of any cell — the curve must follow mesh edges",
                 mesh.nodes[a], mesh.nodes[b]
             )));
         }
     }
-    let order = chain(curve, &edges)?;
+    Ok(cells_of_node)
+}
 
-    // Node normals: the average of the adjacent edge normals n = rot90(t) = (−t_y, t_x).
-    let coords = mesh.nodes.clone();
-    let x = |k: usize| coords[k];
-    let normal = |i: usize| -> [f64; 2] {
-        let mut n = [0.0, 0.0];
-        for (a, b) in [(i.wrapping_sub(1), i), (i, i + 1)] {
-            if a < order.len() && b < order.len() {
-                let t = sub(x(order[b]), x(order[a]));
-                let l = (t[0] * t[0] + t[1] * t[1]).sqrt();
-                n[0] -= t[1] / l;
-                n[1] += t[0] / l;
-            }
+/// Normal at the i-th node of the chain `order`: the sum of the unit normals
+/// n = rot90(t) = (−t_y, t_x) of the one or two chain edges that meet there.
+fn node_normal(nodes: &[[f64; 2]], order: &[usize], i: usize) -> [f64; 2] {
+    let mut n = [0.0, 0.0];
+    for (a, b) in [(i.wrapping_sub(1), i), (i, i + 1)] {
+        if a < order.len() && b < order.len() {
+            let t = sub(nodes[order[b]], nodes[order[a]]);
+            let l = (t[0] * t[0] + t[1] * t[1]).sqrt();
+            n[0] -= t[1] / l;
+            n[1] += t[0] / l;
         }
-        n
-    };
+    }
+    n
+}
 
-    // Side of every cell at every curve node it touches, decided on the original connectivity.
-    let mut plus_side: Vec<(usize, usize)> = Vec::new(); // (cell, curve node)
+/// The (cell, curve node) pairs in which the cell lies on the plus side of the curve at that
+/// node: (x̄_cell − x_node) · n > 0, x̄ the cell centroid. Decided on the original
+/// connectivity; error if a cell's centroid lies on the curve's normal line (it straddles).
+fn plus_side_cells(
+    mesh: &Mesh,
+    curve: &str,
+    order: &[usize],
+    cells_of_node: &HashMap<usize, Vec<usize>>,
+) -> Result<Vec<(usize, usize)>> {
+    let x = |k: usize| mesh.nodes[k];
+    let mut plus_side = Vec::new();
     for (i, &k) in order.iter().enumerate() {
-        let n = normal(i);
+        let n = node_normal(&mesh.nodes, order, i);
         for &c in cells_of_node.get(&k).into_iter().flatten() {
             let cell = &mesh.cells[c];
             let m = cell.nodes.len() as f64;
@@ -155,23 +180,43 @@ pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
             }
         }
     }
-    // Duplicate the curve nodes and reconnect the plus-side cells.
+    Ok(plus_side)
+}
+
+/// Append a plus copy of every chain node (same coordinates) and reconnect each plus-side
+/// cell at that node to the copy. Returns the (minus, plus) pairs in chain order and the map
+/// minus → plus.
+fn duplicate_nodes(
+    mesh: &mut Mesh,
+    order: &[usize],
+    plus_side: &[(usize, usize)],
+) -> (Vec<(usize, usize)>, HashMap<usize, usize>) {
     let mut plus_of: HashMap<usize, usize> = HashMap::new();
     let mut pairs = Vec::with_capacity(order.len());
-    for &k in &order {
+    for &k in order {
         let p = mesh.nodes.len();
         mesh.nodes.push(mesh.nodes[k]);
         plus_of.insert(k, p);
         pairs.push((k, p));
     }
-    for (c, k) in plus_side {
+    for &(c, k) in plus_side {
         for v in mesh.cells[c].nodes.iter_mut() {
             if *v == k {
                 *v = plus_of[&k];
             }
         }
     }
-    // Interface cells, one per edge in chain order.
+    (pairs, plus_of)
+}
+
+/// Append one `Interface4` cell `[m0, m1, p0, p1]` per chain edge m0 → m1, in chain order, and
+/// add them to the cell block `block`. Returns their indices.
+fn push_interface_cells(
+    mesh: &mut Mesh,
+    order: &[usize],
+    plus_of: &HashMap<usize, usize>,
+    block: &str,
+) -> Vec<usize> {
     let first = mesh.cells.len();
     for w in order.windows(2) {
         let (m0, m1) = (w[0], w[1]);
@@ -186,25 +231,29 @@ pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
         .entry(block.to_string())
         .or_default()
         .extend(inserted.iter().copied());
+    inserted
+}
 
-    // Node groups: a duplicated node's group now holds both copies.
+/// Node groups: a group that held a duplicated node holds its plus copy too (appended).
+fn add_plus_copies_to_node_groups(mesh: &mut Mesh, plus_of: &HashMap<usize, usize>) {
     for set in mesh.groups.nodes.values_mut() {
         let extra: Vec<usize> = set.iter().filter_map(|k| plus_of.get(k).copied()).collect();
         set.extend(extra);
     }
-    // Edge groups other than the curve: an edge that lost its cell to the plus side follows it
-    // to the plus copies.
-    let edges_now: HashSet<(usize, usize)> = mesh.cells[..first]
-        .iter()
-        .flat_map(|cell| {
-            let n = cell.nodes.len();
-            (0..n).map(move |k| {
-                let (a, b) = (cell.nodes[k], cell.nodes[(k + 1) % n]);
-                (a.min(b), a.max(b))
-            })
-        })
-        .collect();
-    let is_edge = |a: usize, b: usize| edges_now.contains(&(a.min(b), a.max(b)));
+}
+
+/// Edge groups other than the curve: an edge that lost its cell to the plus side follows it to
+/// the plus copies — each edge [a, b] becomes the first of [a, b], [a⁺, b], [a, b⁺], [a⁺, b⁺]
+/// that is an edge of one of the cells before `first` (the cells that existed before the split).
+fn move_edge_groups_to_plus_side(
+    mesh: &mut Mesh,
+    curve: &str,
+    first: usize,
+    plus_of: &HashMap<usize, usize>,
+) {
+    let edges_now: HashSet<(usize, usize)> =
+        mesh.cells[..first].iter().flat_map(cell_edges).collect();
+    let is_edge = |a: usize, b: usize| edges_now.contains(&edge_key(a, b));
     let plus = |k: usize| plus_of.get(&k).copied().unwrap_or(k);
     for (name, set) in mesh.groups.edges.iter_mut() {
         if name == curve {
@@ -220,8 +269,20 @@ pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
             }
         }
     }
-    Ok(Split {
-        pairs,
-        cells: inserted,
-    })
+}
+
+/// Split `mesh` along the edge group `curve` and insert interface cells into the cell block
+/// `block`. The chain runs from its end node with the smaller index (for the generated beam:
+/// the notch tip) to the other end.
+pub fn insert(mesh: &mut Mesh, curve: &str, block: &str) -> Result<Split> {
+    let edges = curve_edges(mesh, curve)?;
+    let cells_of_node = continuum_cells_of_nodes(mesh, curve, &edges)?;
+    let order = chain(curve, &edges)?;
+    let plus_side = plus_side_cells(mesh, curve, &order, &cells_of_node)?;
+    let first = mesh.cells.len();
+    let (pairs, plus_of) = duplicate_nodes(mesh, &order, &plus_side);
+    let cells = push_interface_cells(mesh, &order, &plus_of, block);
+    add_plus_copies_to_node_groups(mesh, &plus_of);
+    move_edge_groups_to_plus_side(mesh, curve, first, &plus_of);
+    Ok(Split { pairs, cells })
 }
