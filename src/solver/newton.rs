@@ -100,6 +100,13 @@ impl Workspace {
     }
 }
 
+/// The failure of a corrector that used up its iterations (the path loop then cuts back).
+pub fn not_converged(max_iterations: usize) -> Error {
+    Error::Numerical(format!(
+        "Newton did not converge in {max_iterations} iterations"
+    ))
+}
+
 /// The convergence test of every corrector: after at least one correction, the residual is
 /// small relative to the load (or internal force) scale, and the energy of the last correction
 /// |δuᵀr| is small relative to the largest of the step (after a single correction only the
@@ -286,9 +293,7 @@ fn correct(
         last_energy = energy.abs();
         energy0 = step_energy(energy0, last_energy, dl * load_work);
     }
-    Err(Error::Numerical(format!(
-        "Newton did not converge in {max_iterations} iterations"
-    )))
+    Err(not_converged(max_iterations))
 }
 
 /// δλ under a linear constraint g = cᵀΔu + c_λ Δλ − s, from the two solves

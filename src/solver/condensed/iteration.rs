@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::solver::dot;
 use crate::solver::low_rank::{directions, Direction, Known, NONE};
-use crate::solver::newton::{converged, step_energy, Functional, Outcome, State};
+use crate::solver::newton::{converged, not_converged, step_energy, Functional, Outcome, State};
 use faer::Mat;
 
 impl Condensed {
@@ -101,9 +101,7 @@ impl Condensed {
             last_energy = energy.abs();
             energy0 = step_energy(energy0, last_energy, dl * load_work);
         }
-        Err(Error::Numerical(format!(
-            "Newton did not converge in {max_iterations} iterations"
-        )))
+        Err(not_converged(max_iterations))
     }
 
     /// The interface residual at u_I from the cohesive forces in `f_free`:
