@@ -23,8 +23,8 @@
 //! Reported correlation: ZNCC = 1 − C/2.
 //!
 //! The once-per-subset sums (H, Σ J, Σ J (f − f̄)) are taken in `subset_sums`; each iteration
-//! is one pass over the warped subset (`RefSubset::pass`), on x86-64 with AVX2 + FMA with the
-//! four-point B-spline evaluation of `bspline_avx2`.
+//! is one pass over the warped subset (Σ g, Σ g², Σ (f − f̄) g, Σ J g) in `warped_sums`, on
+//! x86-64 with AVX2 + FMA with the four-point B-spline evaluation of `bspline_avx2`.
 
 use std::cell::RefCell;
 use std::sync::Arc;
@@ -33,6 +33,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::dic::bspline::{BSpline, NodeGradients};
 use crate::dic::subset_sums::{subset_sums, Pixels};
+use crate::dic::warped_sums::warped_sums;
 
 /// A subset shape: its integer offsets and what the loops over a subset need of them, shared
 /// by all subsets of that shape.
@@ -301,6 +302,16 @@ impl RefSubset {
         [gx, gx * xi, gx * eta, gy, gy * xi, gy * eta]
     }
 
+    /// Offsets and gradients of the subset's pixels (in the order of `offsets`).
+    pub(crate) fn pixels(&self) -> Pixels<'_> {
+        Pixels {
+            xi: &self.shape.xi,
+            eta: &self.shape.eta,
+            gx: &self.gx,
+            gy: &self.gy,
+        }
+    }
+
     /// The predicted std (px) of the centre displacement (the larger of u and v) for image
     /// noise of std `sigma` grey levels: `σ √(2 max([H⁻¹]_uu, [H⁻¹]_vv))`; infinite if H is
     /// singular.
@@ -380,9 +391,9 @@ impl RefSubset {
                 return out;
             }
             // One pass: Σg, Σg², Σ f g and Σ J g.
-            let (s1, s2, sfg, sjg) = self.pass(g, [cx, cy, a11, a12, a21, a22]);
-            let gm = s1 / n;
-            let ng2 = s2 - s1 * gm;
+            let s = warped_sums(&self.pixels(), &self.f, g, [cx, cy, a11, a12, a21, a22]);
+            let gm = s.sum_g / n;
+            let ng2 = s.sum_g2 - s.sum_g * gm;
             if ng2 <= 0.0 || !ng2.is_finite() {
                 out.p = p;
                 out.iterations = it;
@@ -392,9 +403,9 @@ impl RefSubset {
             // Σ J [(f − f̄) − ratio (g − ḡ)] and the criterion Σ [(f − f̄) − ratio (g − ḡ)]².
             let mut b = Vector6::<f64>::zeros();
             for a in 0..6 {
-                b[a] = self.sum_jf[a] - ratio * (sjg[a] - gm * self.sum_j[a]);
+                b[a] = self.sum_jf[a] - ratio * (s.sum_jg[a] - gm * self.sum_j[a]);
             }
-            let sfg_c = sfg - gm * self.sum_f;
+            let sfg_c = s.sum_fg - gm * self.sum_f;
             let c = nf2 - 2.0 * ratio * sfg_c + ratio * ratio * ng2;
             let dp = -(hinv * b);
             p = compose_inverse(p, [dp[0], dp[1], dp[2], dp[3], dp[4], dp[5]]);
@@ -415,126 +426,6 @@ impl RefSubset {
         }
         out.p = p;
         out
-    }
-}
-
-impl RefSubset {
-    /// Σg, Σg², Σ f g and Σ J g over the subset warped by `w = [cx, cy, a11, a12, a21, a22]`
-    /// (`x = cx + a11 ξ + a12 η`, `y = cy + a21 ξ + a22 η`); Σ J g as
-    /// `Σ (g f_x) (1, ξ, η)` and `Σ (g f_y) (1, ξ, η)`.
-    #[inline(always)]
-    fn pass(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if avx2() {
-                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-                return unsafe { self.pass_avx2(g, w) };
-            }
-        }
-        self.pass_generic(g, w)
-    }
-
-    /// [`RefSubset::pass`] four pixels at a time in AVX2 vectors (one pixel per lane), then the
-    /// remainder one by one.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn pass_avx2(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
-        use std::arch::x86_64::*;
-        let [cx, cy, a11, a12, a21, a22] = w;
-        let n = self.shape.len();
-        let n4 = n - n % 4;
-        let (xi, eta) = (self.shape.xi.as_ptr(), self.shape.eta.as_ptr());
-        let (f, gx, gy) = (self.f.as_ptr(), self.gx.as_ptr(), self.gy.as_ptr());
-        let (vcx, vcy) = (_mm256_set1_pd(cx), _mm256_set1_pd(cy));
-        let (v11, v12, v21, v22) = (
-            _mm256_set1_pd(a11),
-            _mm256_set1_pd(a12),
-            _mm256_set1_pd(a21),
-            _mm256_set1_pd(a22),
-        );
-        // Lane-wise sums: Σg, Σg², Σ f g, Σ J_a g.
-        let mut acc = [_mm256_setzero_pd(); 9];
-        for k in (0..n4).step_by(4) {
-            // In bounds: k + 3 < n4 ≤ n, the length of every array read.
-            let (e, h) = (_mm256_loadu_pd(xi.add(k)), _mm256_loadu_pd(eta.add(k)));
-            let x = _mm256_fmadd_pd(v11, e, _mm256_fmadd_pd(v12, h, vcx));
-            let y = _mm256_fmadd_pd(v21, e, _mm256_fmadd_pd(v22, h, vcy));
-            let val = g.value4_avx2(x, y);
-            acc[0] = _mm256_add_pd(acc[0], val);
-            acc[1] = _mm256_fmadd_pd(val, val, acc[1]);
-            acc[2] = _mm256_fmadd_pd(_mm256_loadu_pd(f.add(k)), val, acc[2]);
-            for (c, grad) in [(3, gx), (6, gy)] {
-                let t = _mm256_mul_pd(val, _mm256_loadu_pd(grad.add(k)));
-                acc[c] = _mm256_add_pd(acc[c], t);
-                acc[c + 1] = _mm256_fmadd_pd(t, e, acc[c + 1]);
-                acc[c + 2] = _mm256_fmadd_pd(t, h, acc[c + 2]);
-            }
-        }
-        let mut r = [0.0f64; 9];
-        for (ri, a) in r.iter_mut().zip(&acc) {
-            let mut l = [0.0f64; 4];
-            _mm256_storeu_pd(l.as_mut_ptr(), *a);
-            *ri = (l[0] + l[1]) + (l[2] + l[3]);
-        }
-        self.pass_tail(g, w, n4, r)
-    }
-
-    /// [`RefSubset::pass`] without explicit vectors: four pixels per step, accumulated
-    /// lane-wise; then the remainder one by one.
-    #[inline(always)]
-    fn pass_generic(&self, g: &BSpline, w: [f64; 6]) -> (f64, f64, f64, [f64; 6]) {
-        let [cx, cy, a11, a12, a21, a22] = w;
-        let mut acc = [[0.0f64; 4]; 9];
-        let n = self.shape.len();
-        let n4 = n - n % 4;
-        for k in (0..n4).step_by(4) {
-            let (xi, eta) = (&self.shape.xi[k..k + 4], &self.shape.eta[k..k + 4]);
-            let x: [f64; 4] = std::array::from_fn(|l| cx + a11 * xi[l] + a12 * eta[l]);
-            let y: [f64; 4] = std::array::from_fn(|l| cy + a21 * xi[l] + a22 * eta[l]);
-            let val = g.value4(x, y);
-            let f = &self.f[k..k + 4];
-            let (gx, gy) = (&self.gx[k..k + 4], &self.gy[k..k + 4]);
-            for l in 0..4 {
-                acc[0][l] += val[l];
-                acc[1][l] += val[l] * val[l];
-                acc[2][l] += f[l] * val[l];
-                for (c, grad) in [(3, gx[l]), (6, gy[l])] {
-                    let t = val[l] * grad;
-                    acc[c][l] += t;
-                    acc[c + 1][l] += t * xi[l];
-                    acc[c + 2][l] += t * eta[l];
-                }
-            }
-        }
-        let mut r = [0.0f64; 9];
-        for (ri, a) in r.iter_mut().zip(&acc) {
-            *ri = (a[0] + a[1]) + (a[2] + a[3]);
-        }
-        self.pass_tail(g, w, n4, r)
-    }
-
-    /// The pixels `k0..` of the pass one by one, added to the sums `r` (as in
-    /// [`RefSubset::pass`]).
-    #[inline(always)]
-    fn pass_tail(
-        &self,
-        g: &BSpline,
-        w: [f64; 6],
-        k0: usize,
-        mut r: [f64; 9],
-    ) -> (f64, f64, f64, [f64; 6]) {
-        let [cx, cy, a11, a12, a21, a22] = w;
-        for k in k0..self.shape.len() {
-            let o = self.offsets()[k];
-            let val = g.value_fast(cx + a11 * o[0] + a12 * o[1], cy + a21 * o[0] + a22 * o[1]);
-            r[0] += val;
-            r[1] += val * val;
-            r[2] += self.f[k] * val;
-            for (ra, j) in r[3..].iter_mut().zip(self.jacobian(k)) {
-                *ra += j * val;
-            }
-        }
-        (r[0], r[1], r[2], [r[3], r[4], r[5], r[6], r[7], r[8]])
     }
 }
 
@@ -588,12 +479,12 @@ pub fn compose_inverse(p: [f64; 6], dp: [f64; 6]) -> [f64; 6] {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::dic::image_io::GreyImage;
 
     /// A deterministic rough test image.
-    fn image(w: usize, h: usize) -> GreyImage {
+    pub(crate) fn image(w: usize, h: usize) -> GreyImage {
         let mut img = GreyImage::filled(w, h, 0.0, 255.0);
         for (k, v) in img.data.iter_mut().enumerate() {
             let (x, y) = ((k % w) as f64, (k / w) as f64);
@@ -602,24 +493,6 @@ mod tests {
                 + ((k * 7919) % 31) as f64;
         }
         img
-    }
-
-    #[test]
-    fn lane_wise_pass_matches_the_scalar_pass() {
-        let (f, g) = (image(60, 50), image(60, 50));
-        let (fs, gs) = (BSpline::new(&f), BSpline::new(&g));
-        let sub = RefSubset::square(&fs, [30, 25], 7).expect("subset");
-        let w = [30.4, 24.7, 1.01, -0.02, 0.015, 0.99];
-        let (s1, s2, sfg, sjg) = sub.pass(&gs, w);
-        let (t1, t2, tfg, tjg) = sub.pass_generic(&gs, w);
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-10 * (1.0 + a.abs().max(b.abs()));
-        assert!(
-            close(s1, t1) && close(s2, t2) && close(sfg, tfg),
-            "{s1} {t1} {s2} {t2}"
-        );
-        for (a, b) in sjg.iter().zip(&tjg) {
-            assert!(close(*a, *b), "{a} vs {b}");
-        }
     }
 
     #[test]

@@ -52,3 +52,4 @@ pub mod speckle;
 mod subset_sums;
 pub mod synth_field;
 pub mod synth_pair;
+mod warped_sums;
