@@ -7,7 +7,8 @@
 //!
 //! Data flow: [`scene::Scene`] → [`model::Model::build`] (mesh read or generated, interface
 //! inserted, dofs, bulk stiffness) → [`solver::path::run`] (Newton with a path constraint) →
-//! [`run`] (recorder: curve, VTK, summary, checkpoints).
+//! [`run`] (recorder: curve, VTK, summary, checkpoints); [`results`] reads finished runs back
+//! (`fpz profile`, `fpz compare`). The parts and which may use which: `docs/ARCHITECTURE.md`.
 //!
 //! ## Glossary of symbols
 //!
