@@ -36,10 +36,18 @@
 //! | S, A₀ | — , `low_rank` | Schur complement of the bulk on I; A₀ = S + K_e = L_II L_IIᵀ | N/mm |
 //! | g (condensed) | `pending` | f_coh − K_e u_I: the interface forces of a pending state | N |
 //! | ℓ̃, ℓ_λ | `Reduced` | a linear functional ℓᵀu reduced to ℓ̃ᵀu_I + ℓ_λ λ | – |
+//! | x, v, θ, ω (BPM) | `bpm::particles` | disk centre, velocity, rotation, angular velocity | mm, mm/s, rad, rad/s |
+//! | u_n, u_s (BPM) | `opening`, `shear` | contact opening (< 0: overlap) and accumulated shear | mm |
+//! | K_n, K_s (BPM) | `kn`, `ks` | contact stiffness per unit thickness | MPa |
+//! | n_b, s_b, K_np (BPM) | `bpm::contact` | bond strengths (N/mm) and softening slope (MPa) | – |
+//! | α, Δt (BPM) | `damping`, `dt` | local damping coefficient, time step | –, s |
+//!
+//! The BPM's full glossary is in [`bpm`].
 //!
 //! Units throughout: mm, N, MPa (N/mm²); energies internally in N·mm, reported in J.
 
 pub mod atomic_file;
+pub mod bpm;
 pub mod calibrate;
 pub mod cohesive;
 pub mod dic;

@@ -132,7 +132,15 @@ fn parts_import_each_other_one_way_only() {
 fn the_solver_imports_no_output_checkpoint_or_command_line_code() {
     let g = arrows();
     let solver = &g["solver"];
-    for forbidden in ["output", "run", "results", "post", "study", "atomic_file", "cli"] {
+    for forbidden in [
+        "output",
+        "run",
+        "results",
+        "post",
+        "study",
+        "atomic_file",
+        "cli",
+    ] {
         assert!(
             !solver.contains(forbidden),
             "solver imports crate::{forbidden}: {solver:?}"
@@ -147,7 +155,14 @@ fn only_the_binary_parses_arguments_or_prints() {
         if is_binary(&s.rel) {
             continue;
         }
-        for token in ["clap", "println!", "print!(", "eprintln!", "eprint!(", "ExitCode"] {
+        for token in [
+            "clap",
+            "println!",
+            "print!(",
+            "eprintln!",
+            "eprint!(",
+            "ExitCode",
+        ] {
             if s.code.contains(token) {
                 offenders.push(format!("src/{}: {token}", s.rel));
             }

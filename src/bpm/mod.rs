@@ -1,0 +1,43 @@
+//! The bonded particle model (BPM) of the seed, section 4.1: 2D disks joined at their contacts
+//! by springs and breakable bonds, moved by explicit central differences.
+//!
+//! The model is 2D per unit thickness: every force is in N per mm of thickness (N/mm), every
+//! contact stiffness in N/mm per mm of thickness (N/mm² = MPa), masses in t per mm of
+//! thickness; the beam's thickness B scales loads and energies afterwards, as FE does.
+//!
+//! Parts, one concept per file:
+//! * [`particles`]: the disks (structure of arrays).
+//! * [`contact`]: the contact and bond law, a pure function of (u_n, u_s, committed history).
+//! * [`neighbours`]: the contact list: a cell grid with a skin (Verlet list), each pair's
+//!   history carried across rebuilds, the per-particle adjacency used to sum forces.
+//! * [`lattice`]: the regular hexagonal packing (closed-form elastic constants).
+//! * [`integrator`]: leapfrog steps with local non-viscous damping, the critical time step,
+//!   the energy ledger; deterministic for any thread count.
+//!
+//! ## Glossary of the BPM symbols
+//!
+//! | symbol | code | meaning | unit |
+//! |---|---|---|---|
+//! | x, v | `x`, `v` | disk centre and velocity | mm, mm/s |
+//! | θ, ω | `theta`, `omega` | rotation and angular velocity (counter-clockwise) | rad, rad/s |
+//! | r | `radius` | disk radius | mm |
+//! | m, I | `mass`, `inertia` | mass ρπr² and moment of inertia ½ m r², per unit thickness | t/mm, t·mm |
+//! | n, t | — | contact normal (from i to j) and tangent t = (−n_y, n_x) | – |
+//! | u_n | `opening` | normal opening \|x_j − x_i\| − r_i − r_j (< 0: overlap) | mm |
+//! | u_s | `shear` | tangential displacement of j relative to i at the contact, accumulated | mm |
+//! | u_p | `slip` | frictional (plastic) part of u_s after bond failure | mm |
+//! | K_n, K_s | `kn`, `ks` | contact normal and shear stiffness per unit thickness | MPa |
+//! | n_b, s_b | `normal_strength`, `shear_strength` | bond strengths per unit thickness | N/mm |
+//! | K_np | `softening` | slope of the normal bond's linear softening | MPa |
+//! | κ | `kappa` | largest normal opening reached by the bond | mm |
+//! | δ_c | — | opening where the normal bond force reaches zero, n_b/K_n + n_b/K_np | mm |
+//! | F_n, F_s | `normal`, `shear` | contact forces (F_n > 0 tension) per unit thickness | N/mm |
+//! | μ | `friction` | Coulomb coefficient after bond failure | – |
+//! | α | `damping` | local non-viscous damping coefficient | – |
+//! | Δt | `dt` | time step | s |
+
+pub mod contact;
+pub mod integrator;
+pub mod lattice;
+pub mod neighbours;
+pub mod particles;
