@@ -36,7 +36,7 @@
 //!   − W_e(broken); when a closed broken contact opens, its committed ½ K_s (u_s − u_p)².
 
 use crate::cohesive::bpm::BpmLaw;
-use crate::cohesive::Envelope;
+use crate::cohesive::{positive, Envelope};
 
 /// The parameters of the contact law (per unit thickness).
 #[derive(Clone, Debug, PartialEq)]
@@ -106,11 +106,7 @@ impl ContactLaw {
     ) -> Result<Self, String> {
         let bond = BpmLaw::new(kn, normal_strength, softening)?;
         for (name, value) in [("ks", ks), ("shear strength s_b", shear_strength)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!(
-                    "bpm contact: {name} must be a finite number > 0, got {value}"
-                ));
-            }
+            positive(name, value).map_err(|e| format!("bpm contact: {e}"))?;
         }
         if !(friction.is_finite() && friction >= 0.0) {
             return Err(format!(

@@ -3,6 +3,7 @@
 //! Per unit thickness: m = ρ π r² (t/mm), I = ½ m r² (t·mm, a uniform disk). The thickness B
 //! (mm) converts to the whole specimen: mass B m, force B F, energy B W.
 
+use crate::cohesive::positive;
 use crate::error::{Error, Result};
 
 /// Disk states. `v` and `omega` are the half-step velocities of the leapfrog scheme
@@ -45,11 +46,7 @@ impl Particles {
             )));
         }
         for (name, value) in [("density", density), ("thickness", thickness)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::input(format!(
-                    "bpm particles: {name} must be a finite number > 0, got {value}"
-                )));
-            }
+            positive(name, value).map_err(|e| Error::input(format!("bpm particles: {e}")))?;
         }
         if let Some(i) = radii.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
             return Err(Error::input(format!(

@@ -28,23 +28,13 @@ pub fn parse_shape(name: &str) -> Result<&'static str> {
     })
 }
 
-/// (f_t, G_F) of a law spec; `None` for a law without them (`bpm`).
-pub fn values(spec: &LawSpec) -> Option<(f64, f64)> {
-    spec.strength_and_energy()
-}
-
-/// The same law with f_t and G_F replaced.
-pub fn with_values(spec: &LawSpec, ft: f64, gf: f64) -> LawSpec {
-    spec.with_strength_and_energy(ft, gf)
-}
-
 /// A law of the given shape starting from the scene's law: the scene's own law if it has that
 /// shape, else the shape's defaults with the scene's f_t, G_F and penalty (if it gives one).
 pub fn shape_spec(shape: &str, scene_law: &LawSpec) -> Result<LawSpec> {
     if scene_law.name() == shape {
         return Ok(scene_law.clone());
     }
-    let (ft, gf) = values(scene_law).ok_or_else(|| {
+    let (ft, gf) = scene_law.strength_and_energy().ok_or_else(|| {
         Error::input(format!(
             "calibrate: the scene's law is '{}', which has no (f_t, G_F) pair; \
              use a {} law in the scene",
@@ -83,8 +73,8 @@ mod tests {
              bilinear or exponential law in the scene"
         );
         let linear: LawSpec = toml::from_str("type = \"linear\"\nft = 3\ngf = 0.06").unwrap();
-        let fitted = with_values(&linear, 2.0, 0.05);
-        assert_eq!(values(&fitted), Some((2.0, 0.05)));
-        assert_eq!(with_values(&bpm, 2.0, 0.05), bpm);
+        let fitted = linear.with_strength_and_energy(2.0, 0.05);
+        assert_eq!(fitted.strength_and_energy(), Some((2.0, 0.05)));
+        assert_eq!(bpm.with_strength_and_energy(2.0, 0.05), bpm);
     }
 }

@@ -133,7 +133,7 @@ pub fn calibrate_with_progress(
         .as_ref()
         .ok_or_else(|| Error::input("calibrate: the scene has no [interface]: nothing to fit"))?
         .law;
-    let (ft0, gf0) = law_shape::values(scene_law).ok_or_else(|| {
+    let (ft0, gf0) = scene_law.strength_and_energy().ok_or_else(|| {
         Error::input("calibrate: the scene's law is 'bpm', which has no (f_t, G_F) pair to fit")
     })?;
     let shapes: Vec<&'static str> = if opts.laws.is_empty() {
@@ -281,7 +281,7 @@ fn fit_shape(
     let target = plan.target;
     let fit = levenberg_marquardt::minimize(&x0, plan.settings, |x| {
         let (ft, gf) = assumption.params(x, ft0, gf0);
-        let curve = fwd.curve(&law_shape::with_values(base, ft, gf), plan.fit_extent)?;
+        let curve = fwd.curve(&base.with_strength_and_energy(ft, gf), plan.fit_extent)?;
         let r = residuals(&curve, target);
         progress(&Progress::Run {
             run: fwd.runs,
@@ -295,7 +295,7 @@ fn fit_shape(
     })?;
     let (ft, gf) = assumption.params(&fit.x, ft0, gf0);
     let run = |fwd: &mut Forward, ft: f64, gf: f64| {
-        fwd.curve(&law_shape::with_values(base, ft, gf), plan.full_extent)
+        fwd.curve(&base.with_strength_and_energy(ft, gf), plan.full_extent)
     };
     let curve = run(fwd, ft, gf)?;
     let up_ft = run(fwd, ft * (1.0 + ONE_PERCENT), gf)?;

@@ -85,7 +85,7 @@ pub struct DamageLaw<E> {
 }
 
 /// A finite, strictly positive number, or an error naming it.
-pub(super) fn positive(name: &str, value: f64) -> Result<f64, String> {
+pub(crate) fn positive(name: &str, value: f64) -> Result<f64, String> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {

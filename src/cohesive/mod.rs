@@ -27,6 +27,7 @@ pub mod linear;
 mod params;
 pub mod spec;
 
+pub(crate) use common::positive;
 pub use common::{DamageLaw, Envelope};
 pub use params::{LawParams, SofteningParams};
 pub use spec::{LawKind, LawSpec};

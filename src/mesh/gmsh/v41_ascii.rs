@@ -8,18 +8,21 @@ use super::raw::Raw;
 use super::read::check_total;
 use crate::error::Result;
 
+/// What the four counts of `$Entities` are (ASCII and binary alike), for error messages.
+pub(super) const ENTITY_COUNTS: [&str; 4] = [
+    "the number of points",
+    "the number of curves",
+    "the number of surfaces",
+    "the number of volumes",
+];
+
 /// `$Entities`: counts, then one line per entity: tag, bounding box, physical tags and (curves
 /// and surfaces) bounding entities.
 pub(super) fn read_entities(src: &mut Src, raw: &mut Raw) -> Result<()> {
     let ctx = src.ctx;
     let mut t = src.toks("the entity counts 'points curves surfaces volumes'")?;
     let mut counts = [0usize; 4];
-    for (c, what) in counts.iter_mut().zip([
-        "the number of points",
-        "the number of curves",
-        "the number of surfaces",
-        "the number of volumes",
-    ]) {
+    for (c, what) in counts.iter_mut().zip(ENTITY_COUNTS) {
         *c = t.int(what)?;
     }
     t.done("the entity counts")?;

@@ -7,6 +7,7 @@ use super::element_type::block_type;
 use super::lexer::{cap, Src};
 use super::raw::Raw;
 use super::read::check_total;
+use super::v41_ascii::ENTITY_COUNTS;
 use crate::error::Result;
 
 /// `$Entities`: four counts, then per entity its tag, bounding box, physical tags and (curves
@@ -14,12 +15,7 @@ use crate::error::Result;
 pub(super) fn read_entities(src: &mut Src, b: Bin, raw: &mut Raw) -> Result<()> {
     let ctx = src.ctx;
     let mut counts = [0usize; 4];
-    for (c, what) in counts.iter_mut().zip([
-        "the number of points",
-        "the number of curves",
-        "the number of surfaces",
-        "the number of volumes",
-    ]) {
+    for (c, what) in counts.iter_mut().zip(ENTITY_COUNTS) {
         *c = src.b_count(b, what)?;
     }
     for (dim, &count) in counts.iter().enumerate() {
