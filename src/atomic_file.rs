@@ -6,7 +6,8 @@
 //! counter, so two threads writing the same target do not share a temporary file). The file is
 //! flushed and `fsync`ed, then renamed over the target, and the directory is `fsync`ed on a
 //! best-effort basis (Unix only). On any error the temporary file is removed and the error is an
-//! [`Error::Io`] naming the *final* path; an existing target is then left untouched.
+//! [`Error::Io`] naming the *final* path; an existing target is then left untouched. A path
+//! that names no file (`dir/..`, `/`) is an input error before anything is written.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
@@ -44,6 +45,12 @@ fn write_with<F>(path: &Path, durable: bool, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
+    if path.file_name().is_none() {
+        return Err(Error::input(format!(
+            "{}: not a file name to write to",
+            path.display()
+        )));
+    }
     let tmp = temp_path(path).map_err(|e| Error::io(path, e))?;
     let file = OpenOptions::new()
         .write(true)
@@ -216,6 +223,18 @@ mod tests {
         let r = write_atomic(&p, b"x");
         assert!(matches!(r, Err(Error::Io { .. })), "{r:?}");
         assert_eq!(entries(&d), vec!["target".to_string()]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_path_naming_no_file_is_an_input_error_and_writes_nothing() {
+        let d = scratch_dir("nofile");
+        let p = d.join("..");
+        let r = write_atomic(&p, b"x");
+        assert!(matches!(r, Err(Error::Input(_))), "{r:?}");
+        // `d/..` is the scratch root the other tests share: no temporary file may appear there.
+        let root = entries(d.parent().unwrap());
+        assert!(!root.iter().any(|e| e.contains(".tmp-")), "{root:?}");
         fs::remove_dir_all(&d).unwrap();
     }
 

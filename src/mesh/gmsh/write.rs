@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::plan::Plan;
 use crate::atomic_file::write_atomic;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mesh::Mesh;
 
 /// Writes `mesh` as a Gmsh MSH 4.1 ASCII file, atomically (a temporary file in the same
@@ -35,26 +35,13 @@ use crate::mesh::Mesh;
 /// [`CellKind::Interface4`]: crate::mesh::CellKind::Interface4
 pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
     let plan = Plan::new(mesh)?;
-    check_file_name(path)?;
     write_atomic(path, plan.ascii(mesh).as_bytes())
 }
 
 /// As [`write()`], but MSH 4.1 binary (little-endian, 8-byte `size_t`).
 pub fn write_binary(path: &Path, mesh: &Mesh) -> Result<()> {
     let plan = Plan::new(mesh)?;
-    check_file_name(path)?;
     write_atomic(path, &plan.binary(mesh))
-}
-
-/// `path` must end in a file name (the temporary file is named after it).
-fn check_file_name(path: &Path) -> Result<()> {
-    if path.file_name().is_none() {
-        return Err(Error::input(format!(
-            "{}: not a file name to write a mesh to",
-            path.display()
-        )));
-    }
-    Ok(())
 }
 
 impl Plan {
