@@ -160,6 +160,19 @@ fn check_synthetic(kind: GeneratedKind, tag: &str) {
             assert!(((p.2 - m.2) - J[0]).abs() < 1e-12);
             assert!(((p.3 - m.3) - J[1]).abs() < 1e-12);
         }
+        // Each face's points run along the line in order (x along y-lines, y along x-lines), so
+        // each face's polyline is drawn once from one end to the other.
+        for face in ["minus", "plus"] {
+            let along: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.4 == face)
+                .map(|r| if tag.starts_with('y') { r.0 } else { r.1 })
+                .collect();
+            assert!(
+                along.windows(2).all(|w| w[0] < w[1]),
+                "{tag} {face}: out of order {along:?}"
+            );
+        }
         assert!(out.join(format!("profile_{tag}.svg")).exists());
     }
     // The report's jump is the opening Δu_x(right) − Δu_x(left) = −s J_x… with J on the plus side.

@@ -115,12 +115,15 @@ pub fn sample_line(
             }
         }
     }
-    // Minus before plus at the interface along a horizontal line, so the polyline jumps there
-    // in the direction of increasing x.
+    // A point on the interface gives a minus and a plus row; where the plus face is at −x
+    // (s < 0) the pair is put plus first, so a horizontal polyline jumps there in the direction
+    // of increasing x. Only the two rows of one point are swapped: each face's rows stay in
+    // order along the line.
     if let Some((_, s)) = sampler.interface {
         if s < 0.0 {
             for w in 0..out.len().saturating_sub(1) {
-                if out[w].x == out[w + 1].x && out[w].side == Side::Minus {
+                let (a, b) = (&out[w], &out[w + 1]);
+                if a.x == b.x && a.y == b.y && a.side == Side::Minus && b.side == Side::Plus {
                     out.swap(w, w + 1);
                 }
             }
