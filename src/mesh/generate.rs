@@ -432,7 +432,7 @@ fn edge_groups(spec: &BeamSpec, grid: &Grid, groups: &mut Groups) {
                 let (p, q) = (grid.node(i, j), grid.node(i + 1, j));
                 (p != UNUSED
                     && q != UNUSED
-                    && !spec.inside_notch(0.5 * (grid.xs[i] + grid.xs[i + 1]), 0.0))
+                    && !spec.inside_notch(0.5 * (grid.xs[i] + grid.xs[i + 1]), grid.ys[j]))
                 .then_some([p, q])
             })
             .collect()
@@ -466,4 +466,42 @@ pub fn three_point_bending(spec: &BeamSpec) -> Result<Mesh> {
         cells,
         groups,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Total length of an edge group.
+    fn length_of(mesh: &Mesh, group: &str) -> f64 {
+        mesh.groups.edges[group]
+            .iter()
+            .map(|&[p, q]| {
+                let (a, b) = (mesh.nodes[p], mesh.nodes[q]);
+                (b[0] - a[0]).hypot(b[1] - a[1])
+            })
+            .sum()
+    }
+
+    /// The top face runs the whole length L (the notch is at the bottom); the bottom face is L
+    /// without the notch's mouth, of width w.
+    #[test]
+    fn top_and_bottom_groups_cover_their_faces() {
+        for kind in [GeneratedKind::Q4, GeneratedKind::T3] {
+            let spec = BeamSpec {
+                h_min: 2.0,
+                kind,
+                ..BeamSpec::cn5_1()
+            };
+            let mesh = three_point_bending(&spec).unwrap();
+            let top = length_of(&mesh, "top");
+            let bottom = length_of(&mesh, "bottom");
+            assert!((top - spec.length).abs() < 1e-9, "{kind:?}: top {top}");
+            let expected = spec.length - spec.notch_width;
+            assert!(
+                (bottom - expected).abs() < 1e-9,
+                "{kind:?}: bottom {bottom}"
+            );
+        }
+    }
 }
