@@ -13,6 +13,10 @@
 //! * [`lattice`]: the regular hexagonal packing (closed-form elastic constants).
 //! * [`integrator`]: leapfrog steps with local non-viscous damping, the critical time step,
 //!   the energy ledger; deterministic for any thread count.
+//! * [`random`]: SplitMix64, the seeded generator of genesis.
+//! * [`genesis`]: a packed cell at a target pressure (radius expansion between flat walls).
+//! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
+//!   installed, the counts reported.
 //!
 //! ## Glossary of the BPM symbols
 //!
@@ -37,7 +41,10 @@
 //! | Δt | `dt` | time step | s |
 
 pub mod contact;
+pub mod genesis;
 pub mod integrator;
 pub mod lattice;
 pub mod neighbours;
 pub mod particles;
+pub mod random;
+pub mod specimen;
