@@ -137,6 +137,11 @@ impl ContactLaw {
         self.bond.envelope().critical_opening()
     }
 
+    /// δ_0 = n_b/K_n (mm): the normal opening where the bond starts to soften.
+    pub fn softening_onset(&self) -> f64 {
+        self.bond.envelope().onset()
+    }
+
     /// Forces, history, stored and dissipated energy at (u_n, u_s) from `committed`.
     pub fn eval(&self, opening: f64, shear: f64, committed: &ContactHistory) -> ContactResponse {
         if committed.bonded {

@@ -15,6 +15,9 @@
 //!   the energy ledger; deterministic for any thread count.
 //! * [`random`]: SplitMix64, the seeded generator of genesis.
 //! * [`genesis`]: a packed cell at a target pressure (radius expansion between flat walls).
+//! * [`love_stress`]: the stress of each disk by Love's formula, σ̄_p = (1/A_p) Σ_c ℓ_c ⊗ f_c.
+//! * [`crack_state`]: the broken-bond crack from the notch and the softening bonds ahead of
+//!   it, measured as the FE interface's crack state.
 //! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
 //!
@@ -37,13 +40,18 @@
 //! | δ_c | — | opening where the normal bond force reaches zero, n_b/K_n + n_b/K_np | mm |
 //! | F_n, F_s | `normal`, `shear` | contact forces (F_n > 0 tension) per unit thickness | N/mm |
 //! | μ | `friction` | Coulomb coefficient after bond failure | – |
+//! | δ_0 | `softening_onset` | opening where the normal bond starts to soften, n_b/K_n | mm |
+//! | x_c | `contact_point` | contact point, x_i + (r_i + ½ u_n) n | mm |
+//! | σ̄_p, A_p | `love_stress` | Love stress of a disk and its area π r²/(1 − porosity) | MPa, mm² |
 //! | α | `damping` | local non-viscous damping coefficient | – |
 //! | Δt | `dt` | time step | s |
 
 pub mod contact;
+pub mod crack_state;
 pub mod genesis;
 pub mod integrator;
 pub mod lattice;
+pub mod love_stress;
 pub mod neighbours;
 pub mod particles;
 pub mod random;

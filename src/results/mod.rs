@@ -9,11 +9,14 @@
 //! * [`field_sampler`] — a stored nodal field sampled at any point inside its cell;
 //! * [`profiles`] — `fpz profile`: Δu along lines;
 //! * [`measured`] — measured displacement fields (DIC, BPM) read into the model frame;
-//! * [`compare`] — `fpz compare`: the model against measured fields.
+//! * [`compare`] — `fpz compare`: the model against measured fields;
+//! * [`particle_run`] — a bonded particle model run's particle steps: profiles, and the run as a
+//!   measured source of `fpz compare`.
 
 pub mod compare;
 pub mod field_sampler;
 pub mod measured;
+pub mod particle_run;
 pub mod profiles;
 pub mod run_dir;
 pub mod states;

@@ -182,6 +182,9 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
         return Err(Error::input("--xrange: expected lo,hi with lo < hi"));
     }
     let run = RunDir::open(run_dir)?;
+    if run.is_particle_run() {
+        return crate::results::particle_run::run_profile(&run, run_dir, out, o);
+    }
     let a = choose(&run, o.from.parse()?, &o.from)?;
     let b = choose(&run, o.to.parse()?, &o.to)?;
     let inc = increment(&a, &b)?;
@@ -265,7 +268,7 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
 }
 
 /// The SVG of one line's profile, Δu_x in µm along it; `states` names the two states.
-fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
+pub(crate) fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
     let (along, label, axis): (Vec<[f64; 2]>, String, &str) = match line {
         Line::Horizontal(y) => (
             pts.iter().map(|p| [p.x, 1e3 * p.dux]).collect(),

@@ -4,7 +4,9 @@
 //! Layout read here (see `crate::run`):
 //! * path-following runs: `curve.csv` (`step, load_N, cmod_mm, …`), `summary.json`,
 //!   `steps/step_NNNNN.vtu` (any step may be absent: `output.vtk_every`);
-//! * linear runs: `summary.json` and `fields.vtu` (one state, the solution at λ = 1).
+//! * linear runs: `summary.json` and `fields.vtu` (one state, the solution at λ = 1);
+//! * bonded particle model runs: `curve.csv`, `summary.json`, `steps/particles_NNNNN.vtu`
+//!   (read by [`crate::results::particle_run`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -30,6 +32,8 @@ pub struct RunDir {
     pub step_files: BTreeMap<usize, PathBuf>,
     /// `fields.vtu` of a linear run.
     pub linear_field: Option<PathBuf>,
+    /// Step number → its particle `.vtu` (bonded particle model runs).
+    pub particle_files: BTreeMap<usize, PathBuf>,
 }
 
 impl RunDir {
@@ -53,6 +57,7 @@ impl RunDir {
             Vec::new()
         };
         let mut step_files = BTreeMap::new();
+        let mut particle_files = BTreeMap::new();
         let steps = path.join("steps");
         if let Ok(entries) = std::fs::read_dir(&steps) {
             for e in entries.flatten() {
@@ -63,12 +68,18 @@ impl RunDir {
                     .and_then(|s| s.parse::<usize>().ok())
                 {
                     step_files.insert(n, e.path());
+                } else if let Some(n) = name
+                    .strip_prefix("particles_")
+                    .and_then(|s| s.strip_suffix(".vtu"))
+                    .and_then(|s| s.parse::<usize>().ok())
+                {
+                    particle_files.insert(n, e.path());
                 }
             }
         }
         let linear = path.join("fields.vtu");
         let linear_field = linear.exists().then_some(linear);
-        if step_files.is_empty() && linear_field.is_none() {
+        if step_files.is_empty() && linear_field.is_none() && particle_files.is_empty() {
             return Err(Error::input(format!(
                 "{}: the run has no displacement fields (no steps/step_*.vtu, no fields.vtu; \
                  was output.vtk_every = 0?)",
@@ -81,7 +92,13 @@ impl RunDir {
             summary,
             step_files,
             linear_field,
+            particle_files,
         })
+    }
+
+    /// A bonded particle model run: particle steps and no FE fields.
+    pub fn is_particle_run(&self) -> bool {
+        self.step_files.is_empty() && self.linear_field.is_none() && !self.particle_files.is_empty()
     }
 
     /// The peak row of the curve: largest |load|, first one on ties.

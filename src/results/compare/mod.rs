@@ -53,7 +53,7 @@ use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
 use crate::output::chart::{Chart, Series};
 use crate::results::field_sampler::Sampler;
-use crate::results::measured::{self, ImportOptions, MeasuredField};
+use crate::results::measured::{ImportOptions, MeasuredField};
 use crate::results::profiles::{sample_line, Line};
 use crate::results::run_dir::RunDir;
 use crate::results::states::{choose, increment, ChosenState};
@@ -88,6 +88,14 @@ pub fn run_compare(run_dir: &Path, out: &Path, o: &CompareOptions) -> Result<Val
         return Err(Error::input("--jump-band: must be a positive length (mm)"));
     }
     let run = RunDir::open(run_dir)?;
+    if run.is_particle_run() {
+        return Err(Error::input(format!(
+            "{}: a bonded particle model run is compared as a measured source of an FE run: \
+             fpz compare FE_RUN --measured BPM={}",
+            run_dir.display(),
+            run_dir.display()
+        )));
+    }
     let a = choose(&run, o.from.parse()?, &o.from)?;
     let b = choose(&run, o.to.parse()?, &o.to)?;
     let inc = increment(&a, &b)?;
@@ -100,7 +108,7 @@ pub fn run_compare(run_dir: &Path, out: &Path, o: &CompareOptions) -> Result<Val
     let sources: Vec<MeasuredField> = o
         .sources
         .iter()
-        .map(|s| measured::load(s, &o.import))
+        .map(|s| source::load(s, o))
         .collect::<Result<_>>()?;
     let model = Model {
         sampler: &sampler,

@@ -13,6 +13,25 @@ use crate::results::field_sampler::{Sampler, Side};
 use crate::results::measured::MeasuredField;
 use crate::results::states::Increment;
 
+/// Loads a source given as `[LABEL=]DIR` (a bonded particle model run directory, read by
+/// [`crate::results::particle_run::measured_from_run`]) or as measured files
+/// ([`crate::results::measured::load`]).
+pub fn load(spec: &str, o: &CompareOptions) -> Result<MeasuredField> {
+    let (label, path) = match spec.split_once('=') {
+        Some((l, f)) if !l.contains(['/', '\\', ',']) => (Some(l.to_string()), f),
+        _ => (None, spec),
+    };
+    let dir = std::path::Path::new(path);
+    if !path.contains(',') && dir.is_dir() {
+        let label = label.unwrap_or_else(|| {
+            dir.file_name()
+                .map_or("BPM".into(), |s| s.to_string_lossy().into_owned())
+        });
+        return crate::results::particle_run::measured_from_run(label, dir, o);
+    }
+    crate::results::measured::load(spec, &o.import)
+}
+
 /// What every source is compared with: the model increment and the law's openings.
 pub struct Model<'a> {
     pub sampler: &'a Sampler<'a>,
