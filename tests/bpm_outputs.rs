@@ -78,17 +78,15 @@ fn love_stress_of_a_strained_hexagonal_packing_is_the_lattice_closed_form() {
     let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     // Interior disks (6 contacts) only: a free face has fewer.
     let mut interior = 0;
-    for k in 0..p.len() {
+    for (k, sk) in s.iter().enumerate() {
         if contacts.of_particle(k).len() != 6 {
             continue;
         }
         interior += 1;
-        for c in 0..3 {
+        for (c, (got, want)) in sk.iter().zip(&expected).enumerate() {
             assert!(
-                (s[k][c] - expected[c]).abs() <= 1e-12 * scale,
-                "disk {k} component {c}: {} vs {}",
-                s[k][c],
-                expected[c]
+                (got - want).abs() <= 1e-12 * scale,
+                "disk {k} component {c}: {got} vs {want}"
             );
         }
     }
@@ -380,6 +378,16 @@ fn the_crack_is_the_broken_chain_from_the_notch_and_the_process_zone_lies_ahead_
     assert_eq!(cs.process_zone_bonds, 3);
     assert!((cs.crack_tip_xy[0]).abs() < 1e-12 && (cs.crack_tip_xy[1] - 11.0).abs() < 1e-12);
     assert_eq!(cs.ctod_mm, 0.0, "no disk beside the tip");
+
+    // A closed softening bond (disk 8 pressed 0.01 mm into disk 7) is in contact, not in the
+    // process zone: the zone ends at the bond at y = 10.
+    let mut centres = p.x.clone();
+    centres[8][1] -= 0.01;
+    let closed = Particles::new(centres, vec![0.5; 20], 2.7e-9, 1.0).unwrap();
+    let cs = crack_state(&closed, &reference, &contacts, &law, &broken, &NOTCH);
+    assert!((cs.crack_tip_mm - 6.8).abs() < 1e-12, "{cs:?}");
+    assert!((cs.process_zone_length_mm - 2.0).abs() < 1e-12, "{cs:?}");
+    assert_eq!(cs.process_zone_bonds, 2);
 
     // Without the seed (the bond at y = 4 intact) the chain is not connected to the notch:
     // no crack, and the softening bonds are not connected either.

@@ -20,7 +20,13 @@
 //!   contact and friction only), so this is the cohesionless crack. A broken bond elsewhere
 //!   (not connected to the notch) does not count.
 //! * **The damaged zone** is the cluster of broken or softening bonds (bonded, κ > δ_0 =
-//!   n_b/K_n) connected, through such bonds, to the traction-free crack or to a damaged seed.
+//!   n_b/K_n, open: u_n ≥ 0 — a closed damaged FE point is `Contact`, not softening)
+//!   connected, through such bonds, to the traction-free crack or to a damaged seed.
+//!
+//! A broken bond counts as traction-free whether its faces are open or closed now (its
+//! current opening is not known once the disks have left the contact list); FE calls a closed
+//! fully damaged point `Contact`. Behind a tensile crack tip the bonds are open, so both count
+//! the same crack.
 //!
 //! # The lengths (as the FE interface measures them)
 //!
@@ -110,7 +116,7 @@ pub fn crack_state(
     let mut points: Vec<[f64; 2]> = broken.iter().map(|b| b.point).collect();
     let n_broken = points.len();
     for (c, h) in contacts.history.iter().enumerate() {
-        if h.bonded && h.kappa > onset {
+        if h.bonded && h.kappa > onset && gap(particles, contacts.pairs[c]) >= 0.0 {
             points.push(contact_point(particles, contacts.pairs[c]));
         }
     }

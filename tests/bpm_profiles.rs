@@ -1,0 +1,260 @@
+//! TEST GOAL: `fpz profile` and `fpz compare FE_RUN --measured BPM=BPM_RUN` read a bonded
+//! particle model run directory as they read an FE one: the states picked by load fraction on
+//! its curve, Δu_x along the lines from the disks in a band around each line binned in x, the
+//! jump across x = 0 from side fits.
+//!
+//! SETUP: a synthetic BPM run written by fpz's particle writer: 6 400 disks (radii 0.3–0.4 mm)
+//! on a jittered 0.5 mm grid over |x| < 20, 0 < y < 40 mm; in step k the left half turns by −φ_k
+//! and the right half by +φ_k about the hinge (0, H = 40) (exact finite rotations), plus a
+//! common translation t_k; curve.csv (the FE columns) with loads 500, 900, 1000, 800 N, so
+//! 0.9pre is step 2 and the peak step 3. For compare, the coarse CN5-1 FE run.
+//!
+//! REFERENCES: the analytic field. Each half moves rigidly, u = (R(±φ) − I)(x − p) + t, affine
+//! in x, so the binned values at the bin centres are exact, and the jump of Δu_x at x = 0 on
+//! the line y is 2 (sin φ_B − sin φ_A)(H − y); the opening at state B is 2 sin φ_B (H − y).
+
+use std::path::{Path, PathBuf};
+
+use fpz::bpm::contact::ContactLaw;
+use fpz::bpm::neighbours::ContactList;
+use fpz::bpm::particles::Particles;
+use fpz::output::particles_vtu::{write_collections, write_step, BpmFields};
+use fpz::results::compare::{run_compare, CompareOptions};
+use fpz::results::measured::ImportOptions;
+use fpz::results::profiles::{run_profile, ProfileOptions};
+
+mod common;
+use common::cn5_1::builtin_cn5_1_coarse;
+use common::scratch::scratch_dir;
+
+const H: f64 = 40.0;
+const PHI: [f64; 4] = [1.0e-4, 3.0e-4, 4.0e-4, 6.0e-4];
+const LOADS: [f64; 4] = [500.0, 900.0, 1000.0, 800.0];
+const LINES: [f64; 4] = [3.9, 8.7, 15.9, 30.3];
+
+/// Uniform (0, 1) from a 64-bit LCG (Knuth's MMIX constants).
+struct Lcg(u64);
+impl Lcg {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+}
+
+/// u of a reference point in step k (0-based): the half's rotation about (0, H) plus t_k.
+fn u(k: usize, p: [f64; 2]) -> [f64; 2] {
+    let phi = if p[0] < 0.0 { -PHI[k] } else { PHI[k] };
+    let (s, c) = phi.sin_cos();
+    let d = [p[0], p[1] - H];
+    let t = [1.0e-3 * (k + 1) as f64, -2.0e-3 * (k + 1) as f64];
+    [
+        (c - 1.0) * d[0] - s * d[1] + t[0],
+        s * d[0] + (c - 1.0) * d[1] + t[1],
+    ]
+}
+
+/// The exact increment between steps a and b at a point of the given side.
+fn du(a: usize, b: usize, p: [f64; 2], right: bool) -> [f64; 2] {
+    let q = [
+        if right {
+            p[0].max(1e-300)
+        } else {
+            p[0].min(-1e-300)
+        },
+        p[1],
+    ];
+    let (ua, ub) = (u(a, q), u(b, q));
+    [ub[0] - ua[0], ub[1] - ua[1]]
+}
+
+fn bpm_run(name: &str) -> PathBuf {
+    let dir = scratch_dir(name);
+    let mut rng = Lcg(20261223);
+    let mut reference = Vec::new();
+    let mut radii = Vec::new();
+    for i in 0..80 {
+        for j in 0..80 {
+            let jitter = |r: &mut Lcg| 0.2 * (r.uniform() - 0.5);
+            reference.push([
+                -19.75 + 0.5 * i as f64 + jitter(&mut rng),
+                0.25 + 0.5 * j as f64 + jitter(&mut rng),
+            ]);
+            radii.push(0.3 + 0.1 * rng.uniform());
+        }
+    }
+    let law = ContactLaw::new(1.0e4, 2.5e3, 0.5, 5.0, 50.0, 0.5).unwrap();
+    let mut steps = Vec::new();
+    for k in 0..4 {
+        let centres: Vec<[f64; 2]> = reference
+            .iter()
+            .map(|&p| {
+                let d = u(k, p);
+                [p[0] + d[0], p[1] + d[1]]
+            })
+            .collect();
+        let p = Particles::new(centres, radii.clone(), 2.7e-9, 40.0).unwrap();
+        let contacts = ContactList::new(&p, 0.0);
+        let forces = vec![[0.0; 2]; contacts.pairs.len()];
+        let fields = BpmFields {
+            particles: &p,
+            reference: &reference,
+            contacts: &contacts,
+            forces: &forces,
+            law: &law,
+            broken: &[],
+            porosity: 0.2,
+        };
+        write_step(&dir, k + 1, &fields).unwrap();
+        steps.push((k as f64 + 1.0, k + 1));
+    }
+    write_collections(&dir, &steps).unwrap();
+    let mut curve = String::from(
+        "step,load_N,cmod_mm,deflection_mm,external_work_J,dissipated_J,newton_iterations\n",
+    );
+    for (k, load) in LOADS.iter().enumerate() {
+        let cmod = 2.0 * PHI[k].sin() * H;
+        curve.push_str(&format!("{},{load:e},{cmod:e},,0,0,0\n", k + 1));
+    }
+    std::fs::write(dir.join("curve.csv"), curve).unwrap();
+    std::fs::write(dir.join("summary.json"), "{}\n").unwrap();
+    dir
+}
+
+fn rows(path: &Path) -> Vec<(f64, f64, f64, f64, String)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |i: usize| f[i].parse::<f64>().unwrap();
+            (n(0), n(1), n(2), n(3), f[4].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn profile_of_a_particle_run_recovers_the_rigid_halves() {
+    let run = bpm_run("profile_run");
+    let out = run.join("profiles");
+    let o = ProfileOptions {
+        from: "0.9pre".into(),
+        to: "peak".into(),
+        horizontal: LINES.to_vec(),
+        vertical: vec![5.0],
+        xrange: (-10.0, 10.0),
+        yrange: None,
+        spacing: 0.25,
+    };
+    let r = run_profile(&run, &out, &o).unwrap();
+    assert_eq!(r["from"]["step"].as_u64(), Some(2));
+    assert_eq!(r["to"]["step"].as_u64(), Some(3));
+    let bin = r["binning"]["bin_mm"].as_f64().unwrap();
+    let band = r["binning"]["band_half_width_mm"].as_f64().unwrap();
+    assert!(
+        band > 0.39 && band <= 0.4 && bin == 2.0 * band,
+        "{band} {bin}"
+    );
+    let scale = 2.0 * PHI[3] * H;
+    for (i, &y) in LINES.iter().enumerate() {
+        let pts = rows(&out.join(format!("profile_y{y}.csv")));
+        // Bins of width 2 r_max edged at x = 0 over [−10, 10], nearly all occupied.
+        assert!(pts.len() as f64 >= 0.9 * 20.0 / bin, "{} points", pts.len());
+        for (x, yy, dux, duy, side) in &pts {
+            assert_eq!(*yy, y);
+            let k = x / bin - 0.5;
+            assert!((k - k.round()).abs() < 1e-9, "x = {x} is not a bin centre");
+            assert_eq!(side, if *x < 0.0 { "minus" } else { "plus" });
+            let e = du(1, 2, [*x, y], *x > 0.0);
+            assert!(
+                (dux - e[0]).abs() < 1e-12 * scale && (duy - e[1]).abs() < 1e-12 * scale,
+                "y = {y}, x = {x}: ({dux}, {duy}) vs {e:?}"
+            );
+        }
+        let jump = r["lines"][i]["jump_dux_mm"].as_f64().unwrap();
+        let exact = 2.0 * (PHI[2].sin() - PHI[1].sin()) * (H - y);
+        assert!(
+            (jump - exact).abs() < 1e-12 * scale,
+            "y = {y}: {jump} vs {exact}"
+        );
+    }
+    // The vertical line x = 5 (right half): bins along y.
+    let pts = rows(&out.join("profile_x5.csv"));
+    assert!(pts.len() > 40);
+    for (x, y, dux, _, side) in &pts {
+        assert_eq!((*x, side.as_str()), (5.0, "plus"));
+        let e = du(1, 2, [5.0, *y], true);
+        assert!(
+            (dux - e[0]).abs() < 1e-12 * scale,
+            "y = {y}: {dux} vs {}",
+            e[0]
+        );
+    }
+    assert!(out.join("profile_y3.9.svg").exists() && out.join("profiles.csv").exists());
+
+    // A BPM run is compared as a measured source, not as the model.
+    let o = CompareOptions {
+        from: "0.9pre".into(),
+        to: "peak".into(),
+        sources: vec![format!("BPM={}", run.display())],
+        import: ImportOptions::default(),
+        rigid: false,
+        lines: None,
+        line_tol: None,
+        jump_band: 2.0,
+        xrange: None,
+    };
+    let e = run_compare(&run, &run.join("cmp"), &o).unwrap_err();
+    assert!(e.to_string().contains("--measured BPM="), "{e}");
+}
+
+#[test]
+fn compare_takes_a_particle_run_as_a_measured_source() {
+    let bpm = bpm_run("compare_bpm");
+    let fe = scratch_dir("compare_fe");
+    let text = builtin_cn5_1_coarse() + "\n[output]\nvtk_every = 1\n";
+    let scene = fpz::scene::Scene::parse(&text, "coarse", Path::new(".")).unwrap();
+    assert!(fpz::run::run(&scene, &fe, 2).unwrap().failed.is_none());
+    let o = CompareOptions {
+        from: "0.9pre".into(),
+        to: "peak".into(),
+        sources: vec![format!("BPM={}", bpm.display())],
+        import: ImportOptions::default(),
+        rigid: false,
+        lines: Some(LINES.to_vec()),
+        line_tol: None,
+        jump_band: 2.0,
+        xrange: Some((-10.0, 10.0)),
+    };
+    let r = run_compare(&fe, &fe.join("cmp"), &o).unwrap();
+    let src = &r["sources"][0];
+    assert_eq!(src["label"].as_str(), Some("BPM"));
+    let scale = 2.0 * PHI[3] * H;
+    let lines = src["lines"].as_array().unwrap();
+    assert_eq!(lines.len(), 4);
+    for (line, &y) in lines.iter().zip(&LINES) {
+        assert_eq!(line["y_mm"].as_f64(), Some(y));
+        let m = &line["measured"];
+        let jump = m["jump_dux_mm"].as_f64().unwrap();
+        let exact = 2.0 * (PHI[2].sin() - PHI[1].sin()) * (H - y);
+        assert!(
+            (jump - exact).abs() < 1e-12 * scale,
+            "y = {y}: {jump} vs {exact}"
+        );
+        let opening = m["opening_mm"].as_f64().unwrap();
+        let exact = 2.0 * PHI[2].sin() * (H - y);
+        assert!(
+            (opening - exact).abs() < 1e-12 * scale,
+            "y = {y}: {opening} vs {exact}"
+        );
+        assert_eq!(
+            m["opening_from"].as_str(),
+            Some("total displacement of the later state")
+        );
+    }
+    assert!(fe.join("cmp/compare.json").exists() && fe.join("cmp/report.html").exists());
+    let _ = std::fs::remove_dir_all(&fe);
+}
