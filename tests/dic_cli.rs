@@ -1,7 +1,8 @@
 // TEST GOAL: the `fpz dic` command line end to end: `fpz dic synth` writes an image pair whose
 //   translation `fpz dic` recovers from its CSV (image convention, Lagrangian u), the `.vtu` is
-//   written beside the CSV, and bad input (missing image, unknown extension, mismatched sizes)
-//   exits with code 2 and writes nothing.
+//   written beside the CSV, and bad input (missing image, unknown extension, mismatched sizes,
+//   an unknown `--shape`, an image too small for the subset) exits with code 2 and writes
+//   nothing.
 // SETUP: 240 × 200 px 8-bit images, 5 px speckles, noise-free, translation (0.3, −1.2) px;
 //   31 px subsets, 10 px step.
 // REFERENCES: the imposed translation (renderer ground truth); bias bound 1 mpx + 3 × the
@@ -99,5 +100,41 @@ fn bad_input_exits_2_and_writes_nothing() {
         .collect();
     names.sort();
     assert_eq!(names, ["a.png", "b.png", "tmp.png"]);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A bad `--shape` name and an image too small for the subset: a clear error naming the
+/// option / the sizes, exit code 2, nothing written.
+#[test]
+fn bad_shape_and_too_small_image_exit_2_and_write_nothing() {
+    let d = scratch_dir("shape");
+    let o = fpz(
+        &[
+            "dic", "synth", "--width", "60", "--height", "60", "--ref", "r.png", "--cur", "c.png",
+        ],
+        &d,
+    );
+    assert!(o.status.success());
+    let o = fpz(
+        &["dic", "r.png", "c.png", "--shape", "cubic", "-o", "f.csv"],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--shape") && err.contains("cubic"), "{err}");
+    // 60 × 60 px images and 61 px subsets.
+    let o = fpz(
+        &["dic", "r.png", "c.png", "--subset", "61", "-o", "f.csv"],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("61 px") && err.contains("60 × 60 px"), "{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["c.png", "r.png"]);
     std::fs::remove_dir_all(&d).unwrap();
 }

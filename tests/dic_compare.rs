@@ -175,7 +175,13 @@ fn predicted_sigma_px(reference: &Path, csv: &Path) -> f64 {
         .filter(|l| l.ends_with(",ok"))
         .map(|l| {
             let c: Vec<usize> = l.split(',').take(2).map(|v| v.parse().unwrap()).collect();
-            let sub = fpz::dic::icgn::RefSubset::square_nodes(&nodes, [c[0], c[1]], 15).unwrap();
+            let sub = fpz::dic::icgn::RefSubset::square_nodes(
+                &nodes,
+                [c[0], c[1]],
+                15,
+                fpz::dic::shape_function::ShapeFunction::Affine,
+            )
+            .unwrap();
             sub.noise_std(NOISE * f.max_value).powi(2)
         })
         .collect();

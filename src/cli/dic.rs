@@ -9,6 +9,7 @@ use fpz::dic::output::Calibration;
 use fpz::dic::propagate::{DicField, DicSettings, Method};
 use fpz::dic::quality::Status;
 use fpz::dic::sequence::{correlate_sequence, SequenceOptions};
+use fpz::dic::shape_function::ShapeFunction;
 use fpz::dic::synth_pair::{synth_pair, SynthOptions};
 use fpz::error::{Error, Result};
 
@@ -19,7 +20,9 @@ use fpz::error::{Error, Result};
     subcommand_negates_reqs = true,
     after_help = "Examples:
   fpz dic synth --translate 0.25,0 --noise 0.01 --ref ref.png --cur cur.png
+  fpz dic synth --star --noise 0.01 --ref star_ref.png --cur star_cur.png  # 4000 × 501
   fpz dic ref.png cur.png --subset 31 --step 10 -o dic.csv
+  fpz dic ref.png cur.png --shape quadratic -o dic.csv                # curved fields
   fpz dic ref.png cur.png --crack-line 800,1190,800,400 -o dic.csv   # + dic_profile.csv
   fpz dic ref.png img1.png img2.png img3.png -o seq/                  # a load history"
 )]
@@ -59,6 +62,10 @@ struct CorrelateArgs {
     /// The fast option: integer ZNCC + 3-point Gaussian peak fit instead of IC-GN.
     #[arg(long)]
     fast: bool,
+    /// IC-GN subset shape function: affine (6 parameters) or quadratic (12; follows fields
+    /// that curve within a subset, at ≈ 1.9× the noise of the same subset).
+    #[arg(long, default_value = "affine")]
+    shape: String,
     /// Region of interest "x0,y0,x1,y1" (px).
     #[arg(long, allow_hyphen_values = true)]
     roi: Option<String>,
@@ -102,10 +109,16 @@ struct SynthArgs {
     /// Output deformed image (.png / .tif).
     #[arg(long = "cur")]
     current: PathBuf,
-    #[arg(long, default_value_t = 1600)]
-    width: usize,
-    #[arg(long, default_value_t = 1200)]
-    height: usize,
+    /// Image width (px; default 1600, with --star 4000).
+    #[arg(long)]
+    width: Option<usize>,
+    /// Image height (px; default 1200, with --star 501).
+    #[arg(long)]
+    height: Option<usize>,
+    /// The DIC Challenge 2.0 star: v = 0.5 cos(2π (y − y_c)/P(x)) px, the period P growing
+    /// linearly from 10 px (left edge) to 300 px (right edge), crest y_c the middle row.
+    #[arg(long)]
+    star: bool,
     /// Speckle size (px; twice the 1/e radius of a spot).
     #[arg(long, default_value_t = 5.0)]
     speckle: f64,
@@ -180,8 +193,9 @@ fn synth(a: SynthArgs) -> Result<()> {
         centre_mm: numbers(&a.centre_mm, "--centre-mm")?,
         reference: a.reference,
         current: a.current,
-        width: a.width,
-        height: a.height,
+        width: a.width.unwrap_or(if a.star { 4000 } else { 1600 }),
+        height: a.height.unwrap_or(if a.star { 501 } else { 1200 }),
+        star: a.star,
         speckle: a.speckle,
         density: a.density,
         seed: a.seed,
@@ -242,11 +256,18 @@ fn correlate(a: CorrelateArgs) -> Result<()> {
 
 /// Subset, grid, search, method, gate, seed guess and region of interest.
 fn settings(a: &CorrelateArgs) -> Result<DicSettings> {
+    let shape = ShapeFunction::parse(&a.shape)?;
+    if a.fast && shape != ShapeFunction::Affine {
+        return Err(Error::input(
+            "--fast measures translations only: it takes no --shape",
+        ));
+    }
     let mut s = DicSettings {
         subset: a.subset,
         step: a.step,
         search: a.search,
         method: if a.fast { Method::Fast } else { Method::Icgn },
+        shape,
         ..DicSettings::default()
     };
     s.gate.min_zncc = a.min_zncc;

@@ -55,6 +55,47 @@ fn prefilter_line(s: &mut [f64]) {
     }
 }
 
+/// [`prefilter_line`] on every column of the row-major `w × h` image `core`, each recursion
+/// step one pass over a row (identical arithmetic per column).
+fn prefilter_columns(core: &mut [f64], w: usize, h: usize) {
+    if h < 2 {
+        return;
+    }
+    let z: f64 = 3f64.sqrt() - 2.0;
+    for v in core.iter_mut() {
+        *v *= 6.0;
+    }
+    // Causal initialisation: row 0 ← Σ_k z^k row k (k < horizon).
+    let horizon = ((1e-16f64).ln() / z.abs().ln()).ceil() as usize;
+    let mut sum = vec![0.0; w];
+    let mut zk = 1.0;
+    for k in 0..horizon.min(h) {
+        for (s, v) in sum.iter_mut().zip(&core[k * w..(k + 1) * w]) {
+            *s += zk * v;
+        }
+        zk *= z;
+    }
+    core[..w].copy_from_slice(&sum);
+    for j in 1..h {
+        let (prev, cur) = core[(j - 1) * w..(j + 1) * w].split_at_mut(w);
+        for (c, p) in cur.iter_mut().zip(prev.iter()) {
+            *c += z * p;
+        }
+    }
+    // Anti-causal initialisation and recursion.
+    let g = z / (z * z - 1.0);
+    let (prev, last) = core[(h - 2) * w..h * w].split_at_mut(w);
+    for (l, p) in last.iter_mut().zip(prev.iter()) {
+        *l = g * (z * p + *l);
+    }
+    for j in (0..h - 1).rev() {
+        let (cur, next) = core[j * w..(j + 2) * w].split_at_mut(w);
+        for (c, n) in cur.iter_mut().zip(next.iter()) {
+            *c = z * (n - *c);
+        }
+    }
+}
+
 /// Mirror index for the symmetric extension of `0..n`.
 fn mirror(k: isize, n: usize) -> usize {
     let n = n as isize;
@@ -114,32 +155,26 @@ fn lane_weights(t: [f64; 4]) -> [[f64; 4]; 4] {
 }
 
 impl BSpline {
-    /// The coefficients of `img`.
+    /// The coefficients of `img`: the prefilter on every row (rows in parallel), then on every
+    /// column — with the loops over rows outermost, so each step of the recursion is one pass
+    /// along a contiguous row for all columns at once (the same arithmetic per column as
+    /// [`prefilter_line`], cache-friendly on wide images) — then the mirror padding.
     pub fn new(img: &GreyImage) -> Self {
+        use rayon::prelude::*;
         let (w, h) = (img.width, img.height);
         let mut core = img.data.clone();
-        for row in core.chunks_mut(w) {
-            prefilter_line(row);
-        }
-        let mut col = vec![0.0; h];
-        for i in 0..w {
-            for j in 0..h {
-                col[j] = core[j * w + i];
-            }
-            prefilter_line(&mut col);
-            for j in 0..h {
-                core[j * w + i] = col[j];
-            }
-        }
+        core.par_chunks_mut(w).for_each(prefilter_line);
+        prefilter_columns(&mut core, w, h);
         let stride = w + 2 * PAD;
         let mut c = vec![0.0; stride * (h + 2 * PAD)];
-        for jj in 0..h + 2 * PAD {
+        c.par_chunks_mut(stride).enumerate().for_each(|(jj, row)| {
             let j = mirror(jj as isize - PAD as isize, h);
-            for ii in 0..stride {
-                let i = mirror(ii as isize - PAD as isize, w);
-                c[jj * stride + ii] = core[j * w + i];
+            let src = &core[j * w..(j + 1) * w];
+            row[PAD..PAD + w].copy_from_slice(src);
+            for ii in (0..PAD).chain(PAD + w..stride) {
+                row[ii] = src[mirror(ii as isize - PAD as isize, w)];
             }
-        }
+        });
         BSpline {
             width: w,
             height: h,
@@ -307,6 +342,21 @@ impl NodeGradients {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn column_pass_is_the_line_prefilter_of_each_column() {
+        let (w, h) = (7, 33);
+        let data: Vec<f64> = (0..w * h).map(|k| ((k * 7919) % 97) as f64).collect();
+        let mut rows = data.clone();
+        prefilter_columns(&mut rows, w, h);
+        for i in 0..w {
+            let mut col: Vec<f64> = (0..h).map(|j| data[j * w + i]).collect();
+            prefilter_line(&mut col);
+            for j in 0..h {
+                assert_eq!(col[j], rows[j * w + i], "({i}, {j})");
+            }
+        }
+    }
 
     #[test]
     fn interpolates_pixels_and_reproduces_cubics() {

@@ -6,15 +6,16 @@
 //! `gap ≤ d ≤ gap + depth` and `|(X − P)·t| ≤ along/2`, the minus side its mirror image
 //! (`−gap − depth ≤ d ≤ −gap`); pixels nearer than `gap` to the line are dropped, pixels outside
 //! the image too (a station at the image edge uses what is left). Each side is refined by IC-GN
-//! with its own affine parameters (centre `c`, the pixel nearest to `P`), and its displacement is
-//! extrapolated to `P`: `u±(P) = u± + ∇u± · (P − c)`. The jump is `⟦u⟧ = u⁺(P) − u⁻(P)`; the
+//! with its own parameters of the settings' shape function (centre `c`, the pixel nearest to
+//! `P`), and its displacement is extrapolated to `P`: `u±(P) = u± + ∇u± · (P − c)` (affine;
+//! quadratic: `+ ½ δᵀ ∇∇u± δ`, `δ = P − c`). The jump is `⟦u⟧ = u⁺(P) − u⁻(P)`; the
 //! opening is `⟦u⟧·n`, the sliding `⟦u⟧·t`.
 //!
 //! # Noise and what limits it
 //!
 //! With independent image noise of std σ (both images), Gauss–Newton error propagation gives
-//! `Var(opening) = 2σ² Σ± eᵀ H±⁻¹ e` with `e = (n_x, n_x δx, n_x δy, n_y, n_y δx, n_y δy)`,
-//! `δ = P − c` ([`Station::noise_gain`] is its square root per unit σ; for a linear model with
+//! `Var(opening) = 2σ² Σ± eᵀ H±⁻¹ e` with `e = (n_x, n_x δx, n_x δy, n_y, n_y δx, n_y δy)`
+//! (quadratic: and `(n_x ½δx², n_x δx δy, n_x ½δy², n_y ½δx², …)`), `δ = P − c` ([`Station::noise_gain`] is its square root per unit σ; for a linear model with
 //! Gaussian noise this is the Cramér–Rao bound of an unbiased estimate from these pixels). In one
 //! dimension, for a band `d ∈ [g, g + D]` with uniform texture and `N` pixels per side, it is
 //! `σ_u² (2 + 24 (g + D/2)² / D²)` with `σ_u²` the per-side translation variance `∝ 1/N`: the
@@ -35,9 +36,10 @@
 //! Gauss–Newton projection), to tell that bias from noise.
 
 use crate::dic::bspline::BSpline;
-use crate::dic::icgn::{recentre, RefSubset};
+use crate::dic::icgn::RefSubset;
 use crate::dic::propagate::DicField;
 use crate::dic::quality::{QualityGate, Status};
+use crate::dic::shape_function::{recentre, Params, ShapeFunction};
 use crate::dic::synth_field::DisplacementField;
 
 /// A straight line segment in image coordinates (px).
@@ -94,6 +96,8 @@ pub struct SplitSettings {
     pub gap: f64,
     pub gate: QualityGate,
     pub tol: f64,
+    /// The shape function of each side's fit.
+    pub shape: ShapeFunction,
 }
 
 impl Default for SplitSettings {
@@ -105,15 +109,16 @@ impl Default for SplitSettings {
             gap: 4.0,
             gate: QualityGate::default(),
             tol: 1e-5,
+            shape: ShapeFunction::Affine,
         }
     }
 }
 
 /// The accepted grid point of `field` nearest to `p` on the given side of the line (for the
 /// initial guess), or zero displacement.
-fn guess_from(field: Option<&DicField>, line: &CrackLine, p: [f64; 2], side: f64) -> [f64; 6] {
+fn guess_from(field: Option<&DicField>, line: &CrackLine, p: [f64; 2], side: f64) -> Params {
     let (_, n) = line.frame();
-    let mut best: Option<(f64, [f64; 6])> = None;
+    let mut best: Option<(f64, Params)> = None;
     if let Some(f) = field {
         for q in f.accepted() {
             let d = (q.x - line.a[0]) * n[0] + (q.y - line.a[1]) * n[1];
@@ -122,11 +127,11 @@ fn guess_from(field: Option<&DicField>, line: &CrackLine, p: [f64; 2], side: f64
             }
             let r2 = (q.x - p[0]).powi(2) + (q.y - p[1]).powi(2);
             if best.is_none_or(|b| r2 < b.0) {
-                best = Some((r2, [q.p[0], 0.0, 0.0, q.p[3], 0.0, 0.0]));
+                best = Some((r2, ShapeFunction::translation(q.p[0], q.p[3])));
             }
         }
     }
-    best.map_or([0.0; 6], |b| b.1)
+    best.map_or([0.0; 12], |b| b.1)
 }
 
 /// The station positions along `line`.
@@ -142,11 +147,11 @@ fn stations(line: &CrackLine, s: &SplitSettings) -> Vec<(f64, [f64; 2])> {
 }
 
 /// One side of a station: the reference region and the sensitivities of the opening and the
-/// sliding to its affine parameters (`u(P)·n`, `u(P)·t` with `u(P) = u + ∇u · (P − c)`).
+/// sliding to its parameters (`u(P)·n`, `u(P)·t` with `u(P)` the shape function at `P − c`).
 struct SideRegion {
     sub: RefSubset,
-    e_open: [f64; 6],
-    e_slide: [f64; 6],
+    e_open: Params,
+    e_slide: Params,
 }
 
 /// The plus (`side` = 1) or minus (−1) region of the station at `p`, clipped to the image;
@@ -178,16 +183,16 @@ fn side_region(
             }
         }
     }
-    let sub = RefSubset::new(fs, [c[0] as usize, c[1] as usize], offs)?;
-    let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+    let sub = RefSubset::new(fs, [c[0] as usize, c[1] as usize], offs, s.shape)?;
+    let d = [p[0] - c[0], p[1] - c[1]];
     Some(SideRegion {
         sub,
-        e_open: [n[0], n[0] * dx, n[0] * dy, n[1], n[1] * dx, n[1] * dy],
-        e_slide: [t[0], t[0] * dx, t[0] * dy, t[1], t[1] * dx, t[1] * dy],
+        e_open: s.shape.point_sensitivity(n, d),
+        e_slide: s.shape.point_sensitivity(t, d),
     })
 }
 
-fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+fn dot(a: &Params, b: &Params) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
@@ -240,7 +245,7 @@ pub fn opening_profile(
                 }
                 zmin = zmin.min(r.zncc);
                 var_gain += 2.0 * reg.sub.variance_factor(&reg.e_open);
-                let q = recentre(r.p, [p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]]);
+                let q = recentre(&r.p, [p[0] - reg.sub.centre[0], p[1] - reg.sub.centre[1]]);
                 sides[si] = [q[0], q[3]];
             }
             st.zncc = zmin;
@@ -262,9 +267,9 @@ pub fn opening_profile(
 
 /// For a known small displacement field `u` (px), the opening and sliding each station of
 /// [`opening_profile`] returns without noise and interpolation error: the Gauss–Newton
-/// projection of `u` onto each side's affine warp ([`RefSubset::project`]), extrapolated to the
-/// line. The difference from the field's true jump is the bias of the one-sided affine
-/// extrapolation (near a crack tip). `[NaN; 2]` where a station has no usable region.
+/// projection of `u` onto each side's warp ([`RefSubset::project`]), extrapolated to the
+/// line. The difference from the field's true jump is the bias of the one-sided extrapolation
+/// (near a crack tip). `[NaN; 2]` where a station has no usable region.
 pub fn projected_profile(
     fs: &BSpline,
     line: &CrackLine,
@@ -281,8 +286,8 @@ pub fn projected_profile(
                 let Some((reg, q)) = proj else {
                     return [f64::NAN; 2];
                 };
-                out[0] += side * dot6(&reg.e_open, &q);
-                out[1] += side * dot6(&reg.e_slide, &q);
+                out[0] += side * dot(&reg.e_open, &q);
+                out[1] += side * dot(&reg.e_slide, &q);
             }
             out
         })

@@ -15,8 +15,8 @@
 //! 3. [`fft_search`]: for a seed point, the integer displacement that maximises the
 //!    zero-normalised cross-correlation (ZNCC) over a search window, computed with FFTs (the
 //!    seed paper's eq. 1, normalised).
-//! 4. [`icgn`]: inverse-compositional Gauss–Newton refinement with an affine subset shape
-//!    function (ZNSSD criterion); or [`peak_fit`], the fast option (integer ZNCC hill climb and a
+//! 4. [`icgn`]: inverse-compositional Gauss–Newton refinement with an affine (default) or a
+//!    quadratic subset shape function ([`shape_function`]; ZNSSD criterion); or [`peak_fit`], the fast option (integer ZNCC hill climb and a
 //!    3-point Gaussian peak fit per axis).
 //! 5. [`propagate`]: reliability-guided propagation from one seed per block of the grid
 //!    (blocks in parallel); each point starts from the best-correlated finished neighbour.
@@ -30,7 +30,8 @@
 //! Synthetic images: [`speckle`] (the continuous speckle pattern), [`synth_field`] (analytic
 //! displacement fields), [`run_field`] (an fpz run's displacement field), [`render`] (the
 //! camera: pixel integration at exactly back-mapped positions, noise, bit depth), [`synth_pair`]
-//! (a reference and a deformed image written together).
+//! (a reference and a deformed image written together); [`star`] scores a measurement of the
+//! DIC Challenge 2.0 star (spatial resolution and noise).
 
 pub mod accumulate;
 pub mod bias_plot;
@@ -48,7 +49,9 @@ pub mod quality;
 pub mod render;
 pub mod run_field;
 pub mod sequence;
+pub mod shape_function;
 pub mod speckle;
+pub mod star;
 mod subset_sums;
 pub mod synth_field;
 pub mod synth_pair;

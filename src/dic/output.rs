@@ -4,7 +4,9 @@
 //! CSV columns of the field: `x, y, u, v` (px, image convention: origin at the centre of the
 //! top-left pixel, x right, y down; Lagrangian u at the reference point (x, y)); with a
 //! [`Calibration`] also `x_mm, y_mm, u_mm, v_mm` (model frame: x right, y **up**); then the
-//! affine terms `dudx, dudy, dvdx, dvdy`, `zncc`, `iterations` and `status` (`ok`,
+//! affine terms `dudx, dudy, dvdx, dvdy` (with the quadratic shape function also the second
+//! derivatives `d2udx2, d2udxdy, d2udy2, d2vdx2, d2vdxdy, d2vdy2`), `zncc`, `iterations` and
+//! `status` (`ok`,
 //! `low_texture`, `low_correlation`, `not_converged`, `out_of_image`, `outlier`, `unreached`,
 //! `masked`). Displacements of points that are not `ok` are written as `nan`.
 
@@ -14,6 +16,7 @@ use std::path::Path;
 use crate::atomic_file::write_atomic;
 use crate::dic::crack_line::Station;
 use crate::dic::propagate::DicField;
+use crate::dic::shape_function::ShapeFunction;
 use crate::error::Result;
 use crate::mesh::{Cell, CellKind, Mesh};
 use crate::output::vtk::{write_vtu, Attribute, Field};
@@ -44,7 +47,12 @@ pub fn field_csv(field: &DicField, cal: Option<&Calibration>) -> String {
     if cal.is_some() {
         s.push_str("x_mm,y_mm,u_mm,v_mm,");
     }
-    s.push_str("dudx,dudy,dvdx,dvdy,zncc,iterations,status\n");
+    let quadratic = field.shape == ShapeFunction::Quadratic;
+    s.push_str("dudx,dudy,dvdx,dvdy,");
+    if quadratic {
+        s.push_str("d2udx2,d2udxdy,d2udy2,d2vdx2,d2vdxdy,d2vdy2,");
+    }
+    s.push_str("zncc,iterations,status\n");
     for p in &field.points {
         let _ = write!(s, "{},{},{},{},", p.x, p.y, p.p[0], p.p[3]);
         if let Some(c) = cal {
@@ -52,17 +60,13 @@ pub fn field_csv(field: &DicField, cal: Option<&Calibration>) -> String {
             let u = c.vector(p.p[0], p.p[3]);
             let _ = write!(s, "{},{},{},{},", x[0], x[1], u[0], u[1]);
         }
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{}",
-            p.p[1],
-            p.p[2],
-            p.p[4],
-            p.p[5],
-            p.zncc,
-            p.iterations,
-            p.status.name()
-        );
+        let _ = write!(s, "{},{},{},{},", p.p[1], p.p[2], p.p[4], p.p[5]);
+        if quadratic {
+            for v in &p.p[6..] {
+                let _ = write!(s, "{v},");
+            }
+        }
+        let _ = writeln!(s, "{},{},{}", p.zncc, p.iterations, p.status.name());
     }
     s.replace("NaN", "nan")
 }

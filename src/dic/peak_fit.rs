@@ -166,7 +166,13 @@ mod tests {
             .flat_map(|j| (-5i64..=5).map(move |i| [i as f64, j as f64]))
             .filter(|o| (4.0..=25.0).contains(&(o[0] * o[0] + o[1] * o[1])))
             .collect();
-        let s = RefSubset::new(&fs, [20, 15], offsets.clone()).expect("subset");
+        let s = RefSubset::new(
+            &fs,
+            [20, 15],
+            offsets.clone(),
+            crate::dic::shape_function::ShapeFunction::Affine,
+        )
+        .expect("subset");
         let d = [2i64, -1];
         let g: Vec<f64> = offsets
             .iter()

@@ -3,8 +3,8 @@
 //!
 //! In each block the seed is found by the FFT ZNCC search ([`fft_search`]) around the global
 //! initial guess and refined; then the finished point with the best ZNCC passes its result to its
-//! four grid neighbours as their initial guess, extrapolated with its affine terms
-//! (`u(X + d) ≈ u + ∇u · d`). Points failing the [`quality`] gate do not propagate; a point that
+//! four grid neighbours as their initial guess, extrapolated with its shape function
+//! (`u(X + d) ≈ u + ∇u · d (+ ½ dᵀ ∇∇u d)`, [`recentre`]). Points failing the [`quality`] gate do not propagate; a point that
 //! failed may be retried from another neighbour (3 attempts). Finally one pass over the whole
 //! grid reaches points of blocks whose seed failed.
 
@@ -15,16 +15,17 @@ use rayon::prelude::*;
 
 use crate::dic::bspline::{BSpline, NodeGradients};
 use crate::dic::fft_search::fft_zncc_search;
-use crate::dic::icgn::{recentre, RefSubset};
+use crate::dic::icgn::RefSubset;
 use crate::dic::image_io::GreyImage;
 use crate::dic::peak_fit::fast_match;
 use crate::dic::quality::{normalised_median_residual, QualityGate, Status};
+use crate::dic::shape_function::{recentre, Params, ShapeFunction};
 use crate::error::{Error, Result};
 
 /// Sub-pixel method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
-    /// IC-GN with an affine shape function and cubic B-spline interpolation.
+    /// IC-GN with the settings' shape function and cubic B-spline interpolation.
     Icgn,
     /// Integer ZNCC and a 3-point Gaussian peak fit (no interpolation).
     Fast,
@@ -40,6 +41,8 @@ pub struct DicSettings {
     /// Search radius of the seeds' FFT search (px).
     pub search: usize,
     pub method: Method,
+    /// The IC-GN subset shape function.
+    pub shape: ShapeFunction,
     pub gate: QualityGate,
     /// IC-GN convergence tolerance (px).
     pub tol: f64,
@@ -60,6 +63,7 @@ impl Default for DicSettings {
             step: 10,
             search: 20,
             method: Method::Icgn,
+            shape: ShapeFunction::Affine,
             gate: QualityGate::default(),
             tol: 1e-4,
             roi: None,
@@ -70,12 +74,14 @@ impl Default for DicSettings {
     }
 }
 
-/// One grid point's result. `p = (u, u_x, u_y, v, v_x, v_y)`; NaN unless `status` is `Ok`.
+/// One grid point's result. `p = (u, u_x, u_y, v, v_x, v_y, u_xx, u_xy, u_yy, v_xx, v_xy,
+/// v_yy)` ([`crate::dic::shape_function`]; the last six zero for the affine shape); NaN unless
+/// `status` is `Ok`.
 #[derive(Clone, Copy, Debug)]
 pub struct DicPoint {
     pub x: f64,
     pub y: f64,
-    pub p: [f64; 6],
+    pub p: Params,
     pub zncc: f64,
     pub iterations: u32,
     pub status: Status,
@@ -88,6 +94,8 @@ pub struct DicField {
     pub ny: usize,
     pub step: usize,
     pub subset: usize,
+    /// The shape function the points were measured with.
+    pub shape: ShapeFunction,
     pub points: Vec<DicPoint>,
 }
 
@@ -134,7 +142,7 @@ pub fn correlate_splines(
             DicPoint {
                 x: x as f64,
                 y: y as f64,
-                p: [f64::NAN; 6],
+                p: [f64::NAN; 12],
                 zncc: f64::NAN,
                 iterations: 0,
                 status: if masked {
@@ -178,7 +186,7 @@ pub fn correlate_splines(
     points.par_iter_mut().for_each(|p| {
         if p.status == Status::Unreached {
             let c = [p.x as usize, p.y as usize];
-            let texture_ok = RefSubset::square_nodes(&nodes, c, half)
+            let texture_ok = RefSubset::square_nodes(&nodes, c, half, s.shape)
                 .is_some_and(|sub| sub.noise_std(0.01 * f.max_value) <= s.gate.max_noise_std);
             if !texture_ok {
                 p.status = Status::LowTexture;
@@ -190,6 +198,7 @@ pub fn correlate_splines(
         ny,
         step: s.step,
         subset: s.subset,
+        shape: s.shape,
         points,
     })
 }
@@ -259,18 +268,18 @@ const MAX_ATTEMPTS: u32 = 3;
 
 impl Ctx<'_> {
     /// Measures the point at `(x, y)` from the initial guess `p0`.
-    fn measure(&self, x: f64, y: f64, p0: [f64; 6], seed: bool) -> DicPoint {
+    fn measure(&self, x: f64, y: f64, p0: Params, seed: bool) -> DicPoint {
         let s = self.s;
         let mut out = DicPoint {
             x,
             y,
-            p: [f64::NAN; 6],
+            p: [f64::NAN; 12],
             zncc: f64::NAN,
             iterations: 0,
             status: Status::OutOfImage,
         };
         let c = [x as usize, y as usize];
-        let Some(sub) = RefSubset::square_nodes(self.nodes, c, s.subset / 2) else {
+        let Some(sub) = RefSubset::square_nodes(self.nodes, c, s.subset / 2, s.shape) else {
             return out;
         };
         let noise_std = sub.noise_std(0.01 * self.f.max_value);
@@ -282,7 +291,7 @@ impl Ctx<'_> {
         if seed {
             let guess = [p0[0].round() as i64, p0[3].round() as i64];
             match fft_zncc_search(self.f, self.g, c, s.subset / 2, guess, s.search) {
-                Some(m) => p0 = [m.du as f64, 0.0, 0.0, m.dv as f64, 0.0, 0.0],
+                Some(m) => p0 = ShapeFunction::translation(m.du as f64, m.dv as f64),
                 None => {
                     out.status = Status::LowCorrelation;
                     return out;
@@ -313,7 +322,7 @@ impl Ctx<'_> {
                     out.iterations = 1;
                     if z >= s.gate.min_zncc {
                         out.status = Status::Ok;
-                        out.p = [u, 0.0, 0.0, v, 0.0, 0.0];
+                        out.p = ShapeFunction::translation(u, v);
                     } else {
                         out.status = Status::LowCorrelation;
                     }
@@ -340,7 +349,7 @@ impl Ctx<'_> {
             let db = ((i0 + b % w) as f64 - ci).powi(2) + ((j0 + b / w) as f64 - cj).powi(2);
             da.total_cmp(&db).then(a.cmp(&b))
         });
-        let guess = [self.s.guess[0], 0.0, 0.0, self.s.guess[1], 0.0, 0.0];
+        let guess = ShapeFunction::translation(self.s.guess[0], self.s.guess[1]);
         let mut seeded = None;
         for &k in cand.iter().take(8) {
             if pts[k].status == Status::Masked {
@@ -394,7 +403,7 @@ impl Ctx<'_> {
                     continue;
                 }
                 attempts[nk] += 1;
-                let p0 = recentre(src.p, [grid.pts[nk].x - src.x, grid.pts[nk].y - src.y]);
+                let p0 = recentre(&src.p, [grid.pts[nk].x - src.x, grid.pts[nk].y - src.y]);
                 let r = self.measure(grid.pts[nk].x, grid.pts[nk].y, p0, false);
                 grid.pts[nk] = r;
                 if r.status == Status::Ok {
@@ -467,7 +476,7 @@ fn median_test(points: &mut [DicPoint], nx: usize, ny: usize, gate: &QualityGate
     for (p, bad) in points.iter_mut().zip(flags) {
         if bad {
             p.status = Status::Outlier;
-            p.p = [f64::NAN; 6];
+            p.p = [f64::NAN; 12];
         }
     }
 }

@@ -51,14 +51,17 @@ pub fn correlate_sequence(
     pool.install(|| correlate_all(o, written))
 }
 
-/// The reference and every current image, read and size-checked first: bad input writes
+/// The reference and every current image, read (decoded in parallel; the first error in the
+/// order reference, current images is reported) and size-checked first: bad input writes
 /// nothing.
 fn read_images(reference: &Path, current: &[PathBuf]) -> Result<(GreyImage, Vec<GreyImage>)> {
-    let f = read_grey(reference)?;
-    let imgs: Vec<_> = current
-        .iter()
-        .map(|p| read_grey(p))
-        .collect::<Result<_>>()?;
+    use rayon::prelude::*;
+    let (f, imgs) = rayon::join(
+        || read_grey(reference),
+        || current.par_iter().map(|p| read_grey(p)).collect::<Vec<_>>(),
+    );
+    let f = f?;
+    let imgs: Vec<GreyImage> = imgs.into_iter().collect::<Result<_>>()?;
     for (p, g) in current.iter().zip(&imgs) {
         if g.width != f.width || g.height != f.height {
             return Err(Error::input(format!(
@@ -90,19 +93,22 @@ fn correlate_all(o: &SequenceOptions, written: &mut dyn FnMut(&Path, &DicField))
     }
     let cal = o.calibration.as_ref();
     let (f, imgs) = read_images(&o.reference, &o.current)?;
+    if imgs.is_empty() {
+        return Err(Error::input("dic: at least one current image is required"));
+    }
     let sequence = imgs.len() > 1;
     if sequence {
         std::fs::create_dir_all(&o.out).map_err(|e| Error::io(&o.out, e))?;
     }
-    let fs = BSpline::new(&f);
+    let (fs, first) = rayon::join(|| BSpline::new(&f), || BSpline::new(&imgs[0]));
+    let mut next_spline = Some(first);
     // Incremental mode: each reference point's accumulated total.
     let mut total: Option<DicField> = None;
     let mut prev_spline: Option<BSpline> = None;
-    let mut prev_img = None;
     for (k, g) in imgs.iter().enumerate() {
-        let gs = BSpline::new(g);
-        let (rf, rfs) = match (o.incremental, &prev_img, &prev_spline) {
-            (true, Some(pi), Some(ps)) => (pi, ps),
+        let gs = next_spline.take().unwrap_or_else(|| BSpline::new(g));
+        let (rf, rfs) = match (o.incremental, k.checked_sub(1), &prev_spline) {
+            (true, Some(prev), Some(ps)) => (&imgs[prev], ps),
             _ => (&f, &fs),
         };
         let field = correlate_splines(rf, g, rfs, &gs, &s)?;
@@ -132,6 +138,7 @@ fn correlate_all(o: &SequenceOptions, written: &mut dyn FnMut(&Path, &DicField))
             let split = SplitSettings {
                 spacing: o.crack_spacing,
                 gate: s.gate.clone(),
+                shape: s.shape,
                 ..SplitSettings::default()
             };
             let st = opening_profile(rfs, &gs, rf.max_value, l, Some(&field), &split);
@@ -144,7 +151,6 @@ fn correlate_all(o: &SequenceOptions, written: &mut dyn FnMut(&Path, &DicField))
                 s.guess = m;
             }
         }
-        prev_img = Some(g.clone());
         prev_spline = Some(gs);
     }
     Ok(())

@@ -33,6 +33,45 @@ pub enum AnalyticField {
         y_tip: f64,
         opening: f64,
     },
+    /// The DIC Challenge 2.0 star (Reu et al., Exp. Mech. 2022): a vertical sinusoid whose
+    /// period grows linearly along x,
+    ///
+    /// ```text
+    /// u_x = 0,   u_y = A cos(2π (Y − y_crest) / P(X)),   P(X) = P₀ + (P₁ − P₀) X / (W − 1)
+    /// ```
+    ///
+    /// so on the crest line Y = `y_crest` the displacement is A at every X while the period
+    /// across it runs from `period_start` (x = 0) to `period_end` (x = `width` − 1).
+    Star {
+        amplitude: f64,
+        period_start: f64,
+        period_end: f64,
+        width: f64,
+        y_crest: f64,
+    },
+    /// A quadratic field about `centre`: with `d = X − centre`,
+    /// `u_x = ½ u[0] d_x² + u[1] d_x d_y + ½ u[2] d_y²` and likewise `u_y` with `v`, so that
+    /// `u` and `v` hold the second derivatives (∂²/∂x², ∂²/∂x∂y, ∂²/∂y²).
+    Quadratic {
+        centre: [f64; 2],
+        u: [f64; 3],
+        v: [f64; 3],
+    },
+}
+
+impl AnalyticField {
+    /// The star's period P(x) (px) at column x; `None` for other fields.
+    pub fn star_period(&self, x: f64) -> Option<f64> {
+        match *self {
+            AnalyticField::Star {
+                period_start,
+                period_end,
+                width,
+                ..
+            } => Some(period_start + (period_end - period_start) * x / (width - 1.0)),
+            _ => None,
+        }
+    }
 }
 
 impl DisplacementField for AnalyticField {
@@ -55,6 +94,18 @@ impl DisplacementField for AnalyticField {
             } => {
                 let theta = (p[0] - x_line).atan2(y_tip - p[1]);
                 [opening * theta / (2.0 * std::f64::consts::PI), 0.0]
+            }
+            AnalyticField::Star {
+                amplitude, y_crest, ..
+            } => {
+                let period = self.star_period(p[0]).expect("a star");
+                let phase = 2.0 * std::f64::consts::PI * (p[1] - y_crest) / period;
+                [0.0, amplitude * phase.cos()]
+            }
+            AnalyticField::Quadratic { centre, u, v } => {
+                let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+                let q = |c: [f64; 3]| 0.5 * c[0] * dx * dx + c[1] * dx * dy + 0.5 * c[2] * dy * dy;
+                [q(u), q(v)]
             }
         }
     }

@@ -37,6 +37,8 @@ pub struct SynthOptions {
     pub strain: Option<[f64; 3]>,
     /// Crack (x_line, y_tip, opening) (px): vertical, from the tip down to the bottom edge.
     pub crack: Option<[f64; 3]>,
+    /// The DIC Challenge 2.0 star ([`star_field`]) added to the analytic fields.
+    pub star: bool,
     /// An fpz run directory: the field of RUN_DIR/steps/step_NNNNN.vtu replaces the analytic
     /// fields.
     pub from_run: Option<PathBuf>,
@@ -83,7 +85,23 @@ fn analytic_fields(a: &SynthOptions) -> SumOfFields {
             opening,
         });
     }
+    if a.star {
+        fields.push(star_field(a.width, a.height));
+    }
     SumOfFields(fields)
+}
+
+/// The DIC Challenge 2.0 star for a `width × height` image (its images are 4000 × 501 px):
+/// amplitude 0.5 px, period 10 px at x = 0 growing linearly to 300 px at x = width − 1, crest
+/// on the middle row.
+pub fn star_field(width: usize, height: usize) -> AnalyticField {
+    AnalyticField::Star {
+        amplitude: 0.5,
+        period_start: 10.0,
+        period_end: 300.0,
+        width: width as f64,
+        y_crest: 0.5 * (height as f64 - 1.0),
+    }
 }
 
 /// Render and write the reference and the deformed image.
