@@ -1,7 +1,10 @@
 // TEST GOAL: the opening of a 0.15 px crack measured from one-sided regions at the known crack
 //   line (issue 6): noise-free (8-bit rounding only), every fully open row within 5 mpx of the
 //   imposed opening; at 1 % noise the row scatter as the Gauss–Newton prediction says and the
-//   mean over the fully open rows within 5 mpx; the tip within one grid step (10 px).
+//   mean over the fully open rows within 5 mpx; the tip within one grid step (10 px). With the
+//   quadratic shape on each side (issue 16): the rows behind the tip are its projection of the
+//   field within 4 predicted std, and near the tip that projection's bias is at most half the
+//   affine one's.
 // SETUP: 300 × 1000 px 8-bit synthetic images (5 px speckles, 0.015 spots/px²). Crack along
 //   x = 150.4 from its tip at y = 150 down to the bottom edge, field u_x = w θ/(2π),
 //   θ = atan2(X − 150.4, 150 − Y) (a Volterra dislocation): the jump is exactly w = 0.15 px on
@@ -279,4 +282,52 @@ fn crack_opening_one_percent_noise() {
     // ≈ 280 rows are ≈ 50 independent samples (rms within ± 0.2 of 1 at 2σ).
     assert!((0.75..=1.25).contains(&rms_z), "rms(z) = {rms_z}");
     assert!(zmax <= 4.5, "max |z| = {zmax}");
+}
+
+/// The quadratic shape function on each side (issue 16), noise-free: every row behind the tip
+/// is the quadratic projection of the field within 4 predicted std of the rounding noise; near
+/// the tip (from one half region length behind it to 1.5 region depths) that projection is
+/// closer to the true jump than the affine one, whose one-sided extrapolation cannot follow
+/// the field's curvature there.
+#[test]
+fn crack_opening_noise_free_quadratic() {
+    let sigma = 1.0 / 12f64.sqrt();
+    let (fs, gs, grid) = images(0.0, 0);
+    let quad = SplitSettings {
+        shape: fpz::dic::shape_function::ShapeFunction::Quadratic,
+        ..SplitSettings::default()
+    };
+    let st = opening_profile(&fs, &gs, 255.0, &line(), Some(&grid), &quad);
+    let proj_q = projected_profile(&fs, &line(), &quad, &field());
+    let proj_a = projected_profile(&fs, &line(), &SplitSettings::default(), &field());
+    let (mut worst_z, mut n, mut sd_sum) = (0.0f64, 0, 0.0);
+    let (mut bias_a, mut bias_q, mut n_near) = (0.0f64, 0.0f64, 0);
+    for ((s, pq), pa) in st.iter().zip(&proj_q).zip(&proj_a) {
+        if !behind_tip(s) {
+            continue;
+        }
+        assert_eq!(s.status, Status::Ok, "station at y = {}", s.y);
+        let sd = s.noise_gain * sigma;
+        worst_z = worst_z.max(((s.opening - pq[0]) / sd).abs());
+        sd_sum += sd;
+        n += 1;
+        if !fully_open(s) {
+            bias_a = bias_a.max((pa[0] - W).abs());
+            bias_q = bias_q.max((pq[0] - W).abs());
+            n_near += 1;
+        }
+    }
+    println!(
+        "quadratic sides, noise-free: {n} rows behind the tip, predicted rounding-noise std \
+         {:.2} mpx, worst |error − projected| / std {worst_z:.2}; {n_near} rows near the tip: \
+         worst projected bias affine {:.2} mpx, quadratic {:.2} mpx",
+        sd_sum / n as f64 * 1e3,
+        bias_a * 1e3,
+        bias_q * 1e3
+    );
+    assert!(worst_z <= 4.0, "{worst_z}");
+    assert!(
+        n_near >= 5 && bias_q <= 0.5 * bias_a,
+        "{bias_q} vs {bias_a}"
+    );
 }

@@ -18,7 +18,9 @@
 //!   0.5 k mpx); the blend of the corners' affine predictions is exact for the affine part. So
 //!   RMS ≤ 3 mpx and |mean| ≤ 2 mpx for every k. The naive sum at fixed grid points misses
 //!   ∇inc_k · total_{k−1} ≈ 0.008 × (2–5 px) ≈ 15–40 mpx: its RMS must exceed 3× the accumulated
-//!   one's for k = 2, 3.
+//!   one's for k = 2, 3. With `--shape quadratic`: RMS and mean bounds × √3.5 (its noise factor),
+//!   and the totals' ∂²u/∂y² = 2 a_k (chain rule through the increments) within 4.4e-6 /px
+//!   (0.5 mpx at a subset's edge).
 
 use std::path::Path;
 use std::process::Command;
@@ -88,7 +90,37 @@ fn rows(path: &Path) -> Vec<(f64, f64, f64, f64, bool)> {
 
 #[test]
 fn incremental_sequence_accumulates_totals_per_material_point() {
-    let d = scratch_dir("sequence");
+    incremental_sequence("affine", 3e-3, 2e-3);
+}
+
+/// The quadratic shape: the totals' second derivatives compose by the chain rule; its noise
+/// is √3.5 × the affine one per link (uniform texture, `fpz::dic::shape_function`), while the
+/// curvature bias of the affine budget (≤ 1.5 mpx) is gone.
+#[test]
+fn incremental_sequence_accumulates_totals_quadratic() {
+    let k = 3.5f64.sqrt();
+    let tot = incremental_sequence("quadratic", 3e-3 * k, 2e-3 * k);
+    // ∂²u/∂y² of the total at image k is 2 a_k (u_x has a_k (Y − c_y)²; the other second
+    // derivatives vanish): the mean over the accepted totals within 4.4e-6 /px, a curvature
+    // that moves a subset's edge (h = 15 px) by ½ · 4.4e-6 · h² ≈ 0.5 mpx, the interpolation
+    // accuracy. Each increment adds 1.2e-5: dropping the previous totals' curvature, or
+    // adding the increments' without the chain rule's F, would miss by ≥ that much at k = 3 and
+    // by ≈ 2 a_k × (F − I)-sized terms respectively (the latter below this resolution).
+    for (k, (l, d2)) in loads().iter().zip(tot).enumerate() {
+        println!(
+            "image {}: mean d2udy2 of the totals {d2:.3e}, exact {:.3e}",
+            k + 1,
+            2.0 * l.a
+        );
+        assert!((d2 - 2.0 * l.a).abs() <= 4.4e-6, "image {}: {d2}", k + 1);
+    }
+}
+
+/// Runs the sequence with `--shape shape`, checks the totals against the truth (RMS ≤ `rms_max`,
+/// |mean| ≤ `mean_max`) and the naive sum's error; returns per image the mean `d2udy2` of the
+/// accepted totals (NaN if the CSV has no such column).
+fn incremental_sequence(shape: &str, rms_max: f64, mean_max: f64) -> Vec<f64> {
+    let d = scratch_dir(&format!("sequence-{shape}"));
     let mut cam = Camera::new(W, H);
     cam.bits = 16;
     let spec = SpeckleSpec {
@@ -113,6 +145,8 @@ fn incremental_sequence_accumulates_totals_per_material_point() {
             "-o",
             "seq",
             "--incremental",
+            "--shape",
+            shape,
         ])
         .current_dir(&d)
         .output()
@@ -128,11 +162,14 @@ fn incremental_sequence_accumulates_totals_per_material_point() {
         std::fs::read_to_string(seq.join("00000_i1_total.csv")).unwrap()
     );
 
+    let mut d2udy2 = Vec::new();
     let mut naive: Vec<[f64; 2]> = Vec::new();
     let mut naive_ok: Vec<bool> = Vec::new();
     for (k, l) in loads.iter().enumerate() {
         let inc = rows(&seq.join(format!("{k:05}_i{}.csv", k + 1)));
-        let tot = rows(&seq.join(format!("{k:05}_i{}_total.csv", k + 1)));
+        let tot_path = seq.join(format!("{k:05}_i{}_total.csv", k + 1));
+        let tot = rows(&tot_path);
+        d2udy2.push(column_mean_ok(&tot_path, "d2udy2"));
         assert_eq!(inc.len(), tot.len());
         if naive.is_empty() {
             naive = vec![[0.0; 2]; inc.len()];
@@ -175,11 +212,29 @@ fn incremental_sequence_accumulates_totals_per_material_point() {
         );
         assert!(e.len() as f64 >= 0.8 * tot.len() as f64);
         for c in 0..2 {
-            assert!(rms[c] <= 3e-3 && mean[c].abs() <= 2e-3);
+            assert!(rms[c] <= rms_max && mean[c].abs() <= mean_max);
         }
         if k > 0 {
             assert!(nrms[0].max(nrms[1]) >= 3.0 * rms[0].max(rms[1]));
         }
     }
     std::fs::remove_dir_all(&d).unwrap();
+    d2udy2
+}
+
+/// The mean of column `name` over the `ok` rows of a DIC CSV; NaN without that column.
+fn column_mean_ok(path: &Path, name: &str) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let st = head.iter().position(|h| *h == "status").unwrap();
+    let Some(c) = head.iter().position(|h| *h == name) else {
+        return f64::NAN;
+    };
+    let v: Vec<f64> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| r[st] == "ok")
+        .map(|r| r[c].parse::<f64>().unwrap())
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
 }

@@ -14,9 +14,15 @@
 //! accepted corners). Exact for affine increments; a corner that is not `ok` drops out. The
 //! gradient composes as the deformation gradient, `F_k = (I + ∇inc_k) F_{k−1}` with
 //! `F = I + ∇total`; the second derivatives of the quadratic shape function by the chain rule,
-//! `∂²total_k,i/∂X_a∂X_b = Σ_c (δ_ic + ∂inc_i/∂x_c) ∂²total_{k−1},c/∂X_a∂X_b
-//! + Σ_{c,d} ∂²inc_i/∂x_c∂x_d F_{ca} F_{db}` (zero for affine increments and totals). A total is `ok` while every link is: a point whose previous total failed
-//! keeps that status, one with no accepted corner takes the status of the nearest corner.
+//!
+//! ```text
+//! ∂²total_k,i/∂X_a∂X_b = Σ_c (δ_ic + ∂inc_i/∂x_c) ∂²total_{k−1},c/∂X_a∂X_b
+//!                      + Σ_{c,d} ∂²inc_i/∂x_c∂x_d F_{ca} F_{db}
+//! ```
+//!
+//! (zero for affine increments and totals). A total is `ok` while every link is: a point whose
+//! previous total failed keeps that status, one with no accepted corner takes the status of the
+//! nearest corner.
 
 use crate::dic::propagate::{DicField, DicPoint};
 use crate::dic::quality::Status;

@@ -107,9 +107,15 @@ pub fn fft_zncc_search(
             a[j * nn + i] = Complex::new(t[j * m + i], 0.0);
         }
     }
-    let mut planner = FftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(nn);
-    let inv = planner.plan_fft_inverse(nn);
+    // One planner per thread: it keeps its plans, so each size is planned once.
+    thread_local! {
+        static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
+            std::cell::RefCell::new(FftPlanner::new());
+    }
+    let (fwd, inv) = PLANNER.with(|p| {
+        let mut p = p.borrow_mut();
+        (p.plan_fft_forward(nn), p.plan_fft_inverse(nn))
+    });
     fft2(&mut a, nn, &fwd);
     fft2(&mut b, nn, &fwd);
     for (x, y) in a.iter_mut().zip(&b) {

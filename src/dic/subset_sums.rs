@@ -281,8 +281,8 @@ fn quadratic_sums_scalar(px: &Pixels, f: &[f64]) -> QuadraticSums {
 
 /// Adds pixels `k0..` one by one to the second-order sums.
 fn add_quadratic_pixels(s: &mut QuadraticSums, px: &Pixels, f: &[f64], k0: usize) {
-    for k in k0..f.len() {
-        let (x, y, gx, gy, v) = (px.xi[k], px.eta[k], px.gx[k], px.gy[k], f[k]);
+    for (k, &v) in f.iter().enumerate().skip(k0) {
+        let (x, y, gx, gy) = (px.xi[k], px.eta[k], px.gx[k], px.gy[k]);
         let (x2, y2, xy) = (x * x, y * y, x * y);
         let mu = [
             x2 * x,
@@ -302,9 +302,9 @@ fn add_quadratic_pixels(s: &mut QuadraticSums, px: &Pixels, f: &[f64], k0: usize
         }
         let q = [0.5 * x2, xy, 0.5 * y2];
         for (c, g) in [(0, gx), (3, gy)] {
-            for m in 0..3 {
-                s.sum_j[c + m] += g * q[m];
-                s.sum_jf[c + m] += g * v * q[m];
+            for (m, qm) in q.iter().enumerate() {
+                s.sum_j[c + m] += g * qm;
+                s.sum_jf[c + m] += g * v * qm;
             }
         }
     }

@@ -323,8 +323,8 @@ mod tests {
         wq[..6].copy_from_slice(&w);
         let q = warped_sums_quadratic(&px, &sub.f, &gs, wq);
         assert!(close(q.sum_g, t1) && close(q.sum_g2, t2) && close(q.sum_fg, tfg));
-        for a in 0..6 {
-            assert!(close(q.sum_jg[a], tjg[a]), "{a}");
+        for (a, t) in tjg.iter().enumerate().take(6) {
+            assert!(close(q.sum_jg[a], *t), "{a}");
         }
         wq[6..].copy_from_slice(&[2e-3, -1e-3, 5e-4, -4e-4, 1e-3, 2e-3]);
         let q = warped_sums_quadratic(&px, &sub.f, &gs, wq);
