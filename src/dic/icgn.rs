@@ -44,7 +44,7 @@ use std::sync::Arc;
 use nalgebra::{Matrix6, SMatrix, SVector};
 
 use crate::dic::bspline::{BSpline, NodeGradients};
-use crate::dic::shape_function::{Params, ShapeFunction};
+use crate::dic::shape_function::{warp_offset, Params, ShapeFunction};
 use crate::dic::subset_sums::{quadratic_sums, subset_sums, Pixels};
 use crate::dic::warped_sums::{warped_sums, warped_sums_quadratic};
 
@@ -480,9 +480,11 @@ impl RefSubset {
     }
 
     /// True if the subset warped by `p` lies on the current image `g`. Affine: the corners of
-    /// the bounding box decide. Quadratic: the corners of the affine part, each moved by at most
-    /// the bound `½|u_xx| ξ_m² + |u_xy| ξ_m η_m + ½|u_yy| η_m²` of the second-order part
-    /// (ξ_m, η_m the largest offsets), must be inside.
+    /// the bounding box decide. Quadratic: first the corners of the affine part, each moved by at
+    /// most the bound `½|u_xx| ξ_m² + |u_xy| ξ_m η_m + ½|u_yy| η_m²` of the second-order part
+    /// (ξ_m, η_m the largest offsets); if that fails (near the image edge), every integer offset
+    /// on the bounding box's perimeter, warped exactly (for a warp that does not fold, the
+    /// perimeter holds the extreme positions).
     fn warped_inside(&self, g: &BSpline, p: &Params) -> bool {
         let [lo, hi] = self.geometry.bounds;
         let (mx, my) = (lo[0].abs().max(hi[0].abs()), lo[1].abs().max(hi[1].abs()));
@@ -495,7 +497,7 @@ impl RefSubset {
         };
         let (cx, cy) = (self.centre[0] + p[0], self.centre[1] + p[3]);
         let (a11, a12, a21, a22) = (1.0 + p[1], p[2], p[4], 1.0 + p[5]);
-        [
+        let bounded = [
             [lo[0], lo[1]],
             [hi[0], lo[1]],
             [lo[0], hi[1]],
@@ -509,7 +511,17 @@ impl RefSubset {
             } else {
                 g.inside(x - ex, y - ey) && g.inside(x + ex, y + ey)
             }
-        })
+        });
+        if bounded || self.shape_function == ShapeFunction::Affine {
+            return bounded;
+        }
+        let (i0, i1, j0, j1) = (lo[0] as i64, hi[0] as i64, lo[1] as i64, hi[1] as i64);
+        let on_image = |i: i64, j: i64| {
+            let w = warp_offset(p, [i as f64, j as f64]);
+            g.inside(self.centre[0] + w[0], self.centre[1] + w[1])
+        };
+        (i0..=i1).all(|i| on_image(i, j0) && on_image(i, j1))
+            && (j0..=j1).all(|j| on_image(i0, j) && on_image(i1, j))
     }
 
     /// IC-GN from the initial guess `p0` (entries beyond the shape's parameters are ignored).
