@@ -90,6 +90,10 @@ pub struct ContactResponse {
     pub stored: f64,
     /// D_new − D_committed (N·mm/mm).
     pub dissipated: f64,
+    /// The bond's part of `dissipated`: softening ΔD_b, and at the breaking evaluation the
+    /// stored energy the breakage releases (the rest, friction and detachment, is the
+    /// frictional part).
+    pub bond_dissipated: f64,
     /// Set when the bond broke in this evaluation.
     pub failure: Option<Failure>,
 }
@@ -122,6 +126,19 @@ impl ContactLaw {
         })
     }
 
+    /// The parameters as given to [`ContactLaw::new`]: [K_n, K_s, n_b, s_b, K_np, μ].
+    pub fn parameters(&self) -> [f64; 6] {
+        let envelope = self.bond.envelope();
+        [
+            self.kn,
+            self.ks,
+            envelope.strength(),
+            self.shear_strength,
+            envelope.softening_stiffness(),
+            self.friction,
+        ]
+    }
+
     /// K_n (MPa).
     pub fn kn(&self) -> f64 {
         self.kn
@@ -130,6 +147,12 @@ impl ContactLaw {
     /// K_s (MPa).
     pub fn ks(&self) -> f64 {
         self.ks
+    }
+
+    /// δ_0 = n_b/K_n (mm): the opening where the normal bond reaches its strength; a bond with
+    /// κ > δ_0 is softening.
+    pub fn peak_opening(&self) -> f64 {
+        self.bond.envelope().onset()
     }
 
     /// δ_c = n_b/K_n + n_b/K_np (mm): a bonded pair must stay in the contact list up to it.
@@ -179,6 +202,7 @@ impl ContactLaw {
                 history,
                 stored,
                 dissipated: softening,
+                bond_dissipated: softening,
                 failure: None,
             };
         };
@@ -200,6 +224,7 @@ impl ContactLaw {
         ContactResponse {
             history,
             dissipated: softening + released,
+            bond_dissipated: softening + released,
             failure: Some(mode),
             ..after
         }
@@ -223,6 +248,7 @@ impl ContactLaw {
                 history,
                 stored: 0.0,
                 dissipated: released,
+                bond_dissipated: 0.0,
                 failure: None,
             };
         }
@@ -250,6 +276,7 @@ impl ContactLaw {
             history,
             stored: 0.5 * self.kn * un * un + 0.5 * self.ks * elastic * elastic,
             dissipated: work,
+            bond_dissipated: 0.0,
             failure: None,
         }
     }

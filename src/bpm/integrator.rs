@@ -23,6 +23,15 @@
 //! Prescribed motion is given as velocities (`fixed` components keep theirs): u_s accumulates
 //! from velocities, so a position set directly would not load the shear springs.
 //!
+//! External forces (rigid bodies such as the supports and the loading pin of a beam test,
+//! evaluated by the caller at x_n) are added to ΣF in step 2 before the damping
+//! ([`Integrator::step_with`]); they are damped like the contact forces.
+//!
+//! The work of the damping forces is W_d = Σ α |F_k| sign(v_{k,n−½}) v̄_k Δt per component,
+//! v̄ = (v_{n−½} + v_{n+½})/2: exactly the work the damping force −α|F| sign(v_{n−½}) does
+//! over the step with the mean velocity, so that with the kinetic energy below the ledger
+//! balances.
+//!
 //! # Critical time step
 //!
 //! Δt_crit = min over particles of min(√(m/k_t), √(I/k_r)), k_t = Σ K_n and k_r = Σ K_s r²
@@ -44,6 +53,10 @@ pub const DEFAULT_DAMPING: f64 = 0.7;
 struct ContactForce {
     /// Force on particle i (N/mm); j receives the opposite.
     force: [f64; 2],
+    /// (F_n, F_s) in the contact's frame (N/mm).
+    normal_shear: [f64; 2],
+    /// The part of `dissipated` that is the bond's: softening and the release at breakage.
+    bond_dissipated: f64,
     /// Moments on i and j (N·mm/mm).
     moment: [f64; 2],
     history: ContactHistory,
@@ -57,6 +70,8 @@ struct ContactForce {
 struct ParticleStep {
     kinetic: f64,
     damping: f64,
+    /// |ΣF| (translation, before damping) on the particle (N/mm).
+    unbalanced: f64,
     stable: bool,
 }
 
@@ -69,11 +84,29 @@ pub struct StepReport {
     pub stored: f64,
     /// Σ ΔD of the contacts in this step (softening, friction, releases).
     pub dissipated: f64,
-    /// Work of the local damping forces in this step, Σ α |F_k| |v̄_k| Δt with
+    /// The bonds' part of `dissipated`: softening and the release at breakage.
+    pub bond_dissipated: f64,
+    /// Work of the local damping forces in this step, Σ α |F_k| sign(v_{k,n−½}) v̄_k Δt with
     /// v̄ = (v_{n−½} + v_{n+½})/2.
     pub damping: f64,
     /// Bonds broken in this step, in tension and in shear.
     pub broken: [usize; 2],
+    /// Σ_p |ΣF_p| over the free particles (N/mm): the unbalanced force.
+    pub unbalanced: f64,
+    /// Σ_c |F_c| over the contacts that carry a force (N/mm), and their number.
+    pub contact_force: f64,
+    pub loaded_contacts: usize,
+}
+
+impl StepReport {
+    /// The unbalanced-force ratio: mean |ΣF_p| over the particles / mean |F_c| over the loaded
+    /// contacts (PFC's "mean" ratio); 0 when no contact carries a force.
+    pub fn unbalanced_ratio(&self, particles: usize) -> f64 {
+        if self.loaded_contacts == 0 || particles == 0 || self.contact_force == 0.0 {
+            return 0.0;
+        }
+        (self.unbalanced / particles as f64) / (self.contact_force / self.loaded_contacts as f64)
+    }
 }
 
 /// The leapfrog integrator with its per-step scratch arrays.
@@ -115,6 +148,18 @@ impl Integrator {
         contacts: &mut ContactList,
         law: &ContactLaw,
     ) -> Result<StepReport> {
+        self.step_with(particles, contacts, law, &[])
+    }
+
+    /// One step with external forces: `external` lists (particle, force at x_n in N/mm),
+    /// ascending particle index, at most one entry per particle; added to ΣF before damping.
+    pub fn step_with(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<StepReport> {
         if contacts.needs_rebuild(particles) {
             contacts.rebuild(particles);
         }
@@ -125,16 +170,23 @@ impl Integrator {
             .zip(contacts.history.par_iter())
             .map(|(pair, h)| contact_force(particles, law, *pair, h, dt))
             .collect_into_vec(&mut self.forces);
-        self.move_particles(particles, contacts)?;
+        self.move_particles(particles, contacts, external)?;
         let mut report = StepReport {
             kinetic: self.steps.iter().map(|s| s.kinetic).sum(),
             damping: self.steps.iter().map(|s| s.damping).sum(),
+            unbalanced: self.steps.iter().map(|s| s.unbalanced).sum(),
             ..StepReport::default()
         };
         for (h, f) in contacts.history.iter_mut().zip(&self.forces) {
             *h = f.history;
             report.stored += f.stored;
             report.dissipated += f.dissipated;
+            report.bond_dissipated += f.bond_dissipated;
+            let magnitude = f.force[0].hypot(f.force[1]);
+            if magnitude > 0.0 {
+                report.contact_force += magnitude;
+                report.loaded_contacts += 1;
+            }
             match f.failure {
                 Some(Failure::Tensile) => report.broken[0] += 1,
                 Some(Failure::Shear) => report.broken[1] += 1,
@@ -144,8 +196,26 @@ impl Integrator {
         Ok(report)
     }
 
+    /// (F_n, F_s) of every contact in the last step, in the order of the contact list.
+    pub fn contact_forces(&self) -> impl ExactSizeIterator<Item = [f64; 2]> + '_ {
+        self.forces.iter().map(|f| f.normal_shear)
+    }
+
+    /// The bonds that broke in the last step: (contact index, mode), ascending index.
+    pub fn failures(&self) -> impl Iterator<Item = (usize, Failure)> + '_ {
+        self.forces
+            .iter()
+            .enumerate()
+            .filter_map(|(c, f)| f.failure.map(|m| (c, m)))
+    }
+
     /// Step 2: sum, damp, update velocities and positions; an error if unstable.
-    fn move_particles(&mut self, particles: &mut Particles, contacts: &ContactList) -> Result<()> {
+    fn move_particles(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &ContactList,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<()> {
         let (dt, alpha, forces) = (self.dt, self.damping, &self.forces);
         let Particles {
             x,
@@ -171,10 +241,21 @@ impl Integrator {
                     f[1] += sign * cf.force[1];
                     f[2] += cf.moment[side as usize];
                 }
+                if let Ok(e) = external.binary_search_by_key(&p, |(q, _)| *q) {
+                    f[0] += external[e].1[0];
+                    f[1] += external[e].1[1];
+                }
                 let inv = [1.0 / mass[p], 1.0 / mass[p], 1.0 / inertia[p]];
                 let old = [v[0], v[1], *omega];
                 let mut new = old;
-                let mut step = ParticleStep::default();
+                let mut step = ParticleStep {
+                    unbalanced: if fixed[p][0] || fixed[p][1] {
+                        0.0
+                    } else {
+                        f[0].hypot(f[1])
+                    },
+                    ..ParticleStep::default()
+                };
                 for k in 0..3 {
                     if fixed[p][k] {
                         continue;
@@ -182,7 +263,8 @@ impl Integrator {
                     // F_damped = F − α |F| sign(v).
                     let damped = f[k] - alpha * f[k].abs() * signum0(old[k]);
                     new[k] = old[k] + dt * damped * inv[k];
-                    step.damping += alpha * f[k].abs() * (0.5 * (old[k] + new[k])).abs() * dt;
+                    step.damping +=
+                        alpha * f[k].abs() * signum0(old[k]) * (0.5 * (old[k] + new[k])) * dt;
                 }
                 step.kinetic =
                     0.5 * ((old[0] * new[0] + old[1] * new[1]) / inv[0] + old[2] * new[2] / inv[2]);
@@ -248,6 +330,8 @@ fn contact_force(
             r.normal * n[0] + r.shear * t[0],
             r.normal * n[1] + r.shear * t[1],
         ],
+        normal_shear: [r.normal, r.shear],
+        bond_dissipated: r.bond_dissipated,
         moment: [ri * r.shear, rj * r.shear],
         history: r.history,
         stored: r.stored,
@@ -263,7 +347,21 @@ pub fn critical_time_step(
     contacts: &ContactList,
     law: &ContactLaw,
 ) -> Result<f64> {
+    critical_time_step_with(particles, contacts, law, &[])
+}
+
+/// [`critical_time_step`] with extra translational stiffness on some particles (rigid-body
+/// contacts): (particle, k in MPa) added to k_t.
+pub fn critical_time_step_with(
+    particles: &Particles,
+    contacts: &ContactList,
+    law: &ContactLaw,
+    extra: &[(usize, f64)],
+) -> Result<f64> {
     let mut kt = vec![0.0; particles.len()];
+    for &(p, k) in extra {
+        kt[p] += k;
+    }
     let mut kr = vec![0.0; particles.len()];
     for (pair, h) in contacts.pairs.iter().zip(&contacts.history) {
         if h.bonded || super::neighbours::gap(particles, *pair) < 0.0 {

@@ -17,6 +17,12 @@
 //! * [`genesis`]: a packed cell at a target pressure (radius expansion between flat walls).
 //! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
+//! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact.
+//! * [`gauges`]: CMOD and neutral-axis deflection from particle groups (the FE probes' match).
+//! * [`servo`]: the PI servo that drives the pin so that the CMOD follows its commanded ramp.
+//! * [`beam_test`]: the three-point bending test: bodies, control, the state of each step
+//!   with its energies and quasi-static evidence, breakages, checkpoints.
+//! * [`checkpoint`]: the exact binary encoding of checkpoints.
 //!
 //! ## Glossary of the BPM symbols
 //!
@@ -39,12 +45,27 @@
 //! | μ | `friction` | Coulomb coefficient after bond failure | – |
 //! | α | `damping` | local non-viscous damping coefficient | – |
 //! | Δt | `dt` | time step | s |
+//! | S, H, w | `span`, `height`, `notch_width` | support span, beam height, notch width | mm |
+//! | R_p, R_s | `pin_radius`, `support_radius` | radii of the rigid pin and supports | mm |
+//! | k_b | `body_stiffness` | penalty stiffness of a body–disk contact (K_n by default) | MPa |
+//! | δ | — | overlap of a disk and a body, R + r − \|x − c\| | mm |
+//! | P, R_k | `load`, `reactions` | pin force and support reactions × B | N |
+//! | δ_pin | `pin_displacement` | the pin's travel (down positive) | mm |
+//! | CMOD | `cmod` | ū_x(right mouth group) − ū_x(left mouth group) | mm |
+//! | δ_NA | `deflection` | mid-span neutral-axis deflection relative to the supports' | mm |
+//! | τ, g | `time_constant`, `gain` | CMOD servo time constant and CMOD per pin travel | s, – |
+//! | K, U, W | `kinetic`, `stored`, `external_work` | kinetic, stored energy, external work × B | N·mm |
 
+pub mod beam_test;
+pub mod checkpoint;
 pub mod contact;
+pub mod gauges;
 pub mod genesis;
 pub mod integrator;
 pub mod lattice;
 pub mod neighbours;
 pub mod particles;
 pub mod random;
+pub mod servo;
 pub mod specimen;
+pub mod supports;

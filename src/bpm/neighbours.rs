@@ -24,6 +24,9 @@ pub struct ContactList {
     skin: f64,
     /// Centres when the list was built (mm).
     built_at: Vec<[f64; 2]>,
+    /// How many times the list was built (a change tells a caller that particles moved by up
+    /// to skin/2 since its own last look).
+    builds: u64,
     /// CSR adjacency: the contacts of particle p are `members[start[p]..start[p + 1]]`,
     /// ascending contact index, each with the side (0: p is i, 1: p is j).
     start: Vec<usize>,
@@ -38,10 +41,55 @@ impl ContactList {
             history: Vec::new(),
             skin,
             built_at: Vec::new(),
+            builds: 0,
             start: Vec::new(),
             members: Vec::new(),
         };
         list.rebuild(particles);
+        list
+    }
+
+    /// The list rebuilt with another skin (mm); histories and bonds are kept.
+    pub fn set_skin(&mut self, particles: &Particles, skin: f64) {
+        self.skin = skin;
+        self.rebuild(particles);
+    }
+
+    /// The Verlet skin (mm).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// The centres at the last build (mm).
+    pub fn built_at(&self) -> &[[f64; 2]] {
+        &self.built_at
+    }
+
+    /// A list from its saved parts (a checkpoint): pairs, histories, skin, the centres at its
+    /// last build and the build count, for `n` particles. The adjacency is derived.
+    pub fn from_parts(
+        pairs: Vec<[u32; 2]>,
+        history: Vec<ContactHistory>,
+        skin: f64,
+        built_at: Vec<[f64; 2]>,
+        builds: u64,
+        n: usize,
+    ) -> Self {
+        let mut list = ContactList {
+            pairs,
+            history,
+            skin,
+            built_at,
+            builds,
+            start: Vec::new(),
+            members: Vec::new(),
+        };
+        list.index(n);
         list
     }
 
@@ -81,6 +129,7 @@ impl ContactList {
         self.pairs = pairs;
         self.history = history;
         self.built_at = particles.x.clone();
+        self.builds += 1;
         self.index(particles.len());
     }
 

@@ -1,0 +1,1162 @@
+//! The three-point bending test of a bonded particle beam: rigid supports and a rigid loading
+//! pin acting on the particles, pin-velocity or CMOD servo control, the state of every step
+//! with its quasi-static evidence, breakages, and exact checkpoints.
+//!
+//! # Bodies
+//!
+//! Three rigid cylinders ([`Cylinder`], frictionless penalty contact of stiffness K_n): the
+//! supports of radius R_s centred at x = ±S/2 below the beam, the pin of radius R_p at x = 0
+//! above it, each placed so that it just touches the relaxed beam (no initial overlap). The
+//! supports are fixed; the pin moves vertically with the control's velocity. As the FE beam's
+//! pin–roller pair (u_x = 0 at the left support), the disk that touches the left support
+//! holds its horizontal velocity at zero: frictionless bodies alone would leave the beam's
+//! horizontal translation free, and the pin's first contact with a single disk, never
+//! exactly above its centre, pushes sideways. Load and
+//! reactions are the bodies' contact forces: P = −B Σ_p F_{p,y}(pin),
+//! R_k = B Σ_p F_{p,y}(support k) (N). No particle is clamped: the beam may rotate on the
+//! supports, the crack may open at the bottom face, as on the rollers of the experiment.
+//!
+//! A disk that a body touches does not rotate (its ω is held at 0 while the contact lasts):
+//! the surface disks of a fill often have only two bonds, and a disk–disk contact does not
+//! resist rolling, so a lone surface disk under the pin or on a support would roll out of
+//! the contact (measured: a bottom disk on a support turned 0.04 rad and slid 6 µm away
+//! while the beam sank). Rough steel bodies on rock hold the grains they touch; the held
+//! rotation does not restrain the beam (the contact stays frictionless), and the rotational
+//! energy of a disk caught spinning, ½ I ω², is counted in `dissipated_friction`.
+//!
+//! # Start
+//!
+//! The filled specimen is not in equilibrium at its cut faces (the tiling's mirror neighbours
+//! are gone); it is first relaxed with no body present (local damping α) until the
+//! unbalanced-force ratio is ≤ `relax_tolerance`. Those positions are the reference x_ref of
+//! every displacement.
+//!
+//! # Control
+//!
+//! * Pin velocity: the pin moves down at v = `rate` (mm/s).
+//! * CMOD: the commanded CMOD grows at `rate` (mm/s); a PI servo ([`CmodServo`]) sets the pin
+//!   velocity. For the first τ (the servo's time constant) the pin moves at a fixed speed
+//!   rate/g₀ (g₀ = ½, a three-point beam's typical CMOD per pin travel), then the servo
+//!   takes over with the measured g = CMOD/δ_pin of that phase, the target starting at the
+//!   CMOD reached.
+//! * While no bond has started to soften the rate is multiplied by `elastic_rate_factor`
+//!   (≥ 1): the elastic range needs no slow loading. From the first softening step on, the
+//!   nominal rate applies.
+//! * Density scaling: the masses are multiplied by `mass_scale` (≥ 1), which lengthens the
+//!   critical time step by √mass_scale. For a quasi-static test only the ratio of the loading
+//!   rate to the wave speed matters; it is recorded in the spec.
+//!
+//! # State of a step (all per the whole thickness B: forces in N, energies in N·mm)
+//!
+//! The state is that of the last force evaluation, at x_n and pin centre c_n (the particles
+//! then hold x_{n+1}). With the per-unit-thickness sums of the integrator:
+//! * `load` P = −B Σ F_y(pin), `reactions` R_k = B Σ F_y(support k);
+//! * `pin_displacement` δ_pin = c_y(0) − c_y(n) (down positive), `cmod`, `deflection` (the
+//!   gauges, [`Gauges`]);
+//! * `kinetic` K = B (½ Σ m v_{n−½}·v_{n+½} + ½ Σ I ω_{n−½} ω_{n+½});
+//! * `stored` U = B (Σ_contacts W_e(x_n) + Σ_bodies ½ k δ²) − U_0: the energy the loading
+//!   stored, U_0 = B Σ_contacts W_e of the relaxed specimen (the prestress locked in at
+//!   genesis, [`BeamTest::locked_in_energy`]);
+//! * `dissipated_softening` = B Σ_steps Σ_contacts (ΔD_b + release at breakage),
+//!   `dissipated_friction` = B Σ (ΔD − that) (Coulomb sliding and detachment releases);
+//! * `damping_work` = B Σ_steps Σ α |F_k| sign(v_{n−½,k}) v̄_k Δt;
+//! * `external_work` W = B Σ_steps [U_pin(x_n, c_n) − U_pin(x_n, c_{n−1})]: the work of the
+//!   pin's prescribed motion (the supports do not move);
+//! * balance: W = K + U + D_softening + D_friction + W_damping up to the leapfrog's error
+//!   (all counted from the start of loading);
+//! * `bonds_broken` [tensile, shear] so far, `bonds_softening` (bonded, κ > δ_0, counted at
+//!   the end of an `advance`),
+//!   `unbalanced_force_ratio` (mean |ΣF_p| / mean |F_c|, [`StepReport::unbalanced_ratio`]).
+
+use super::checkpoint::{Decoder, Encoder};
+use super::contact::{ContactHistory, ContactLaw, Failure};
+use super::gauges::{GaugeGeometry, Gauges};
+use super::integrator::{critical_time_step_with, Integrator, StepReport};
+use super::neighbours::{gap, ContactList};
+use super::particles::Particles;
+use super::servo::CmodServo;
+use super::specimen::Specimen;
+use super::supports::{touching_height, Cylinder};
+use crate::error::{Error, Result};
+use std::io::{Read, Write};
+
+/// How the test is driven.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BpmControl {
+    /// The pin moves down at `rate` (mm/s).
+    PinVelocity,
+    /// The CMOD grows at `rate` (mm/s) (servo).
+    Cmod,
+}
+
+/// The loading of a beam test.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadingSpec {
+    /// Support span S (mm), the supports at x = ±S/2.
+    pub span: f64,
+    /// Beam height H, notch width w and depth a (mm), for the gauges.
+    pub height: f64,
+    pub notch_width: f64,
+    pub notch_depth: f64,
+    /// Radii of the pin and of the supports (mm).
+    pub pin_radius: f64,
+    pub support_radius: f64,
+    /// Penalty stiffness of the bodies (MPa); `None`: the law's K_n.
+    pub body_stiffness: Option<f64>,
+    pub control: BpmControl,
+    /// mm/s of pin travel or of CMOD.
+    pub rate: f64,
+    /// Factor on `rate` until the first bond softens (≥ 1).
+    pub elastic_rate_factor: f64,
+    /// Δt = factor × Δt_crit (0 < factor ≤ 1).
+    pub time_step_factor: f64,
+    /// Local damping α.
+    pub damping: f64,
+    /// Density scaling factor on the masses (≥ 1).
+    pub mass_scale: f64,
+    /// Verlet skin of the contact list and margin of the bodies' candidates (mm).
+    pub skin: f64,
+    /// The servo's time constant τ in units of the span's wave transit time S/c,
+    /// c = 2 r̄ √(K_n/m̄) (a chain of mean disks).
+    pub servo_transits: f64,
+    /// Relaxation before loading: the unbalanced-force ratio to reach, and the most steps.
+    pub relax_tolerance: f64,
+    pub relax_steps: usize,
+}
+
+/// One bond breakage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Breakage {
+    /// The step (count of steps done when it broke, from 1).
+    pub step: u64,
+    /// The contact's index in the contact list of that step.
+    pub contact: usize,
+    /// The particles [i, j].
+    pub particles: [usize; 2],
+    /// The contact point x_i + (r_i + u_n/2) n (mm).
+    pub position: [f64; 2],
+    pub mode: Failure,
+}
+
+/// The state after a step (see the module documentation for each field's definition).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BeamState {
+    pub step: u64,
+    /// t_n (s).
+    pub time: f64,
+    /// δ_pin (mm, down positive).
+    pub pin_displacement: f64,
+    /// v_pin over the next step (mm/s, down positive).
+    pub pin_velocity: f64,
+    /// P (N).
+    pub load: f64,
+    /// R_left, R_right (N).
+    pub reactions: [f64; 2],
+    /// CMOD (mm).
+    pub cmod: f64,
+    /// δ_NA (mm).
+    pub deflection: f64,
+    /// Energies (N·mm).
+    pub kinetic: f64,
+    pub stored: f64,
+    pub dissipated_softening: f64,
+    pub dissipated_friction: f64,
+    pub damping_work: f64,
+    pub external_work: f64,
+    /// Broken bonds so far [tensile, shear].
+    pub bonds_broken: [usize; 2],
+    /// Bonds with κ > δ_0.
+    pub bonds_softening: usize,
+    pub unbalanced_force_ratio: f64,
+}
+
+impl BeamState {
+    /// |P − ΣR| / |P| (∞ without load).
+    pub fn force_imbalance(&self) -> f64 {
+        let sum = self.reactions[0] + self.reactions[1];
+        (self.load - sum).abs() / self.load.abs()
+    }
+
+    /// K / U.
+    pub fn kinetic_ratio(&self) -> f64 {
+        self.kinetic / self.stored
+    }
+
+    /// W − (K + U + D + W_d) (N·mm).
+    pub fn energy_error(&self) -> f64 {
+        self.external_work
+            - (self.kinetic
+                + self.stored
+                + self.dissipated_softening
+                + self.dissipated_friction
+                + self.damping_work)
+    }
+}
+
+/// What a quasi-static state must satisfy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuasiStaticLimits {
+    /// Largest |P − ΣR| / P (0.01: the issue's 1 %).
+    pub force_imbalance: f64,
+    /// Largest K / U.
+    pub kinetic_ratio: f64,
+}
+
+impl Default for QuasiStaticLimits {
+    fn default() -> Self {
+        QuasiStaticLimits {
+            force_imbalance: 0.01,
+            kinetic_ratio: 0.01,
+        }
+    }
+}
+
+/// Ok when the state is quasi-static; else an [`Error::Numerical`] that says why (to be
+/// checked on the states near the peak: at a small load the imbalance has no meaning).
+pub fn check_quasi_static(state: &BeamState, limits: &QuasiStaticLimits) -> Result<()> {
+    let imbalance = state.force_imbalance();
+    let ratio = state.kinetic_ratio();
+    if imbalance <= limits.force_imbalance && ratio <= limits.kinetic_ratio {
+        return Ok(());
+    }
+    Err(Error::Numerical(format!(
+        "bpm beam test: not quasi-static at step {} (load {:.4} N): the pin force and the \
+         support reactions {:.4} + {:.4} N differ by {:.2} % (limit {:.2} %), kinetic/stored \
+         energy {:.3e} (limit {:.1e}); load more slowly (a lower rate, a smaller \
+         elastic_rate_factor or mass_scale)",
+        state.step,
+        state.load,
+        state.reactions[0],
+        state.reactions[1],
+        100.0 * imbalance,
+        100.0 * limits.force_imbalance,
+        ratio,
+        limits.kinetic_ratio
+    )))
+}
+
+/// The running sums of the test (per unit thickness).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Ledger {
+    softening: f64,
+    friction: f64,
+    damping: f64,
+    external: f64,
+    broken: [usize; 2],
+}
+
+/// The control's state.
+#[derive(Clone, Debug, PartialEq)]
+struct Control {
+    /// v_pin (mm/s, down positive) for the next step.
+    pin_velocity: f64,
+    /// Commanded CMOD (mm), under CMOD control.
+    target: f64,
+    /// The servo, once it has taken over.
+    servo: Option<CmodServo>,
+    /// Whether some bond has started to soften.
+    softening_started: bool,
+}
+
+/// A three-point bending test of a particle beam.
+#[derive(Clone, Debug)]
+pub struct BeamTest {
+    particles: Particles,
+    contacts: ContactList,
+    law: ContactLaw,
+    spec: LoadingSpec,
+    integrator: Integrator,
+    /// Left support, right support, pin.
+    bodies: [Cylinder; 3],
+    pin_start: [f64; 2],
+    /// The pin's centre at the previous force evaluation (external work).
+    pin_previous: [f64; 2],
+    gauges: Gauges,
+    reference: Vec<[f64; 2]>,
+    /// τ (s).
+    servo_time: f64,
+    control: Control,
+    ledger: Ledger,
+    time: f64,
+    steps: u64,
+    /// The steps of the relaxation before loading.
+    relax_steps: u64,
+    /// U_0 per unit thickness (N·mm/mm).
+    locked_in: f64,
+    /// The disks whose rotation is held because a body touches them (ascending).
+    locked: Vec<usize>,
+    last: BeamState,
+    forces: Vec<[f64; 2]>,
+    breakages: Vec<Breakage>,
+}
+
+/// CMOD per pin travel assumed for the servo's first phase.
+const INITIAL_GAIN: f64 = 0.5;
+/// Steps between two checks of the relaxation.
+const RELAX_CHUNK: usize = 100;
+
+impl LoadingSpec {
+    fn check(&self) -> Result<()> {
+        let bad = |msg: String| Err(Error::input(format!("bpm loading: {msg}")));
+        for (name, v) in [
+            ("span", self.span),
+            ("height", self.height),
+            ("pin_radius", self.pin_radius),
+            ("support_radius", self.support_radius),
+            ("rate", self.rate),
+            ("skin", self.skin),
+            ("servo_transits", self.servo_transits),
+            ("relax_tolerance", self.relax_tolerance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("{name} must be > 0, got {v}"));
+            }
+        }
+        for (name, v) in [
+            ("notch_width", self.notch_width),
+            ("notch_depth", self.notch_depth),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(format!("{name} must be ≥ 0, got {v}"));
+            }
+        }
+        if let Some(k) = self.body_stiffness {
+            if !(k.is_finite() && k > 0.0) {
+                return bad(format!("body_stiffness must be > 0, got {k}"));
+            }
+        }
+        if !(self.time_step_factor > 0.0 && self.time_step_factor <= 1.0) {
+            return bad(format!(
+                "time_step_factor must be in (0, 1], got {}",
+                self.time_step_factor
+            ));
+        }
+        for (name, v) in [
+            ("elastic_rate_factor", self.elastic_rate_factor),
+            ("mass_scale", self.mass_scale),
+        ] {
+            if !(v.is_finite() && v >= 1.0) {
+                return bad(format!("{name} must be ≥ 1, got {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl BeamTest {
+    /// Relax the specimen, place the bodies touching it, set up the control.
+    pub fn new(specimen: Specimen, law: ContactLaw, spec: LoadingSpec) -> Result<Self> {
+        spec.check()?;
+        let Specimen {
+            mut particles,
+            mut contacts,
+            ..
+        } = specimen;
+        if particles.is_empty() {
+            return Err(Error::input("bpm beam test: the specimen has no particle"));
+        }
+        particles
+            .mass
+            .iter_mut()
+            .for_each(|m| *m *= spec.mass_scale);
+        particles
+            .inertia
+            .iter_mut()
+            .for_each(|i| *i *= spec.mass_scale);
+        contacts.set_skin(&particles, spec.skin);
+        let kb = spec.body_stiffness.unwrap_or(law.kn());
+        // Δt with one body contact on every particle near the bodies' places (the surface).
+        let h = spec.height;
+        let reach = 2.0 * particles.max_radius();
+        let extra: Vec<(usize, f64)> = (0..particles.len())
+            .filter(|&p| {
+                let y = particles.x[p][1];
+                y < reach || y > h - reach
+            })
+            .map(|p| (p, kb))
+            .collect();
+        let dt =
+            spec.time_step_factor * critical_time_step_with(&particles, &contacts, &law, &extra)?;
+        let mut integrator = Integrator::new(dt, spec.damping)?;
+        let relax_steps = relax(&mut particles, &mut contacts, &law, &mut integrator, &spec)?;
+        particles.v.iter_mut().for_each(|v| *v = [0.0; 2]);
+        particles.omega.iter_mut().for_each(|w| *w = 0.0);
+
+        let s2 = 0.5 * spec.span;
+        let place = |x: f64, r: f64, above: bool| {
+            touching_height(&particles, x, r, above).ok_or_else(|| {
+                Error::input(format!(
+                    "bpm beam test: no particle under the body at x = {x} mm (span {} mm)",
+                    spec.span
+                ))
+            })
+        };
+        let (rs, rp) = (spec.support_radius, spec.pin_radius);
+        let mut bodies = [
+            Cylinder::new([-s2, place(-s2, rs, false)?], rs, kb),
+            Cylinder::new([s2, place(s2, rs, false)?], rs, kb),
+            Cylinder::new([0.0, place(0.0, rp, true)?], rp, kb),
+        ];
+        bodies
+            .iter_mut()
+            .for_each(|b| b.update_candidates(&particles, &contacts));
+        // The pin support: the disk the left support touches holds u_x (FE: u_x = 0 there).
+        let anchor = nearest_to_body(&particles, &bodies[0])
+            .ok_or_else(|| Error::input("bpm beam test: no particle touches the left support"))?;
+        particles.fixed[anchor][0] = true;
+        let gauges = Gauges::new(
+            &particles,
+            GaugeGeometry {
+                notch_width: spec.notch_width,
+                notch_depth: spec.notch_depth,
+                span: spec.span,
+                height: spec.height,
+            },
+        )?;
+        let locked_in = stored_energy(&particles, &contacts, &law);
+        let servo_time = spec.servo_transits * spec.span / wave_speed(&particles, &law);
+        let pin_start = bodies[2].centre;
+        let mut test = BeamTest {
+            reference: particles.x.clone(),
+            particles,
+            contacts,
+            law,
+            integrator,
+            bodies,
+            pin_start,
+            pin_previous: pin_start,
+            gauges,
+            servo_time,
+            control: Control {
+                pin_velocity: 0.0,
+                target: 0.0,
+                servo: None,
+                softening_started: false,
+            },
+            ledger: Ledger::default(),
+            time: 0.0,
+            steps: 0,
+            relax_steps,
+            locked_in,
+            locked: Vec::new(),
+            last: BeamState::default(),
+            forces: Vec::new(),
+            breakages: Vec::new(),
+            spec,
+        };
+        test.control.pin_velocity = test.open_loop_speed();
+        Ok(test)
+    }
+
+    /// The rate in force now (the elastic factor until the first softening).
+    fn rate(&self) -> f64 {
+        if self.control.softening_started {
+            self.spec.rate
+        } else {
+            self.spec.rate * self.spec.elastic_rate_factor
+        }
+    }
+
+    /// The pin speed without feedback: the rate, or under CMOD control rate/g₀.
+    fn open_loop_speed(&self) -> f64 {
+        match self.spec.control {
+            BpmControl::PinVelocity => self.rate(),
+            BpmControl::Cmod => self.rate() / INITIAL_GAIN,
+        }
+    }
+
+    /// Advance by `steps` steps; the state after the last one.
+    pub fn advance(&mut self, steps: usize) -> Result<BeamState> {
+        let b = self.particles.thickness;
+        let mut state = self.last;
+        for _ in 0..steps {
+            // Bodies at (x_n, c_n).
+            for body in &mut self.bodies {
+                body.update_candidates(&self.particles, &self.contacts);
+            }
+            let actions: Vec<_> = self
+                .bodies
+                .iter()
+                .map(|c| c.action(&self.particles))
+                .collect();
+            let pin = &self.bodies[2];
+            self.ledger.external +=
+                actions[2].energy - pin.energy_at(&self.particles, self.pin_previous);
+            let mut external: Vec<(usize, [f64; 2])> = actions
+                .iter()
+                .flat_map(|a| a.forces.iter().copied())
+                .collect();
+            external.sort_by_key(|(p, _)| *p);
+            external.dedup_by(|next, kept| {
+                if next.0 == kept.0 {
+                    kept.1[0] += next.1[0];
+                    kept.1[1] += next.1[1];
+                    true
+                } else {
+                    false
+                }
+            });
+            self.lock_rotations(&external);
+            let cmod = self.gauges.cmod(&self.particles, &self.reference);
+            let deflection = self.gauges.deflection(&self.particles, &self.reference);
+            let body_energy: f64 = actions.iter().map(|a| a.energy).sum();
+
+            let report = self.integrator.step_with(
+                &mut self.particles,
+                &mut self.contacts,
+                &self.law,
+                &external,
+            )?;
+            self.steps += 1;
+            for (c, mode) in self.integrator.failures() {
+                let [i, j] = self.contacts.pairs[c];
+                self.breakages.push(Breakage {
+                    step: self.steps,
+                    contact: c,
+                    particles: [i as usize, j as usize],
+                    position: contact_point(&self.particles, [i, j]),
+                    mode,
+                });
+            }
+            self.ledger.softening += report.bond_dissipated;
+            self.ledger.friction += report.dissipated - report.bond_dissipated;
+            self.ledger.damping += report.damping;
+            self.ledger.broken[0] += report.broken[0];
+            self.ledger.broken[1] += report.broken[1];
+            if report.bond_dissipated > 0.0 {
+                self.control.softening_started = true;
+            }
+
+            let pin_c = self.bodies[2].centre;
+            state = BeamState {
+                step: self.steps,
+                time: self.time,
+                pin_displacement: self.pin_start[1] - pin_c[1],
+                pin_velocity: 0.0,
+                load: b * actions[2].on_body[1],
+                reactions: [-b * actions[0].on_body[1], -b * actions[1].on_body[1]],
+                cmod,
+                deflection,
+                kinetic: b * report.kinetic,
+                stored: b * (report.stored + body_energy - self.locked_in),
+                dissipated_softening: b * self.ledger.softening,
+                dissipated_friction: b * self.ledger.friction,
+                damping_work: b * self.ledger.damping,
+                external_work: b * self.ledger.external,
+                bonds_broken: self.ledger.broken,
+                bonds_softening: 0,
+                unbalanced_force_ratio: report.unbalanced_ratio(self.particles.len()),
+            };
+            // The pin's move c_n → c_{n+1}.
+            let v = self.pin_speed(cmod, state.pin_displacement);
+            state.pin_velocity = v;
+            self.pin_previous = pin_c;
+            self.bodies[2].centre[1] -= v * self.integrator.dt;
+            self.time += self.integrator.dt;
+        }
+        if steps > 0 {
+            let onset = self.law.peak_opening();
+            state.bonds_softening = self
+                .contacts
+                .history
+                .iter()
+                .filter(|h| h.bonded && h.kappa > onset)
+                .count();
+            self.forces.clear();
+            self.forces.extend(self.integrator.contact_forces());
+            self.last = state;
+        }
+        Ok(state)
+    }
+
+    /// Hold the rotation of the disks the bodies touch (`external`, ascending), release the
+    /// others; the rotational energy ½ I ω² of a disk caught spinning is counted as friction.
+    fn lock_rotations(&mut self, external: &[(usize, [f64; 2])]) {
+        let p = &mut self.particles;
+        for &q in &self.locked {
+            if external.binary_search_by_key(&q, |(k, _)| *k).is_err() {
+                p.fixed[q][2] = false;
+            }
+        }
+        self.locked.clear();
+        for &(q, _) in external {
+            if !p.fixed[q][2] {
+                self.ledger.friction += 0.5 * p.inertia[q] * p.omega[q] * p.omega[q];
+                p.omega[q] = 0.0;
+                p.fixed[q][2] = true;
+            }
+            self.locked.push(q);
+        }
+    }
+
+    /// The pin velocity for the next step from the control (CMOD c and pin travel δ at x_n).
+    fn pin_speed(&mut self, cmod: f64, travel: f64) -> f64 {
+        let dt = self.integrator.dt;
+        let rate = self.rate();
+        if self.spec.control == BpmControl::PinVelocity {
+            return rate;
+        }
+        if self.control.servo.is_none() {
+            if self.time + dt < self.servo_time {
+                return self.open_loop_speed();
+            }
+            // The servo takes over with g = c/δ_pin measured over the first phase.
+            let gain = if travel > 0.0 && cmod > 0.0 {
+                cmod / travel
+            } else {
+                INITIAL_GAIN
+            };
+            let max_speed = 20.0 * self.spec.rate * self.spec.elastic_rate_factor / gain;
+            self.control.servo = Some(CmodServo::new(self.servo_time, gain, max_speed));
+            self.control.target = cmod;
+        }
+        self.control.target += rate * dt;
+        let error = self.control.target - cmod;
+        let servo = self.control.servo.as_mut().expect("set above");
+        servo.pin_velocity(error, dt)
+    }
+
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    pub fn contacts(&self) -> &ContactList {
+        &self.contacts
+    }
+
+    pub fn law(&self) -> &ContactLaw {
+        &self.law
+    }
+
+    pub fn spec(&self) -> &LoadingSpec {
+        &self.spec
+    }
+
+    /// The supports (left, right) and the pin.
+    pub fn bodies(&self) -> &[Cylinder; 3] {
+        &self.bodies
+    }
+
+    /// Δt (s).
+    pub fn time_step(&self) -> f64 {
+        self.integrator.dt
+    }
+
+    /// The servo's time constant τ (s).
+    pub fn servo_time(&self) -> f64 {
+        self.servo_time
+    }
+
+    /// Steps of the relaxation before loading.
+    pub fn relax_steps(&self) -> u64 {
+        self.relax_steps
+    }
+
+    /// U_0 (N·mm for the thickness B): the stored energy of the relaxed specimen.
+    pub fn locked_in_energy(&self) -> f64 {
+        self.particles.thickness * self.locked_in
+    }
+
+    /// The state after the last step (default before the first).
+    pub fn state(&self) -> &BeamState {
+        &self.last
+    }
+
+    /// The gauges' particle groups.
+    pub fn gauges(&self) -> &Gauges {
+        &self.gauges
+    }
+
+    /// (F_n, F_s) per contact of the last step (N/mm per unit thickness), in the order of
+    /// [`BeamTest::contacts`].
+    pub fn contact_forces(&self) -> &[[f64; 2]] {
+        &self.forces
+    }
+
+    /// The breakages since the last call.
+    pub fn take_breakages(&mut self) -> Vec<Breakage> {
+        std::mem::take(&mut self.breakages)
+    }
+
+    /// x_ref: the relaxed centres at the start of loading (mm).
+    pub fn reference_positions(&self) -> &[[f64; 2]] {
+        &self.reference
+    }
+}
+
+/// The version tag of the checkpoint encoding.
+const CHECKPOINT_TAG: &str = "fpz-bpm-beam-test-1";
+/// Largest sequence length a checkpoint may declare.
+const LIMIT: usize = 1 << 32;
+
+impl BeamTest {
+    /// Write the whole state (bit patterns): [`BeamTest::read_checkpoint`] resumes exactly.
+    pub fn write_checkpoint(&self, w: &mut impl Write) -> Result<()> {
+        let mut e = Encoder::new(w);
+        e.tag(CHECKPOINT_TAG)?;
+        e.tag("spec")?;
+        let s = &self.spec;
+        for v in [
+            s.span,
+            s.height,
+            s.notch_width,
+            s.pin_radius,
+            s.support_radius,
+            s.rate,
+            s.elastic_rate_factor,
+            s.time_step_factor,
+            s.damping,
+            s.mass_scale,
+            s.skin,
+            s.servo_transits,
+            s.relax_tolerance,
+            s.notch_depth,
+        ] {
+            e.f64(v)?;
+        }
+        e.bool(s.body_stiffness.is_some())?;
+        e.f64(s.body_stiffness.unwrap_or(0.0))?;
+        e.u64(match s.control {
+            BpmControl::PinVelocity => 0,
+            BpmControl::Cmod => 1,
+        })?;
+        e.u64(s.relax_steps as u64)?;
+        e.tag("law")?;
+        e.f64s(&self.law.parameters())?;
+        e.tag("particles")?;
+        let p = &self.particles;
+        e.points(&p.x)?;
+        e.points(&p.v)?;
+        e.f64s(&p.theta)?;
+        e.f64s(&p.omega)?;
+        e.f64s(&p.radius)?;
+        e.f64s(&p.mass)?;
+        e.f64s(&p.inertia)?;
+        for f in &p.fixed {
+            f.iter().try_for_each(|b| e.bool(*b))?;
+        }
+        e.f64(p.thickness)?;
+        e.tag("contacts")?;
+        let c = &self.contacts;
+        e.u64(c.pairs.len() as u64)?;
+        for ([i, j], h) in c.pairs.iter().zip(&c.history) {
+            e.u64(*i as u64)?;
+            e.u64(*j as u64)?;
+            e.bool(h.bonded)?;
+            for v in [h.kappa, h.shear, h.slip, h.dissipated] {
+                e.f64(v)?;
+            }
+        }
+        e.f64(c.skin())?;
+        e.points(c.built_at())?;
+        e.u64(c.builds())?;
+        e.tag("bodies")?;
+        for b in &self.bodies {
+            let (centre, radius, stiffness, candidates, at, builds) = b.parts();
+            e.points(&[centre, at])?;
+            e.f64(radius)?;
+            e.f64(stiffness)?;
+            e.indices(candidates)?;
+            e.u64(builds)?;
+        }
+        e.points(&[self.pin_start, self.pin_previous])?;
+        e.tag("gauges")?;
+        for g in self.gauges.mouths.iter().chain(&self.gauges.neutral_axis) {
+            e.indices(g)?;
+        }
+        e.points(&self.reference)?;
+        e.tag("control")?;
+        e.f64(self.integrator.dt)?;
+        e.f64(self.integrator.damping)?;
+        e.f64(self.servo_time)?;
+        e.f64(self.control.pin_velocity)?;
+        e.f64(self.control.target)?;
+        e.bool(self.control.softening_started)?;
+        e.bool(self.control.servo.is_some())?;
+        let servo = self
+            .control
+            .servo
+            .clone()
+            .unwrap_or(CmodServo::new(0.0, 0.0, 0.0));
+        for v in [
+            servo.time_constant,
+            servo.gain,
+            servo.max_speed,
+            servo.integral,
+        ] {
+            e.f64(v)?;
+        }
+        e.tag("ledger")?;
+        let l = &self.ledger;
+        for v in [l.softening, l.friction, l.damping, l.external, self.time] {
+            e.f64(v)?;
+        }
+        for v in [l.broken[0], l.broken[1]] {
+            e.u64(v as u64)?;
+        }
+        e.u64(self.steps)?;
+        e.u64(self.relax_steps)?;
+        e.f64(self.locked_in)?;
+        e.indices(&self.locked)?;
+        e.tag("state")?;
+        write_state(&mut e, &self.last)?;
+        e.points(&self.forces)?;
+        e.u64(self.breakages.len() as u64)?;
+        for b in &self.breakages {
+            e.u64(b.step)?;
+            e.u64(b.contact as u64)?;
+            e.u64(b.particles[0] as u64)?;
+            e.u64(b.particles[1] as u64)?;
+            e.points(&[b.position])?;
+            e.bool(b.mode == Failure::Shear)?;
+        }
+        e.tag("end")
+    }
+
+    /// Read a checkpoint written by [`BeamTest::write_checkpoint`].
+    pub fn read_checkpoint(r: &mut impl Read) -> Result<Self> {
+        let mut d = Decoder::new(r);
+        d.tag(CHECKPOINT_TAG)?;
+        d.tag("spec")?;
+        let mut f = [0.0; 14];
+        for v in &mut f {
+            *v = d.f64()?;
+        }
+        let has_stiffness = d.bool()?;
+        let stiffness = d.f64()?;
+        let control = match d.u64()? {
+            0 => BpmControl::PinVelocity,
+            1 => BpmControl::Cmod,
+            v => return Err(d.error(&format!("control {v}"))),
+        };
+        let spec = LoadingSpec {
+            span: f[0],
+            height: f[1],
+            notch_width: f[2],
+            notch_depth: f[13],
+            pin_radius: f[3],
+            support_radius: f[4],
+            body_stiffness: has_stiffness.then_some(stiffness),
+            control,
+            rate: f[5],
+            elastic_rate_factor: f[6],
+            time_step_factor: f[7],
+            damping: f[8],
+            mass_scale: f[9],
+            skin: f[10],
+            servo_transits: f[11],
+            relax_tolerance: f[12],
+            relax_steps: d.u64()? as usize,
+        };
+        spec.check()?;
+        d.tag("law")?;
+        let q = d.f64s(6)?;
+        if q.len() != 6 {
+            return Err(d.error("the law needs 6 parameters"));
+        }
+        let law = ContactLaw::new(q[0], q[1], q[2], q[3], q[4], q[5]).map_err(|m| d.error(&m))?;
+        d.tag("particles")?;
+        let x = d.points(LIMIT)?;
+        let n = x.len();
+        let v = d.points(LIMIT)?;
+        let theta = d.f64s(LIMIT)?;
+        let omega = d.f64s(LIMIT)?;
+        let radius = d.f64s(LIMIT)?;
+        let mass = d.f64s(LIMIT)?;
+        let inertia = d.f64s(LIMIT)?;
+        if [
+            v.len(),
+            theta.len(),
+            omega.len(),
+            radius.len(),
+            mass.len(),
+            inertia.len(),
+        ]
+        .iter()
+        .any(|&k| k != n)
+        {
+            return Err(d.error("the particle arrays differ in length"));
+        }
+        let mut fixed = Vec::with_capacity(n);
+        for _ in 0..n {
+            fixed.push([d.bool()?, d.bool()?, d.bool()?]);
+        }
+        let thickness = d.f64()?;
+        let particles = Particles {
+            x,
+            v,
+            theta,
+            omega,
+            radius,
+            mass,
+            inertia,
+            fixed,
+            thickness,
+        };
+        d.tag("contacts")?;
+        let m = d.len(LIMIT)?;
+        let mut pairs = Vec::with_capacity(m);
+        let mut history = Vec::with_capacity(m);
+        for _ in 0..m {
+            let (i, j) = (d.u64()?, d.u64()?);
+            if i >= j || j >= n as u64 {
+                return Err(d.error(&format!("the pair ({i}, {j}) for {n} particles")));
+            }
+            pairs.push([i as u32, j as u32]);
+            history.push(ContactHistory {
+                bonded: d.bool()?,
+                kappa: d.f64()?,
+                shear: d.f64()?,
+                slip: d.f64()?,
+                dissipated: d.f64()?,
+            });
+        }
+        let skin = d.f64()?;
+        let built_at = d.points(LIMIT)?;
+        if built_at.len() != n {
+            return Err(d.error("the contact list was built for another particle count"));
+        }
+        let builds = d.u64()?;
+        let contacts = ContactList::from_parts(pairs, history, skin, built_at, builds, n);
+        d.tag("bodies")?;
+        let mut bodies = Vec::with_capacity(3);
+        for _ in 0..3 {
+            let c = d.points(2)?;
+            if c.len() != 2 {
+                return Err(d.error("a body needs its centre and collection centre"));
+            }
+            let (radius, stiffness) = (d.f64()?, d.f64()?);
+            let candidates = d.indices(n, n)?;
+            let builds = d.u64()?;
+            bodies.push(Cylinder::from_parts(
+                c[0], radius, stiffness, candidates, c[1], builds,
+            ));
+        }
+        let pins = d.points(2)?;
+        if pins.len() != 2 {
+            return Err(d.error("the pin's start and previous centres are missing"));
+        }
+        d.tag("gauges")?;
+        let mut groups = Vec::with_capacity(5);
+        for _ in 0..5 {
+            groups.push(d.indices(n, n)?);
+        }
+        let gauges = Gauges {
+            neutral_axis: [groups[2].clone(), groups[3].clone(), groups[4].clone()],
+            mouths: [groups[0].clone(), groups[1].clone()],
+        };
+        let reference = d.points(LIMIT)?;
+        if reference.len() != n {
+            return Err(d.error("the reference positions differ in count from the particles"));
+        }
+        d.tag("control")?;
+        let integrator = Integrator::new(d.f64()?, d.f64()?)?;
+        let servo_time = d.f64()?;
+        let pin_velocity = d.f64()?;
+        let target = d.f64()?;
+        let softening_started = d.bool()?;
+        let has_servo = d.bool()?;
+        let mut servo = CmodServo::new(d.f64()?, d.f64()?, d.f64()?);
+        servo.integral = d.f64()?;
+        let control = Control {
+            pin_velocity,
+            target,
+            servo: has_servo.then_some(servo),
+            softening_started,
+        };
+        d.tag("ledger")?;
+        let (softening, friction, damping, external, time) =
+            (d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?);
+        let ledger = Ledger {
+            softening,
+            friction,
+            damping,
+            external,
+            broken: [d.u64()? as usize, d.u64()? as usize],
+        };
+        let steps = d.u64()?;
+        let relax_steps = d.u64()?;
+        let locked_in = d.f64()?;
+        let locked = d.indices(n, n)?;
+        d.tag("state")?;
+        let last = read_state(&mut d)?;
+        let forces = d.points(LIMIT)?;
+        let count = d.len(LIMIT)?;
+        let mut breakages = Vec::with_capacity(count);
+        for _ in 0..count {
+            let (step, contact, i, j) = (d.u64()?, d.u64()?, d.u64()?, d.u64()?);
+            let position = d.points(1)?;
+            if position.len() != 1 || i >= n as u64 || j >= n as u64 {
+                return Err(d.error("a breakage record is malformed"));
+            }
+            breakages.push(Breakage {
+                step,
+                contact: contact as usize,
+                particles: [i as usize, j as usize],
+                position: position[0],
+                mode: if d.bool()? {
+                    Failure::Shear
+                } else {
+                    Failure::Tensile
+                },
+            });
+        }
+        d.tag("end")?;
+        let bodies: [Cylinder; 3] = bodies.try_into().expect("three bodies read");
+        Ok(BeamTest {
+            particles,
+            contacts,
+            law,
+            spec,
+            integrator,
+            bodies,
+            pin_start: pins[0],
+            pin_previous: pins[1],
+            gauges,
+            reference,
+            servo_time,
+            control,
+            ledger,
+            time,
+            steps,
+            relax_steps,
+            locked_in,
+            locked,
+            last,
+            forces,
+            breakages,
+        })
+    }
+}
+
+fn write_state<W: Write>(e: &mut Encoder<'_, W>, s: &BeamState) -> Result<()> {
+    e.u64(s.step)?;
+    for v in state_floats(s) {
+        e.f64(v)?;
+    }
+    for v in [s.bonds_broken[0], s.bonds_broken[1], s.bonds_softening] {
+        e.u64(v as u64)?;
+    }
+    Ok(())
+}
+
+/// The floating-point fields of a state in a fixed order.
+fn state_floats(s: &BeamState) -> [f64; 16] {
+    [
+        s.time,
+        s.pin_displacement,
+        s.pin_velocity,
+        s.load,
+        s.reactions[0],
+        s.reactions[1],
+        s.cmod,
+        s.deflection,
+        s.kinetic,
+        s.stored,
+        s.dissipated_softening,
+        s.dissipated_friction,
+        s.damping_work,
+        s.external_work,
+        s.unbalanced_force_ratio,
+        0.0,
+    ]
+}
+
+fn read_state<R: Read>(d: &mut Decoder<'_, R>) -> Result<BeamState> {
+    let step = d.u64()?;
+    let mut f = [0.0; 16];
+    for v in &mut f {
+        *v = d.f64()?;
+    }
+    Ok(BeamState {
+        step,
+        time: f[0],
+        pin_displacement: f[1],
+        pin_velocity: f[2],
+        load: f[3],
+        reactions: [f[4], f[5]],
+        cmod: f[6],
+        deflection: f[7],
+        kinetic: f[8],
+        stored: f[9],
+        dissipated_softening: f[10],
+        dissipated_friction: f[11],
+        damping_work: f[12],
+        external_work: f[13],
+        unbalanced_force_ratio: f[14],
+        bonds_broken: [d.u64()? as usize, d.u64()? as usize],
+        bonds_softening: d.u64()? as usize,
+    })
+}
+
+/// The contact point x_i + (r_i + u_n/2) n, n = (x_j − x_i)/|x_j − x_i| (mm), at the
+/// positions after the breaking step.
+fn contact_point(particles: &Particles, [i, j]: [u32; 2]) -> [f64; 2] {
+    let (i, j) = (i as usize, j as usize);
+    let (xi, xj) = (particles.x[i], particles.x[j]);
+    let d = [xj[0] - xi[0], xj[1] - xi[1]];
+    let dist = d[0].hypot(d[1]);
+    let (ri, rj) = (particles.radius[i], particles.radius[j]);
+    let along = ri + 0.5 * (dist - ri - rj);
+    [xi[0] + along * d[0] / dist, xi[1] + along * d[1] / dist]
+}
+
+/// The candidate of a body with the smallest gap to it.
+fn nearest_to_body(particles: &Particles, body: &Cylinder) -> Option<usize> {
+    let gap = |p: usize| {
+        let x = particles.x[p];
+        (x[0] - body.centre[0]).hypot(x[1] - body.centre[1]) - body.radius - particles.radius[p]
+    };
+    body.candidates()
+        .iter()
+        .copied()
+        .min_by(|&a, &b| gap(a).total_cmp(&gap(b)).then(a.cmp(&b)))
+}
+
+/// Σ W_e of the contacts at the current positions and committed shear (N·mm/mm): the
+/// stored energy with the particles at rest.
+fn stored_energy(particles: &Particles, contacts: &ContactList, law: &ContactLaw) -> f64 {
+    contacts
+        .pairs
+        .iter()
+        .zip(&contacts.history)
+        .map(|(pair, h)| law.eval(gap(particles, *pair), h.shear, h).stored)
+        .sum()
+}
+
+/// c = 2 r̄ √(K_n/m̄): the wave speed of a chain of mean disks (mm/s).
+fn wave_speed(particles: &Particles, law: &ContactLaw) -> f64 {
+    let n = particles.len() as f64;
+    let r = particles.radius.iter().sum::<f64>() / n;
+    let m = particles.mass.iter().sum::<f64>() / n;
+    2.0 * r * (law.kn() / m).sqrt()
+}
+
+/// Relax with no body until the unbalanced-force ratio ≤ the tolerance; the steps taken.
+fn relax(
+    particles: &mut Particles,
+    contacts: &mut ContactList,
+    law: &ContactLaw,
+    integrator: &mut Integrator,
+    spec: &LoadingSpec,
+) -> Result<u64> {
+    let mut steps = 0;
+    loop {
+        let mut report = StepReport::default();
+        for _ in 0..RELAX_CHUNK {
+            report = integrator.step(particles, contacts, law)?;
+        }
+        steps += RELAX_CHUNK;
+        let ratio = report.unbalanced_ratio(particles.len());
+        if ratio <= spec.relax_tolerance {
+            return Ok(steps as u64);
+        }
+        if steps >= spec.relax_steps {
+            return Err(Error::Numerical(format!(
+                "bpm beam test: the specimen did not relax to an unbalanced-force ratio of {:e} \
+                 in {steps} steps (ratio {ratio:.3e}); raise relax_steps or the tolerance",
+                spec.relax_tolerance
+            )));
+        }
+    }
+}
