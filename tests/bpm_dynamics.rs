@@ -280,10 +280,12 @@ fn an_unstable_time_step_is_an_error() {
     assert!(matches!(outcome, Err(Error::Numerical(_))), "{outcome:?}");
 }
 
-/// A block with slightly uneven radii pulled apart until bonds break, with damping.
-fn breaking_run() -> Vec<[f64; 2]> {
+/// A block with slightly uneven radii pulled apart until bonds break, with damping: the
+/// final centres and the bit patterns of every step's report. 60 × 20 disks: more than one
+/// of the integrator's blocks of particles (1024) and of contacts (2048).
+fn breaking_run() -> (Vec<[f64; 2]>, Vec<u64>) {
     let mut s = 11u64;
-    let centres = hexagonal(30, 20, R);
+    let centres = hexagonal(60, 20, R);
     let radii: Vec<f64> = centres
         .iter()
         .map(|_| R * (0.97 + 0.03 * noise(&mut s)))
@@ -304,12 +306,27 @@ fn breaking_run() -> Vec<[f64; 2]> {
     }
     let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
     let mut broken = 0;
+    let mut reports = Vec::new();
     for _ in 0..3000 {
         let r = integrator.step(&mut p, &mut c, &law).unwrap();
         broken += r.broken[0] + r.broken[1];
+        reports.extend(
+            [
+                r.kinetic,
+                r.stored,
+                r.dissipated,
+                r.bond_dissipated,
+                r.damping,
+                r.unbalanced,
+                r.contact_force,
+            ]
+            .map(f64::to_bits),
+        );
+        reports.extend([r.broken[0], r.broken[1], r.loaded_contacts].map(|k| k as u64));
+        reports.extend(integrator.failures().map(|(c, _)| c as u64));
     }
     assert!(broken > 0, "the run breaks bonds");
-    p.x
+    (p.x, reports)
 }
 
 #[test]
@@ -328,6 +345,44 @@ fn runs_are_bit_identical_on_rerun_and_for_one_or_two_threads() {
             .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
             .collect::<Vec<_>>()
     };
-    assert_eq!(bits(&one), bits(&two), "1 vs 2 threads");
-    assert_eq!(bits(&two), bits(&again), "rerun");
+    assert_eq!(bits(&one.0), bits(&two.0), "1 vs 2 threads");
+    assert_eq!(one.1, two.1, "reports, 1 vs 2 threads");
+    assert_eq!(bits(&two.0), bits(&again.0), "rerun");
+    assert_eq!(two.1, again.1, "reports, rerun");
+}
+
+#[test]
+fn a_negative_or_non_finite_skin_is_an_input_error() {
+    let centres = hexagonal(4, 3, R);
+    let n = centres.len();
+    let p = Particles::new(centres, vec![R; n], RHO, 1.0).unwrap();
+    for skin in [-0.1 * R, -3.0 * R, f64::NAN, f64::INFINITY] {
+        let e = ContactList::try_new(&p, skin).unwrap_err();
+        assert!(matches!(e, Error::Input(_)), "{e}");
+        assert!(e.to_string().contains("skin"), "{e}");
+    }
+    // Skin 0 is allowed; a tiny skin: the list holds exactly the pairs a brute-force search
+    // over all pairs finds within it.
+    for skin in [0.0, 1e-9 * R] {
+        let c = ContactList::try_new(&p, skin).unwrap();
+        let mut within = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                if gap(&p, [i as u32, j as u32]) < skin {
+                    within += 1;
+                }
+            }
+        }
+        assert_eq!(c.pairs.len(), within, "skin {skin}");
+        if skin > 0.0 {
+            assert!(within > 0, "the touching pairs are found");
+        }
+    }
+}
+
+#[test]
+#[should_panic(expected = "Verlet skin")]
+fn the_infallible_constructor_names_a_bad_skin() {
+    let p = Particles::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R; 2], RHO, 1.0).unwrap();
+    let _ = ContactList::new(&p, -R);
 }

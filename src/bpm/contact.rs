@@ -161,6 +161,7 @@ impl ContactLaw {
     }
 
     /// Forces, history, stored and dissipated energy at (u_n, u_s) from `committed`.
+    #[inline(always)]
     pub fn eval(&self, opening: f64, shear: f64, committed: &ContactHistory) -> ContactResponse {
         if committed.bonded {
             self.bonded(opening, shear, committed)
@@ -169,6 +170,7 @@ impl ContactLaw {
         }
     }
 
+    #[inline(always)]
     fn bonded(&self, un: f64, us: f64, committed: &ContactHistory) -> ContactResponse {
         let kappa = committed.kappa.max(un);
         let s = self.bond.stiffness_fraction(kappa);
@@ -230,6 +232,7 @@ impl ContactLaw {
         }
     }
 
+    #[inline(always)]
     fn broken(&self, un: f64, us: f64, committed: &ContactHistory) -> ContactResponse {
         if un >= 0.0 {
             // Detached: F = 0; the committed elastic shear energy ½ K_s (u_s − u_p)² is released.

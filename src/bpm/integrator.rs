@@ -48,31 +48,46 @@ use rayon::prelude::*;
 /// The default local damping coefficient α (PFC, CA2).
 pub const DEFAULT_DAMPING: f64 = 0.7;
 
-/// The result of one contact in step 1.
+/// Contacts per block of step 1 and particles per block of step 2: the blocks, not the
+/// threads, fix the order of every sum (each block sums in index order, the blocks' sums are
+/// added in block order), so the report is bit-identical for any thread count.
+const CONTACT_BLOCK: usize = 2048;
+const PARTICLE_BLOCK: usize = 1024;
+/// Contacts and particles per pass inside a block.
+const PASS: usize = 64;
+
+/// The result of one contact in step 1 that step 2 reads (the hot data; the history is
+/// committed in place and the energies are summed per block in step 1).
 #[derive(Clone, Copy, Debug, Default)]
 struct ContactForce {
     /// Force on particle i (N/mm); j receives the opposite.
     force: [f64; 2],
-    /// (F_n, F_s) in the contact's frame (N/mm).
+    /// (F_n, F_s) in the contact's frame (N/mm); the moment on either particle p is r_p F_s.
     normal_shear: [f64; 2],
-    /// The part of `dissipated` that is the bond's: softening and the release at breakage.
-    bond_dissipated: f64,
-    /// Moments on i and j (N·mm/mm).
-    moment: [f64; 2],
-    history: ContactHistory,
-    stored: f64,
-    dissipated: f64,
-    failure: Option<Failure>,
 }
 
-/// What one particle contributes to the step's energy.
+/// The sums of one block of contacts in step 1.
+#[derive(Clone, Debug, Default)]
+struct ContactSums {
+    stored: f64,
+    dissipated: f64,
+    bond_dissipated: f64,
+    contact_force: f64,
+    loaded_contacts: usize,
+    /// Bonds broken in the block: (contact index, mode), ascending index.
+    failures: Vec<(usize, Failure)>,
+}
+
+/// The sums of one block of particles in step 2.
 #[derive(Clone, Copy, Debug, Default)]
-struct ParticleStep {
+struct ParticleSums {
     kinetic: f64,
     damping: f64,
-    /// |ΣF| (translation, before damping) on the particle (N/mm).
+    /// Σ |ΣF| (translation, before damping) over the block's free particles (N/mm).
     unbalanced: f64,
-    stable: bool,
+    /// The first particle of the block that moved more than half its radius or whose state is
+    /// not finite.
+    unstable: Option<usize>,
 }
 
 /// The energies of one step, per unit thickness (N·mm/mm).
@@ -117,7 +132,9 @@ pub struct Integrator {
     /// α (–).
     pub damping: f64,
     forces: Vec<ContactForce>,
-    steps: Vec<ParticleStep>,
+    contact_sums: Vec<ContactSums>,
+    particle_sums: Vec<ParticleSums>,
+    failures: Vec<(usize, Failure)>,
 }
 
 impl Integrator {
@@ -137,7 +154,9 @@ impl Integrator {
             dt,
             damping,
             forces: Vec::new(),
-            steps: Vec::new(),
+            contact_sums: Vec::new(),
+            particle_sums: Vec::new(),
+            failures: Vec::new(),
         })
     }
 
@@ -153,6 +172,9 @@ impl Integrator {
 
     /// One step with external forces: `external` lists (particle, force at x_n in N/mm),
     /// ascending particle index, at most one entry per particle; added to ΣF before damping.
+    ///
+    /// The contact histories are committed in step 1: after an error (an unstable step) the
+    /// particles and the histories are both those of the failed step.
     pub fn step_with(
         &mut self,
         particles: &mut Particles,
@@ -163,34 +185,27 @@ impl Integrator {
         if contacts.needs_rebuild(particles) {
             contacts.rebuild(particles);
         }
-        let dt = self.dt;
-        contacts
-            .pairs
-            .par_iter()
-            .zip(contacts.history.par_iter())
-            .map(|(pair, h)| contact_force(particles, law, *pair, h, dt))
-            .collect_into_vec(&mut self.forces);
+        self.contact_step(particles, contacts, law);
         self.move_particles(particles, contacts, external)?;
-        let mut report = StepReport {
-            kinetic: self.steps.iter().map(|s| s.kinetic).sum(),
-            damping: self.steps.iter().map(|s| s.damping).sum(),
-            unbalanced: self.steps.iter().map(|s| s.unbalanced).sum(),
-            ..StepReport::default()
-        };
-        for (h, f) in contacts.history.iter_mut().zip(&self.forces) {
-            *h = f.history;
-            report.stored += f.stored;
-            report.dissipated += f.dissipated;
-            report.bond_dissipated += f.bond_dissipated;
-            let magnitude = f.force[0].hypot(f.force[1]);
-            if magnitude > 0.0 {
-                report.contact_force += magnitude;
-                report.loaded_contacts += 1;
-            }
-            match f.failure {
-                Some(Failure::Tensile) => report.broken[0] += 1,
-                Some(Failure::Shear) => report.broken[1] += 1,
-                None => {}
+        let mut report = StepReport::default();
+        for s in &self.particle_sums {
+            report.kinetic += s.kinetic;
+            report.damping += s.damping;
+            report.unbalanced += s.unbalanced;
+        }
+        self.failures.clear();
+        for s in &mut self.contact_sums {
+            report.stored += s.stored;
+            report.dissipated += s.dissipated;
+            report.bond_dissipated += s.bond_dissipated;
+            report.contact_force += s.contact_force;
+            report.loaded_contacts += s.loaded_contacts;
+            self.failures.append(&mut s.failures);
+        }
+        for (_, mode) in &self.failures {
+            match mode {
+                Failure::Tensile => report.broken[0] += 1,
+                Failure::Shear => report.broken[1] += 1,
             }
         }
         Ok(report)
@@ -203,10 +218,75 @@ impl Integrator {
 
     /// The bonds that broke in the last step: (contact index, mode), ascending index.
     pub fn failures(&self) -> impl Iterator<Item = (usize, Failure)> + '_ {
-        self.forces
-            .iter()
+        self.failures.iter().copied()
+    }
+
+    /// Step 1 and 3: every contact's force into `forces`, its history committed, the energies
+    /// summed per block.
+    fn contact_step(
+        &mut self,
+        particles: &Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+    ) {
+        let dt = self.dt;
+        let ContactList { pairs, history, .. } = contacts;
+        self.forces.resize(pairs.len(), ContactForce::default());
+        pairs
+            .par_chunks(CONTACT_BLOCK)
+            .zip(history.par_chunks_mut(CONTACT_BLOCK))
+            .zip(self.forces.par_chunks_mut(CONTACT_BLOCK))
             .enumerate()
-            .filter_map(|(c, f)| f.failure.map(|m| (c, m)))
+            .map(|(b, ((pairs, history), forces))| {
+                let mut sums = ContactSums::default();
+                let mut kin = [Kinematics::default(); PASS];
+                let passes = pairs
+                    .chunks(PASS)
+                    .zip(history.chunks_mut(PASS))
+                    .zip(forces.chunks_mut(PASS));
+                for (q, ((pairs, history), forces)) in passes.enumerate() {
+                    // Three passes over PASS contacts: short loops of independent iterations
+                    // (the square roots and the division overlap across contacts).
+                    for (k, pair) in kin.iter_mut().zip(pairs) {
+                        *k = kinematics(particles, *pair, dt);
+                    }
+                    for (c, ((k, h), out)) in kin.iter().zip(history).zip(&mut *forces).enumerate()
+                    {
+                        if !h.bonded && k.opening >= 0.0 && *h == ContactHistory::default() {
+                            // Detached without history: no force, nothing to commit.
+                            *out = ContactForce::default();
+                            continue;
+                        }
+                        let r = law.eval(k.opening, h.shear + k.slide, h);
+                        let t = [-k.n[1], k.n[0]];
+                        *out = ContactForce {
+                            force: [
+                                r.normal * k.n[0] + r.shear * t[0],
+                                r.normal * k.n[1] + r.shear * t[1],
+                            ],
+                            normal_shear: [r.normal, r.shear],
+                        };
+                        *h = r.history;
+                        sums.stored += r.stored;
+                        sums.dissipated += r.dissipated;
+                        sums.bond_dissipated += r.bond_dissipated;
+                        if let Some(mode) = r.failure {
+                            sums.failures.push((b * CONTACT_BLOCK + q * PASS + c, mode));
+                        }
+                    }
+                    for out in forces.iter() {
+                        // |F| = √(F_x² + F_y²): forces are far from overflow.
+                        let magnitude =
+                            (out.force[0] * out.force[0] + out.force[1] * out.force[1]).sqrt();
+                        if magnitude > 0.0 {
+                            sums.contact_force += magnitude;
+                            sums.loaded_contacts += 1;
+                        }
+                    }
+                }
+                sums
+            })
+            .collect_into_vec(&mut self.contact_sums);
     }
 
     /// Step 2: sum, damp, update velocities and positions; an error if unstable.
@@ -216,7 +296,7 @@ impl Integrator {
         contacts: &ContactList,
         external: &[(usize, [f64; 2])],
     ) -> Result<()> {
-        let (dt, alpha, forces) = (self.dt, self.damping, &self.forces);
+        let (dt, alpha, forces) = (self.dt, self.damping, &self.forces[..]);
         let Particles {
             x,
             v,
@@ -228,58 +308,95 @@ impl Integrator {
             fixed,
             ..
         } = particles;
-        (x, v, theta, omega)
-            .into_par_iter()
+        let (radius, mass, inertia, fixed) = (&radius[..], &mass[..], &inertia[..], &fixed[..]);
+        x.par_chunks_mut(PARTICLE_BLOCK)
+            .zip(v.par_chunks_mut(PARTICLE_BLOCK))
+            .zip(theta.par_chunks_mut(PARTICLE_BLOCK))
+            .zip(omega.par_chunks_mut(PARTICLE_BLOCK))
             .enumerate()
-            .map(|(p, (x, v, theta, omega))| {
-                // ΣF and ΣM in ascending contact index.
-                let mut f = [0.0; 3];
-                for &(c, side) in contacts.of_particle(p) {
-                    let cf = &forces[c as usize];
-                    let sign = if side == 0 { 1.0 } else { -1.0 };
-                    f[0] += sign * cf.force[0];
-                    f[1] += sign * cf.force[1];
-                    f[2] += cf.moment[side as usize];
-                }
-                if let Ok(e) = external.binary_search_by_key(&p, |(q, _)| *q) {
-                    f[0] += external[e].1[0];
-                    f[1] += external[e].1[1];
-                }
-                let inv = [1.0 / mass[p], 1.0 / mass[p], 1.0 / inertia[p]];
-                let old = [v[0], v[1], *omega];
-                let mut new = old;
-                let mut step = ParticleStep {
-                    unbalanced: if fixed[p][0] || fixed[p][1] {
-                        0.0
-                    } else {
-                        f[0].hypot(f[1])
-                    },
-                    ..ParticleStep::default()
-                };
-                for k in 0..3 {
-                    if fixed[p][k] {
-                        continue;
+            .map(|(b, (((x, v), theta), omega))| {
+                let mut sums = ParticleSums::default();
+                let mut total = [[0.0f64; 3]; PASS];
+                let passes = x
+                    .chunks_mut(PASS)
+                    .zip(v.chunks_mut(PASS))
+                    .zip(theta.chunks_mut(PASS))
+                    .zip(omega.chunks_mut(PASS));
+                for (q, (((x, v), theta), omega)) in passes.enumerate() {
+                    let first = b * PARTICLE_BLOCK + q * PASS;
+                    // ΣF and ΣM in ascending contact index; M_p = r_p F_s on either side.
+                    for (k, f) in total.iter_mut().take(x.len()).enumerate() {
+                        let p = first + k;
+                        let r = radius[p];
+                        *f = [0.0; 3];
+                        for &(c, side) in contacts.of_particle(p) {
+                            let cf = &forces[c as usize];
+                            if side == 0 {
+                                f[0] += cf.force[0];
+                                f[1] += cf.force[1];
+                            } else {
+                                f[0] -= cf.force[0];
+                                f[1] -= cf.force[1];
+                            }
+                            f[2] += r * cf.normal_shear[1];
+                        }
                     }
-                    // F_damped = F − α |F| sign(v).
-                    let damped = f[k] - alpha * f[k].abs() * signum0(old[k]);
-                    new[k] = old[k] + dt * damped * inv[k];
-                    step.damping +=
-                        alpha * f[k].abs() * signum0(old[k]) * (0.5 * (old[k] + new[k])) * dt;
+                    let particles = x.iter_mut().zip(v).zip(theta).zip(omega).zip(&total);
+                    for (k, ((((x, v), theta), omega), f)) in particles.enumerate() {
+                        let p = first + k;
+                        let (r, fixed) = (radius[p], fixed[p]);
+                        let mut f = *f;
+                        if !external.is_empty() {
+                            if let Ok(e) = external.binary_search_by_key(&p, |(q, _)| *q) {
+                                f[0] += external[e].1[0];
+                                f[1] += external[e].1[1];
+                            }
+                        }
+                        let (m, i) = (mass[p], inertia[p]);
+                        let inv_m = 1.0 / m;
+                        let inv = [inv_m, inv_m, 1.0 / i];
+                        let old = [v[0], v[1], *omega];
+                        let mut new = old;
+                        if !(fixed[0] || fixed[1]) {
+                            // |ΣF| = √(F_x² + F_y²): forces are far from overflow.
+                            sums.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
+                        }
+                        let mut damping = 0.0;
+                        for k in 0..3 {
+                            if fixed[k] {
+                                continue;
+                            }
+                            // F_damped = F − α |F| sign(v).
+                            let damped = f[k] - alpha * f[k].abs() * signum0(old[k]);
+                            new[k] = old[k] + dt * damped * inv[k];
+                            damping += alpha
+                                * f[k].abs()
+                                * signum0(old[k])
+                                * (0.5 * (old[k] + new[k]))
+                                * dt;
+                        }
+                        let kinetic =
+                            0.5 * ((old[0] * new[0] + old[1] * new[1]) * m + old[2] * new[2] * i);
+                        sums.damping += damping;
+                        sums.kinetic += kinetic;
+                        *v = [new[0], new[1]];
+                        *omega = new[2];
+                        x[0] += dt * new[0];
+                        x[1] += dt * new[1];
+                        *theta += dt * new[2];
+                        // travel ≤ r/2 compared squared: (Δt |v|)² ≤ r²/4.
+                        let travel2 = dt * dt * (new[0] * new[0] + new[1] * new[1]);
+                        let stable =
+                            travel2 <= 0.25 * r * r && kinetic.is_finite() && new[2].is_finite();
+                        if !stable && sums.unstable.is_none() {
+                            sums.unstable = Some(p);
+                        }
+                    }
                 }
-                step.kinetic =
-                    0.5 * ((old[0] * new[0] + old[1] * new[1]) / inv[0] + old[2] * new[2] / inv[2]);
-                *v = [new[0], new[1]];
-                *omega = new[2];
-                x[0] += dt * new[0];
-                x[1] += dt * new[1];
-                *theta += dt * new[2];
-                let travel = dt * new[0].hypot(new[1]);
-                step.stable =
-                    travel <= 0.5 * radius[p] && step.kinetic.is_finite() && new[2].is_finite();
-                step
+                sums
             })
-            .collect_into_vec(&mut self.steps);
-        match self.steps.iter().position(|s| !s.stable) {
+            .collect_into_vec(&mut self.particle_sums);
+        match self.particle_sums.iter().find_map(|s| s.unstable) {
             None => Ok(()),
             Some(p) => Err(Error::Numerical(format!(
                 "bpm: unstable time step: particle {p} moved more than half its radius in one \
@@ -291,6 +408,7 @@ impl Integrator {
 }
 
 /// sign(v) with sign(0) = 0.
+#[inline]
 fn signum0(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -301,42 +419,34 @@ fn signum0(v: f64) -> f64 {
     }
 }
 
-/// Step 1 for one contact.
-fn contact_force(
-    particles: &Particles,
-    law: &ContactLaw,
-    [i, j]: [u32; 2],
-    committed: &ContactHistory,
-    dt: f64,
-) -> ContactForce {
+/// The kinematics of one contact at x_n: u_n, the shear increment Δu_s and the normal n.
+#[derive(Clone, Copy, Debug, Default)]
+struct Kinematics {
+    opening: f64,
+    slide: f64,
+    n: [f64; 2],
+}
+
+/// Step 1's kinematics for one contact: n = (x_j − x_i)/|x_j − x_i|, t = (−n_y, n_x),
+/// u_n = |x_j − x_i| − r_i − r_j, Δu_s = Δt [(v_j − v_i)·t − (ω_i r_i + ω_j r_j)].
+#[inline(always)]
+fn kinematics(particles: &Particles, [i, j]: [u32; 2], dt: f64) -> Kinematics {
     let (i, j) = (i as usize, j as usize);
     let (xi, xj) = (particles.x[i], particles.x[j]);
     let d = [xj[0] - xi[0], xj[1] - xi[1]];
-    let dist = d[0].hypot(d[1]);
+    // |x_j − x_i| = √(d_x² + d_y²): coordinates are far from overflow.
+    let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
     let (ri, rj) = (particles.radius[i], particles.radius[j]);
-    let opening = dist - ri - rj;
-    if !committed.bonded && opening >= 0.0 && *committed == ContactHistory::default() {
-        return ContactForce::default();
-    }
-    let n = [d[0] / dist, d[1] / dist];
+    let inv_dist = 1.0 / dist;
+    let n = [d[0] * inv_dist, d[1] * inv_dist];
     let t = [-n[1], n[0]];
     let (vi, vj) = (particles.v[i], particles.v[j]);
-    // Δu_s = Δt [(v_j − v_i)·t − (ω_i r_i + ω_j r_j)].
     let slide = (vj[0] - vi[0]) * t[0] + (vj[1] - vi[1]) * t[1]
         - (particles.omega[i] * ri + particles.omega[j] * rj);
-    let r = law.eval(opening, committed.shear + dt * slide, committed);
-    ContactForce {
-        force: [
-            r.normal * n[0] + r.shear * t[0],
-            r.normal * n[1] + r.shear * t[1],
-        ],
-        normal_shear: [r.normal, r.shear],
-        bond_dissipated: r.bond_dissipated,
-        moment: [ri * r.shear, rj * r.shear],
-        history: r.history,
-        stored: r.stored,
-        dissipated: r.dissipated,
-        failure: r.failure,
+    Kinematics {
+        opening: dist - ri - rj,
+        slide: dt * slide,
+        n,
     }
 }
 

@@ -11,6 +11,7 @@
 
 use super::contact::ContactHistory;
 use super::particles::Particles;
+use crate::error::{Error, Result};
 use rayon::prelude::*;
 
 /// The contacts of a packing.
@@ -35,22 +36,41 @@ pub struct ContactList {
 
 impl ContactList {
     /// The list of `particles` with the given skin (mm), no bonds.
+    ///
+    /// # Panics
+    /// If the skin is negative or not finite (a programming error: the skin of a given input
+    /// goes through [`ContactList::try_new`], which reports it).
     pub fn new(particles: &Particles, skin: f64) -> Self {
+        match Self::try_new(particles, skin) {
+            Ok(list) => list,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// The list of `particles` with the given skin (mm), no bonds; an input error if the skin
+    /// is negative or not finite (a negative skin would miss touching pairs).
+    pub fn try_new(particles: &Particles, skin: f64) -> Result<Self> {
         let mut list = ContactList {
             pairs: Vec::new(),
             history: Vec::new(),
-            skin,
+            skin: valid_skin(skin)?,
             built_at: Vec::new(),
             builds: 0,
             start: Vec::new(),
             members: Vec::new(),
         };
         list.rebuild(particles);
-        list
+        Ok(list)
     }
 
     /// The list rebuilt with another skin (mm); histories and bonds are kept.
+    ///
+    /// # Panics
+    /// If the skin is negative or not finite, as [`ContactList::new`].
     pub fn set_skin(&mut self, particles: &Particles, skin: f64) {
+        if let Err(e) = valid_skin(skin) {
+            panic!("{e}");
+        }
         self.skin = skin;
         self.rebuild(particles);
     }
@@ -100,6 +120,7 @@ impl ContactList {
             .x
             .par_iter()
             .zip(&self.built_at)
+            .with_min_len(4096)
             .any(|(x, b)| (x[0] - b[0]).powi(2) + (x[1] - b[1]).powi(2) > limit)
     }
 
@@ -184,7 +205,19 @@ pub fn gap(particles: &Particles, [i, j]: [u32; 2]) -> f64 {
         particles.x[j][0] - particles.x[i][0],
         particles.x[j][1] - particles.x[i][1],
     ];
-    d[0].hypot(d[1]) - particles.radius[i] - particles.radius[j]
+    // √(d_x² + d_y²): coordinates are far from overflow.
+    (d[0] * d[0] + d[1] * d[1]).sqrt() - particles.radius[i] - particles.radius[j]
+}
+
+/// The skin if it is finite and ≥ 0, else an input error naming it.
+fn valid_skin(skin: f64) -> Result<f64> {
+    if skin.is_finite() && skin >= 0.0 {
+        Ok(skin)
+    } else {
+        Err(Error::input(format!(
+            "bpm contact list: the Verlet skin must be a finite number ≥ 0 (mm), got {skin}"
+        )))
+    }
 }
 
 /// Every pair closer than r_i + r_j + skin, sorted, by a cell grid of side 2 r_max + skin.
