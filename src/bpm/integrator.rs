@@ -4,10 +4,11 @@
 //! # The step (from t_n to t_{n+1})
 //!
 //! With the half-step velocities v_{n−½}, ω_{n−½} and the centres x_n:
-//! 1. every contact (in parallel, into a per-contact array): n = (x_j − x_i)/|x_j − x_i|,
+//! 1. every contact (in parallel): n = (x_j − x_i)/|x_j − x_i|,
 //!    t = (−n_y, n_x), u_n = |x_j − x_i| − r_i − r_j, the shear increment
 //!    Δu_s = Δt [(v_j − v_i)·t − (ω_i r_i + ω_j r_j)], u_s = u_s,committed + Δu_s, then the
-//!    law ([`ContactLaw::eval`]) → F_n, F_s. Particle i receives F = F_n n + F_s t and the
+//!    law ([`ContactLaw::eval`]) → F_n, F_s; the new history is committed in place and only
+//!    F and (F_n, F_s) are kept per contact. Particle i receives F = F_n n + F_s t and the
 //!    moment M_i = r_i F_s; particle j receives −F and M_j = r_j F_s (F_n > 0 pulls them
 //!    together; F_s = −∂W/∂u_s resists the sliding).
 //! 2. every particle (in parallel): F and M summed over its contacts in ascending contact
@@ -15,7 +16,13 @@
 //!    per component, F_k ← F_k − α |F_k| sign(v_k) (PFC; α = 0.7 by default, 0 allowed), the
 //!    same for M with ω; v_{n+½} = v_{n−½} + Δt F/m, ω_{n+½} = ω_{n−½} + Δt M/I (components
 //!    marked `fixed` keep their velocity), x_{n+1} = x_n + Δt v_{n+½}, θ_{n+1} = θ_n + Δt ω_{n+½}.
-//! 3. the contact histories are committed.
+//!
+//! The work is split into fixed blocks (2048 contacts, 1024 particles) that the threads share:
+//! each block sums its energies in index order and the step adds the blocks' sums in block
+//! order, so every reported sum is the same for any thread count. Inside a block the contacts
+//! go in passes of 64 (their kinematics, then the law, then |F|) and the particles likewise
+//! (their force sums, then the update): short loops of independent iterations, whose square
+//! roots and divisions the processor overlaps.
 //!
 //! The kinetic energy of step n is K_n = ½ Σ m v_{n−½}·v_{n+½} + ½ Σ I ω_{n−½} ω_{n+½}: with
 //! the stored energy of x_n it is the leapfrog's conserved energy for linear springs (no drift).
