@@ -11,6 +11,7 @@
 
 use super::contact::ContactHistory;
 use super::particles::Particles;
+use crate::error::{Error, Result};
 use rayon::prelude::*;
 
 /// The contacts of a packing.
@@ -24,6 +25,9 @@ pub struct ContactList {
     skin: f64,
     /// Centres when the list was built (mm).
     built_at: Vec<[f64; 2]>,
+    /// How many times the list was built (a change tells a caller that particles moved by up
+    /// to skin/2 since its own last look).
+    builds: u64,
     /// CSR adjacency: the contacts of particle p are `members[start[p]..start[p + 1]]`,
     /// ascending contact index, each with the side (0: p is i, 1: p is j).
     start: Vec<usize>,
@@ -32,16 +36,80 @@ pub struct ContactList {
 
 impl ContactList {
     /// The list of `particles` with the given skin (mm), no bonds.
+    ///
+    /// # Panics
+    /// If the skin is negative or not finite (a programming error: the skin of a given input
+    /// goes through [`ContactList::try_new`], which reports it).
     pub fn new(particles: &Particles, skin: f64) -> Self {
+        match Self::try_new(particles, skin) {
+            Ok(list) => list,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// The list of `particles` with the given skin (mm), no bonds; an input error if the skin
+    /// is negative or not finite (a negative skin would miss touching pairs).
+    pub fn try_new(particles: &Particles, skin: f64) -> Result<Self> {
         let mut list = ContactList {
             pairs: Vec::new(),
             history: Vec::new(),
-            skin,
+            skin: valid_skin(skin)?,
             built_at: Vec::new(),
+            builds: 0,
             start: Vec::new(),
             members: Vec::new(),
         };
         list.rebuild(particles);
+        Ok(list)
+    }
+
+    /// The list rebuilt with another skin (mm); histories and bonds are kept.
+    ///
+    /// # Panics
+    /// If the skin is negative or not finite, as [`ContactList::new`].
+    pub fn set_skin(&mut self, particles: &Particles, skin: f64) {
+        if let Err(e) = valid_skin(skin) {
+            panic!("{e}");
+        }
+        self.skin = skin;
+        self.rebuild(particles);
+    }
+
+    /// The Verlet skin (mm).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// The centres at the last build (mm).
+    pub fn built_at(&self) -> &[[f64; 2]] {
+        &self.built_at
+    }
+
+    /// A list from its saved parts (a checkpoint): pairs, histories, skin, the centres at its
+    /// last build and the build count, for `n` particles. The adjacency is derived.
+    pub fn from_parts(
+        pairs: Vec<[u32; 2]>,
+        history: Vec<ContactHistory>,
+        skin: f64,
+        built_at: Vec<[f64; 2]>,
+        builds: u64,
+        n: usize,
+    ) -> Self {
+        let mut list = ContactList {
+            pairs,
+            history,
+            skin,
+            built_at,
+            builds,
+            start: Vec::new(),
+            members: Vec::new(),
+        };
+        list.index(n);
         list
     }
 
@@ -52,6 +120,7 @@ impl ContactList {
             .x
             .par_iter()
             .zip(&self.built_at)
+            .with_min_len(4096)
             .any(|(x, b)| (x[0] - b[0]).powi(2) + (x[1] - b[1]).powi(2) > limit)
     }
 
@@ -81,6 +150,7 @@ impl ContactList {
         self.pairs = pairs;
         self.history = history;
         self.built_at = particles.x.clone();
+        self.builds += 1;
         self.index(particles.len());
     }
 
@@ -135,7 +205,19 @@ pub fn gap(particles: &Particles, [i, j]: [u32; 2]) -> f64 {
         particles.x[j][0] - particles.x[i][0],
         particles.x[j][1] - particles.x[i][1],
     ];
-    d[0].hypot(d[1]) - particles.radius[i] - particles.radius[j]
+    // √(d_x² + d_y²): coordinates are far from overflow.
+    (d[0] * d[0] + d[1] * d[1]).sqrt() - particles.radius[i] - particles.radius[j]
+}
+
+/// The skin if it is finite and ≥ 0, else an input error naming it.
+fn valid_skin(skin: f64) -> Result<f64> {
+    if skin.is_finite() && skin >= 0.0 {
+        Ok(skin)
+    } else {
+        Err(Error::input(format!(
+            "bpm contact list: the Verlet skin must be a finite number ≥ 0 (mm), got {skin}"
+        )))
+    }
 }
 
 /// Every pair closer than r_i + r_j + skin, sorted, by a cell grid of side 2 r_max + skin.
