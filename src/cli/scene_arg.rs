@@ -2,7 +2,7 @@
 //! of a built-in scene.
 
 use fpz::error::{Error, Result};
-use fpz::scene::Scene;
+use fpz::scene::{Scene, SceneKind};
 use std::path::Path;
 
 /// The scene named by `arg` (default `builtin:cn5-1`).
@@ -17,5 +17,14 @@ pub fn load_scene(arg: Option<&str>) -> Result<Scene> {
             "unknown built-in scene '{s}'; built-in scenes: builtin:cn5-1, builtin:cn5-1-elastic"
         ))),
         path => Scene::load(Path::new(path)),
+    }
+}
+
+/// The scene named by `arg`, of either kind: a file with a `[particles]` table is a particle
+/// scene (`fpz solve` and `fpz check` take both kinds).
+pub fn load_any_scene(arg: Option<&str>) -> Result<SceneKind> {
+    match arg {
+        Some(path) if !path.starts_with("builtin:") => SceneKind::load(Path::new(path)),
+        _ => load_scene(arg).map(|s| SceneKind::Continuum(Box::new(s))),
     }
 }

@@ -1,6 +1,6 @@
 //! `fpz solve`: run (or resume) a scene, print its summary JSON on stdout.
 
-use super::scene_arg::load_scene;
+use super::scene_arg::load_any_scene;
 use super::threads_or_all_cores as threads;
 use fpz::error::Result;
 use std::path::PathBuf;
@@ -10,9 +10,11 @@ use std::process::ExitCode;
 #[command(after_help = "Examples:
   fpz solve                                # the built-in CN5-1 fracture run, into out/
   fpz solve builtin:cn5-1-elastic -o el    # the elastic CN5-1 beam under P = 1000 N
-  fpz solve scenes/cn5-1.toml -o run1 --threads 2")]
+  fpz solve scenes/cn5-1.toml -o run1 --threads 2
+  fpz solve scenes/cn5-1-bpm.toml -o bpm       # the bonded particle model of CN5-1")]
 pub struct SolveArgs {
-    /// Scene file (TOML), or builtin:cn5-1 / builtin:cn5-1-elastic. Default: builtin:cn5-1.
+    /// Scene file (TOML: a finite-element scene, or a particle scene with a [particles]
+    /// table), or builtin:cn5-1 / builtin:cn5-1-elastic. Default: builtin:cn5-1.
     scene: Option<String>,
     /// Output directory.
     #[arg(short, long, default_value = "out")]
@@ -34,12 +36,8 @@ pub fn execute(args: SolveArgs) -> Result<ExitCode> {
         threads: t,
         resume,
     } = args;
-    let scene = load_scene(scene.as_deref())?;
-    let outcome = if resume {
-        fpz::run::resume(&scene, &out, threads(t))?
-    } else {
-        fpz::run::run(&scene, &out, threads(t))?
-    };
+    let scene = load_any_scene(scene.as_deref())?;
+    let outcome = fpz::run::solve(&scene, &out, threads(t), resume)?;
     for w in &outcome.warnings {
         eprintln!("fpz: warning: {w}");
     }

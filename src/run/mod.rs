@@ -8,11 +8,14 @@
 //! Files: `linear.rs` (the linear run), `path_following.rs` (the path-following run),
 //! `recorder.rs` (what becomes of each converged state), `tables.rs` (the per-step CSV
 //! tables), `summary.rs` (summary.json), `checkpoint.rs` (checkpoint.bin, for `resume`),
-//! `progress.rs` (the terminal progress line).
+//! `progress.rs` (the terminal progress line). A particle scene runs through `particles/`
+//! (genesis, the bending test, the same tables, summary keys and report); [`solve`] dispatches
+//! on the scene's kind.
 
 pub mod checkpoint;
 pub mod curve;
 mod linear;
+pub mod particles;
 mod path_following;
 mod progress;
 mod recorder;
@@ -21,7 +24,7 @@ mod tables;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneKind};
 use serde_json::Value;
 use std::path::Path;
 use std::time::Instant;
@@ -34,6 +37,16 @@ pub struct RunOutcome {
     pub failed: Option<String>,
     /// Warnings for the user (also in the summary's `warnings`); the caller shows them.
     pub warnings: Vec<String>,
+}
+
+/// Run (or, with `resume`, continue) a scene of either kind in `out`.
+pub fn solve(scene: &SceneKind, out: &Path, threads: usize, resume: bool) -> Result<RunOutcome> {
+    match (scene, resume) {
+        (SceneKind::Continuum(s), false) => run(s, out, threads),
+        (SceneKind::Continuum(s), true) => self::resume(s, out, threads),
+        (SceneKind::Particles(s), false) => particles::run(s, out, threads),
+        (SceneKind::Particles(s), true) => particles::resume(s, out, threads),
+    }
 }
 
 /// Run a scene, writing into `out` (created if needed).

@@ -1,6 +1,16 @@
 //! Scene files (TOML). Every table denies unknown keys; every group name is checked against
 //! the mesh, with the list of existing names in the error. Numbers are in mm, N, MPa; a value
 //! may also be a string with a unit ("7 GPa", "60 N/m", "3.44 mm").
+//!
+//! Two kinds of scene: a finite-element scene ([`Scene`], this file: a mesh, materials, an
+//! interface) and a particle scene ([`particles::ParticleScene`]: the bonded particle model,
+//! recognised by its `[particles]` table). [`SceneKind`] reads either.
+//!
+//! Files: `mod.rs` (the FE scene, [`SceneKind`], the TOML error mapping), `particles.rs` (the
+//! particle scene), `measures.rs` (densities and speeds with units).
+
+pub mod measures;
+pub mod particles;
 
 use crate::cohesive::LawSpec;
 use crate::element::continuum::Formulation;
@@ -14,9 +24,9 @@ use std::path::{Path, PathBuf};
 
 /// The built-in CN5-1 scene (the seed paper's Berea sandstone beam), also shipped as
 /// `scenes/cn5-1.toml`.
-pub const CN5_1: &str = include_str!("../scenes/cn5-1.toml");
+pub const CN5_1: &str = include_str!("../../scenes/cn5-1.toml");
 /// The elastic CN5-1 beam under P = 1000 N (`scenes/cn5-1-elastic.toml`).
-pub const CN5_1_ELASTIC: &str = include_str!("../scenes/cn5-1-elastic.toml");
+pub const CN5_1_ELASTIC: &str = include_str!("../../scenes/cn5-1-elastic.toml");
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -329,13 +339,13 @@ impl Default for OutputSpec {
 impl Scene {
     /// Parse a scene from TOML text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<Scene> {
-        let mut scene: Scene = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-                .unwrap_or(0);
-            Error::parse(origin, line, e.message().to_string())
-        })?;
+        if is_particle_scene(text) {
+            return Err(Error::input(format!(
+                "{origin}: a particle scene ([particles]); `fpz solve` and `fpz check` run it, \
+                 this command needs a finite-element scene (a mesh and materials)"
+            )));
+        }
+        let mut scene: Scene = from_toml(text, origin)?;
         scene.base_dir = base_dir.to_path_buf();
         scene.source = text.to_string();
         scene.check(origin)?;
@@ -400,5 +410,48 @@ impl Scene {
             );
         }
         Ok(())
+    }
+}
+
+/// Deserialize TOML text; a parse or schema error names `origin`, the line and the key.
+pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str, origin: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .unwrap_or(0);
+        Error::parse(origin, line, e.message().to_string())
+    })
+}
+
+/// Whether the TOML text has a top-level `[particles]` table (a text that is no TOML is not).
+fn is_particle_scene(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("particles"))
+}
+
+/// A scene of either kind.
+#[derive(Clone, Debug)]
+pub enum SceneKind {
+    /// A finite-element scene.
+    Continuum(Box<Scene>),
+    /// A bonded particle scene.
+    Particles(Box<particles::ParticleScene>),
+}
+
+impl SceneKind {
+    /// Parse TOML text as a particle scene when it has a `[particles]` table, else as an FE
+    /// scene; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<SceneKind> {
+        if is_particle_scene(text) {
+            particles::ParticleScene::parse(text, origin).map(|s| SceneKind::Particles(Box::new(s)))
+        } else {
+            Scene::parse(text, origin, base_dir).map(|s| SceneKind::Continuum(Box::new(s)))
+        }
+    }
+
+    pub fn load(path: &Path) -> Result<SceneKind> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        SceneKind::parse(&text, &path.display().to_string(), dir)
     }
 }

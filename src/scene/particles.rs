@@ -1,0 +1,489 @@
+//! Particle scenes: the bonded particle model (BPM, docs/BPM.md) of a notched beam in three-
+//! point bending. A scene is a particle scene when it has a `[particles]` table; it has no
+//! mesh and no material (the disks and their contact law are the material). Every table
+//! denies unknown keys; values may carry units as in FE scenes.
+//!
+//! ```toml
+//! title = "…"
+//! thickness = "30.9 mm"          # B: loads and energies are per unit thickness times B
+//!
+//! [particles]                    # the disks
+//! r_min = "0.3 mm"
+//! r_max = "0.4 mm"               # radii uniform in [r_min, r_max]
+//! seed = 1                       # SplitMix64 seed: the same seed, the same packing
+//! density = "2650 kg/m3"
+//!
+//! [particles.beam]               # the FE generator's keys and CN5-1 defaults
+//! length = "160 mm"  height = "62.46 mm"  span = "146.8 mm"
+//! notch_length = "3.44 mm"  notch_width = "2 mm"
+//! pin_radius = "5 mm"  support_radius = "5 mm"   # the rigid loading pin and supports
+//! body_stiffness = "10 GPa"      # their penalty stiffness (default: the law's K_n)
+//!
+//! [particles.genesis]            # a packed cell (radius expansion), tiled by mirror copies
+//! pressure = "10 MPa"            # target Love pressure of the cell (per unit thickness)
+//! tolerance = 0.05               # |p − p_t| ≤ tolerance p_t
+//! cell_particles = 2000          # disks in the cell
+//! friction = 0.0                 # μ during packing (0: the densest random packing)
+//! gap_tolerance = "3e-4 mm"      # pairs with gap ≤ this are bonded (default 1e-3 r_min)
+//! min_contacts = 3               # floaters (fewer contacts) are removed
+//!
+//! [particles.law]                # per unit thickness (docs/BPM.md): K in N/mm per mm of
+//! kn = "10 GPa"                  # thickness per mm of overlap = MPa; n_b, s_b in N/mm
+//! ks = "2.5 GPa"                 # per mm of thickness ("690 N/m" = 0.69 N/mm)
+//! nb = "0.5 N/mm"
+//! sb = "5 N/mm"
+//! knp = "0.05 GPa"               # slope of the normal bond's linear softening
+//! friction = 0.5                 # Coulomb μ after failure
+//!
+//! [analysis]
+//! control = "cmod"               # "cmod" (servo on the notch mouth) or "pin" (pin velocity)
+//! rate = "20 mm/s"               # of CMOD or of the pin's displacement
+//! stop_load_fraction = 0.2       # after the peak, stop below this fraction of it
+//! damping = 0.7                  # local non-viscous damping α
+//! time_step_factor = 0.5         # Δt = factor × Δt_crit
+//!
+//! [output]
+//! record_every = 200             # integrator steps between rows of curve.csv
+//! vtk_every = 10                 # rows between particle/bond .vtu (0: none)
+//! ```
+
+use super::measures::{Density, Measure, Speed};
+use crate::error::{Error, Result};
+use crate::mesh::generate::BeamSpec;
+use crate::units::{EnergyPerArea, Length, Stress};
+use serde::Deserialize;
+use std::path::Path;
+
+/// A particle scene (see the module documentation).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleScene {
+    /// A name for reports.
+    #[serde(default)]
+    pub title: String,
+    /// Out-of-plane thickness B (mm).
+    pub thickness: Length,
+    pub particles: ParticlesSpec,
+    pub analysis: ParticleAnalysisSpec,
+    #[serde(default)]
+    pub output: ParticleOutputSpec,
+    /// The scene's TOML text as parsed (for reports); not a TOML key.
+    #[serde(skip)]
+    pub source: String,
+    /// Where the scene came from (for messages); not a TOML key.
+    #[serde(skip)]
+    pub origin: String,
+}
+
+/// `[particles]`: the disks, the beam they fill, genesis and the contact law.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesSpec {
+    pub r_min: Length,
+    pub r_max: Length,
+    #[serde(default = "seed")]
+    pub seed: u64,
+    #[serde(default = "density")]
+    pub density: Density,
+    #[serde(default)]
+    pub beam: ParticleBeamSpec,
+    pub genesis: GenesisSpec,
+    pub law: ParticleLawSpec,
+}
+
+fn seed() -> u64 {
+    1
+}
+fn density() -> Density {
+    // Quartz grains (Berea sandstone): 2650 kg/m³; it sets the time scale only.
+    Measure(2.65e-9)
+}
+
+/// `[particles.beam]`: the FE generator's geometry keys (defaults: CN5-1) and the rigid
+/// loading pin and supports.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleBeamSpec {
+    pub length: Option<Length>,
+    pub height: Option<Length>,
+    pub span: Option<Length>,
+    pub notch_length: Option<Length>,
+    pub notch_width: Option<Length>,
+    /// Radius of the loading pin at x = 0 on the top face.
+    pub pin_radius: Option<Length>,
+    /// Radius of the two supports at x = ±span/2 under the bottom face.
+    pub support_radius: Option<Length>,
+    /// Penalty stiffness of the pin's and the supports' contacts (default: the law's K_n).
+    pub body_stiffness: Option<Stress>,
+}
+
+/// The beam's geometry in mm, defaults filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamGeometry {
+    pub length: f64,
+    pub height: f64,
+    pub span: f64,
+    pub notch_length: f64,
+    pub notch_width: f64,
+    pub pin_radius: f64,
+    pub support_radius: f64,
+    pub body_stiffness: Option<f64>,
+}
+
+/// Default radius of the pin and the supports (mm).
+pub const RIG_RADIUS: f64 = 5.0;
+
+impl ParticleBeamSpec {
+    pub fn geometry(&self) -> BeamGeometry {
+        let d = BeamSpec::cn5_1();
+        let v = |q: Option<Length>, dflt: f64| q.map_or(dflt, |q| q.0);
+        BeamGeometry {
+            length: v(self.length, d.length),
+            height: v(self.height, d.height),
+            span: v(self.span, d.span),
+            notch_length: v(self.notch_length, d.notch_length),
+            notch_width: v(self.notch_width, d.notch_width),
+            pin_radius: v(self.pin_radius, RIG_RADIUS),
+            support_radius: v(self.support_radius, RIG_RADIUS),
+            body_stiffness: self.body_stiffness.map(|k| k.0),
+        }
+    }
+}
+
+/// `[particles.genesis]`: the packed cell and the filling of the beam (src/bpm/genesis.rs,
+/// src/bpm/specimen.rs).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenesisSpec {
+    /// Target isotropic (Love) pressure of the cell, per unit thickness (MPa).
+    pub pressure: Stress,
+    /// Relative tolerance on the pressure.
+    #[serde(default = "pressure_tolerance")]
+    pub tolerance: f64,
+    /// Disks in the packed cell that tiles the beam.
+    #[serde(default = "cell_particles")]
+    pub cell_particles: usize,
+    /// Friction coefficient during packing.
+    #[serde(default)]
+    pub friction: f64,
+    /// Bond gap tolerance g_b (default 1e-3 r_min).
+    pub gap_tolerance: Option<Length>,
+    /// Fewest contacts a disk may keep.
+    #[serde(default = "min_contacts")]
+    pub min_contacts: usize,
+    /// Largest number of integrator steps genesis may take.
+    #[serde(default = "genesis_steps")]
+    pub max_steps: usize,
+}
+
+fn pressure_tolerance() -> f64 {
+    0.05
+}
+fn cell_particles() -> usize {
+    2000
+}
+fn min_contacts() -> usize {
+    3
+}
+fn genesis_steps() -> usize {
+    2_000_000
+}
+
+/// `[particles.law]`: the contact and bond law per unit thickness (src/bpm/contact.rs).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleLawSpec {
+    /// K_n, K_s (MPa: N/mm of force per mm of overlap per mm of thickness).
+    pub kn: Stress,
+    pub ks: Stress,
+    /// n_b, s_b (N/mm: N per mm of thickness).
+    pub nb: EnergyPerArea,
+    pub sb: EnergyPerArea,
+    /// K_np, the slope of the normal bond's softening (MPa).
+    pub knp: Stress,
+    /// μ after failure.
+    pub friction: f64,
+}
+
+/// The control of a particle run.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParticleControl {
+    /// The notch mouth opens at `rate` (a servo on the pin).
+    Cmod,
+    /// The pin moves down at `rate`.
+    Pin,
+}
+
+/// `[analysis]` of a particle scene.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleAnalysisSpec {
+    #[serde(default = "cmod")]
+    pub control: ParticleControl,
+    /// Rate of the controlled quantity (mm/s).
+    pub rate: Speed,
+    /// Stop when the load falls below this fraction of the peak after the peak.
+    #[serde(default = "stop_fraction")]
+    pub stop_load_fraction: f64,
+    /// Stop at this CMOD.
+    pub max_cmod: Option<Length>,
+    /// Largest number of integrator steps of the loading (a stopped run resumes with more).
+    #[serde(default = "max_steps")]
+    pub max_steps: usize,
+    /// Local non-viscous damping α.
+    #[serde(default = "damping")]
+    pub damping: f64,
+    /// Δt = factor × Δt_crit.
+    #[serde(default = "time_step_factor")]
+    pub time_step_factor: f64,
+    /// Factor on the rate until the first bond softens (≥ 1: the elastic range needs no slow
+    /// loading).
+    #[serde(default = "one")]
+    pub elastic_rate_factor: f64,
+    /// Density scaling of the masses (≥ 1; Δt grows by its square root).
+    #[serde(default = "one")]
+    pub mass_scale: f64,
+    /// The CMOD servo's time constant in wave transits of the span.
+    #[serde(default = "servo_transits")]
+    pub servo_transits: f64,
+    /// Before loading, the specimen relaxes to this unbalanced-force ratio, in at most
+    /// `relax_steps` steps.
+    #[serde(default = "relax_tolerance")]
+    pub relax_tolerance: f64,
+    #[serde(default = "relax_steps")]
+    pub relax_steps: usize,
+    /// Verlet skin of the contact list (default 0.1 r_min).
+    pub skin: Option<Length>,
+    /// Quasi-static near the peak: |P − ΣR|/P at most this …
+    #[serde(default = "quasi_static_limit")]
+    pub max_force_imbalance: f64,
+    /// … and the kinetic over the stored energy at most this.
+    #[serde(default = "quasi_static_limit")]
+    pub max_kinetic_ratio: f64,
+}
+
+fn cmod() -> ParticleControl {
+    ParticleControl::Cmod
+}
+fn stop_fraction() -> f64 {
+    0.2
+}
+fn max_steps() -> usize {
+    10_000_000
+}
+fn damping() -> f64 {
+    crate::bpm::integrator::DEFAULT_DAMPING
+}
+fn time_step_factor() -> f64 {
+    0.5
+}
+fn one() -> f64 {
+    1.0
+}
+fn servo_transits() -> f64 {
+    4.0
+}
+fn relax_tolerance() -> f64 {
+    1e-3
+}
+fn relax_steps() -> usize {
+    200_000
+}
+fn quasi_static_limit() -> f64 {
+    // The issue's 1 % for the pin force against the reactions.
+    0.01
+}
+
+/// `[output]` of a particle scene.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleOutputSpec {
+    /// Integrator steps between two recorded rows (curve.csv, quasi_static.csv, …).
+    #[serde(default = "record_every")]
+    pub record_every: usize,
+    /// A particle and a bond .vtu every `vtk_every`-th recorded row (0 = none; when > 0 the
+    /// peak and the last row are always written).
+    #[serde(default = "vtk_every")]
+    pub vtk_every: usize,
+}
+
+fn record_every() -> usize {
+    200
+}
+fn vtk_every() -> usize {
+    10
+}
+
+impl Default for ParticleOutputSpec {
+    fn default() -> Self {
+        ParticleOutputSpec {
+            record_every: record_every(),
+            vtk_every: vtk_every(),
+        }
+    }
+}
+
+impl ParticleScene {
+    /// Parse a particle scene from TOML text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<ParticleScene> {
+        let mut scene: ParticleScene = super::from_toml(text, origin)?;
+        scene.source = text.to_string();
+        scene.origin = origin.to_string();
+        scene.check()?;
+        Ok(scene)
+    }
+
+    pub fn load(path: &Path) -> Result<ParticleScene> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        ParticleScene::parse(&text, &path.display().to_string())
+    }
+
+    /// The Verlet skin of the loading (mm).
+    pub fn skin(&self) -> f64 {
+        self.analysis
+            .skin
+            .map_or(0.1 * self.particles.r_min.0, |s| s.0)
+    }
+
+    /// The bond gap tolerance g_b (mm).
+    pub fn gap_tolerance(&self) -> f64 {
+        let p = &self.particles;
+        p.genesis.gap_tolerance.map_or(1e-3 * p.r_min.0, |g| g.0)
+    }
+
+    /// Value checks, each naming the file and the key. The contact law's own checks (through
+    /// `bpm::contact::ContactLaw::new`) run when the run is planned.
+    fn check(&self) -> Result<()> {
+        let origin = &self.origin;
+        let bad = |m: String| Err(Error::input(format!("{origin}: {m}")));
+        let positive = |key: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::input(format!(
+                    "{origin}: {key} must be > 0, got {v}"
+                )))
+            }
+        };
+        let p = &self.particles;
+        let g = p.beam.geometry();
+        let law = &p.law;
+        let gen = &p.genesis;
+        let a = &self.analysis;
+        for (key, v) in [
+            ("thickness", self.thickness.0),
+            ("particles.r_min", p.r_min.0),
+            ("particles.r_max", p.r_max.0),
+            ("particles.density", p.density.0),
+            ("particles.beam.length", g.length),
+            ("particles.beam.height", g.height),
+            ("particles.beam.span", g.span),
+            ("particles.beam.pin_radius", g.pin_radius),
+            ("particles.beam.support_radius", g.support_radius),
+            ("particles.genesis.pressure", gen.pressure.0),
+            ("particles.law.kn", law.kn.0),
+            ("particles.law.ks", law.ks.0),
+            ("particles.law.nb", law.nb.0),
+            ("particles.law.sb", law.sb.0),
+            ("particles.law.knp", law.knp.0),
+            ("analysis.rate", a.rate.0),
+            ("analysis.time_step_factor", a.time_step_factor),
+            ("analysis.servo_transits", a.servo_transits),
+            ("analysis.relax_tolerance", a.relax_tolerance),
+            ("analysis.skin", self.skin()),
+            ("analysis.max_force_imbalance", a.max_force_imbalance),
+            ("analysis.max_kinetic_ratio", a.max_kinetic_ratio),
+        ] {
+            positive(key, v)?;
+        }
+        if p.r_max.0 < p.r_min.0 {
+            return bad(format!(
+                "particles.r_max ({} mm) must be ≥ particles.r_min ({} mm)",
+                p.r_max.0, p.r_min.0
+            ));
+        }
+        for (key, v) in [
+            ("particles.beam.notch_length", g.notch_length),
+            ("particles.beam.notch_width", g.notch_width),
+            ("particles.genesis.friction", gen.friction),
+            ("particles.law.friction", law.friction),
+            ("particles.genesis.gap_tolerance", self.gap_tolerance()),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(format!("{key} must be ≥ 0, got {v}"));
+            }
+        }
+        if g.notch_length >= g.height || g.notch_width >= g.length {
+            return bad(format!(
+                "particles.beam: the notch ({} × {} mm) must be smaller than the beam ({} × {} mm)",
+                g.notch_width, g.notch_length, g.length, g.height
+            ));
+        }
+        if g.span >= g.length {
+            return bad(format!(
+                "particles.beam.span ({} mm) must be shorter than the beam ({} mm)",
+                g.span, g.length
+            ));
+        }
+        if 2.0 * p.r_max.0 >= g.height.min(g.length) {
+            return bad(format!(
+                "particles.r_max ({} mm) is too large for the {} × {} mm beam",
+                p.r_max.0, g.length, g.height
+            ));
+        }
+        if !(gen.tolerance > 0.0 && gen.tolerance < 1.0) {
+            return bad(format!(
+                "particles.genesis.tolerance must be in (0, 1), got {}",
+                gen.tolerance
+            ));
+        }
+        for (key, v, least) in [
+            ("particles.genesis.cell_particles", gen.cell_particles, 2),
+            ("particles.genesis.min_contacts", gen.min_contacts, 1),
+            ("particles.genesis.max_steps", gen.max_steps, 1),
+            ("analysis.max_steps", a.max_steps, 1),
+            ("output.record_every", self.output.record_every, 1),
+        ] {
+            if v < least {
+                return bad(format!("{key} must be ≥ {least}, got {v}"));
+            }
+        }
+        if !(0.0..1.0).contains(&a.stop_load_fraction) {
+            return bad(format!(
+                "analysis.stop_load_fraction must be in [0, 1), got {}",
+                a.stop_load_fraction
+            ));
+        }
+        if !(0.0..1.0).contains(&a.damping) {
+            return bad(format!(
+                "analysis.damping must be in [0, 1), got {}",
+                a.damping
+            ));
+        }
+        if a.time_step_factor > 1.0 {
+            return bad(format!(
+                "analysis.time_step_factor must be ≤ 1 (a fraction of the critical time step), got {}",
+                a.time_step_factor
+            ));
+        }
+        if let Some(m) = a.max_cmod {
+            positive("analysis.max_cmod", m.0)?;
+        }
+        if let Some(k) = g.body_stiffness {
+            positive("particles.beam.body_stiffness", k)?;
+        }
+        for (key, v) in [
+            ("analysis.elastic_rate_factor", a.elastic_rate_factor),
+            ("analysis.mass_scale", a.mass_scale),
+        ] {
+            if !(v.is_finite() && v >= 1.0) {
+                return bad(format!("{key} must be ≥ 1, got {v}"));
+            }
+        }
+        if a.relax_steps == 0 {
+            return bad("analysis.relax_steps must be ≥ 1, got 0".into());
+        }
+        Ok(())
+    }
+}

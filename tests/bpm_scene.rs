@@ -1,0 +1,255 @@
+//! TEST GOAL
+//!   Particle scenes (`[particles]`, src/scene/particles.rs) as a user meets them through the
+//!   `fpz` binary: a bad scene — an unknown key, a value with a wrong unit, out-of-range
+//!   values, a missing key, an unknown control — is an error naming the file, the line or the
+//!   key, with exit code 2 and nothing written (`fpz solve` creates no output directory), and
+//!   `fpz check` agrees with `fpz solve`; `fpz check` accepts both shipped particle scenes and
+//!   prints the law's openings and the time step; an FE-only command refuses a particle scene
+//!   by name.
+//!
+//! SETUP
+//!   A small valid particle scene (24 × 12 mm beam, radii 0.3–0.4 mm), each bad case one edit
+//!   of it; `scenes/cn5-1-bpm.toml` and `scenes/cn5-1-bpm-seed.toml`. Nothing here runs
+//!   genesis (every error is found before it).
+//!
+//! REFERENCES
+//!   Closed forms of the plan (src/run/particles/plan.rs): δ_c = n_b/K_n + n_b/K_np
+//!   (= 0.5/1e4 + 0.5/50 = 1.005e-2 mm for the shipped scenes), Δt = f √(m/(6 K_n)) with
+//!   m = ρ π r_min² (the smallest disk with 6 contacts; the rotational bound √(I/(6 K_s r²))
+//!   = √(m/(12 K_s)) is larger for K_s = K_n/4). README "Exit codes".
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+mod common;
+use common::scratch::scratch_dir;
+
+const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
+
+fn fpz(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(FPZ)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("fpz runs")
+}
+
+/// A valid particle scene (no genesis runs in this file).
+const VALID: &str = r#"title = "small particle beam"
+thickness = "10 mm"
+
+[particles]
+r_min = "0.3 mm"
+r_max = "0.4 mm"
+seed = 7
+density = "2650 kg/m3"
+
+[particles.beam]
+length = "24 mm"
+height = "12 mm"
+span = "20 mm"
+notch_length = "3.44 mm"
+notch_width = "2 mm"
+pin_radius = "2 mm"
+support_radius = "2 mm"
+
+[particles.genesis]
+pressure = "10 MPa"
+cell_particles = 150
+
+[particles.law]
+kn = "10 GPa"
+ks = "2.5 GPa"
+nb = "0.5 N/mm"
+sb = "5 N/mm"
+knp = "0.05 GPa"
+friction = 0.5
+
+[analysis]
+control = "cmod"
+rate = "50 mm/s"
+
+[output]
+record_every = 100
+vtk_every = 2
+"#;
+
+/// The scene with `from` replaced by `to` (which must occur once).
+fn edit(from: &str, to: &str) -> String {
+    assert_eq!(VALID.matches(from).count(), 1, "{from}");
+    VALID.replace(from, to)
+}
+
+/// Writes `text` as `dir/scene.toml`, runs `fpz check` and `fpz solve` on it and checks both
+/// fail with exit 2, the same message, and no output directory; returns the message.
+fn rejected(name: &str, text: &str) -> String {
+    let dir = scratch_dir(name);
+    std::fs::write(dir.join("scene.toml"), text).unwrap();
+    let check = fpz(&dir, &["check", "scene.toml"]);
+    let solve = fpz(&dir, &["solve", "scene.toml", "-o", "out"]);
+    for (what, o) in [("check", &check), ("solve", &solve)] {
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{name}: fpz {what} should exit 2: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    assert!(!dir.join("out").exists(), "{name}: solve wrote out/");
+    let message = String::from_utf8_lossy(&check.stderr).into_owned();
+    assert_eq!(
+        message,
+        String::from_utf8_lossy(&solve.stderr),
+        "{name}: check and solve disagree"
+    );
+    assert!(
+        message.contains("scene.toml"),
+        "{name}: no file named: {message}"
+    );
+    message
+}
+
+#[test]
+fn the_small_scene_is_valid() {
+    let dir = scratch_dir("valid");
+    std::fs::write(dir.join("scene.toml"), VALID).unwrap();
+    let o = fpz(&dir, &["check", "scene.toml"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("valid particle scene"), "{out}");
+}
+
+#[test]
+fn an_unknown_key_is_named_with_its_line() {
+    let m = rejected("unknown_key", &edit("knp = ", "kn_p = "));
+    assert!(m.contains("kn_p"), "{m}");
+    // The key is on line 28 of the scene.
+    assert!(m.contains("scene.toml:28"), "{m}");
+}
+
+#[test]
+fn a_value_with_a_unit_of_another_dimension_is_refused() {
+    let m = rejected(
+        "bad_unit",
+        &edit(r#"r_min = "0.3 mm""#, r#"r_min = "0.3 N""#),
+    );
+    assert!(
+        m.contains("unknown unit") && m.contains("scene.toml:5"),
+        "{m}"
+    );
+    let m = rejected(
+        "bad_rate",
+        &edit(r#"rate = "50 mm/s""#, r#"rate = "50 km/h""#),
+    );
+    assert!(m.contains("unknown unit") && m.contains("mm/s"), "{m}");
+}
+
+#[test]
+fn out_of_range_values_name_their_key() {
+    for (name, from, to, key) in [
+        (
+            "radii",
+            r#"r_max = "0.4 mm""#,
+            r#"r_max = "0.2 mm""#,
+            "particles.r_max",
+        ),
+        ("nb", r#"nb = "0.5 N/mm""#, "nb = 0", "particles.law.nb"),
+        (
+            "friction",
+            "friction = 0.5",
+            "friction = -1",
+            "particles.law.friction",
+        ),
+        (
+            "damping",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\ndamping = 1.5",
+            "analysis.damping",
+        ),
+        (
+            "record_every",
+            "record_every = 100",
+            "record_every = 0",
+            "output.record_every",
+        ),
+        (
+            "notch",
+            r#"notch_length = "3.44 mm""#,
+            r#"notch_length = "13 mm""#,
+            "particles.beam",
+        ),
+        (
+            "mass_scale",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nmass_scale = 0.5",
+            "analysis.mass_scale",
+        ),
+    ] {
+        let m = rejected(name, &edit(from, to));
+        assert!(m.contains(key), "{name}: {m}");
+    }
+}
+
+#[test]
+fn a_missing_key_and_an_unknown_control_are_refused() {
+    let m = rejected("missing_rate", &edit("rate = \"50 mm/s\"\n", ""));
+    assert!(m.contains("rate"), "{m}");
+    let m = rejected(
+        "control",
+        &edit(r#"control = "cmod""#, r#"control = "load""#),
+    );
+    assert!(m.contains("load") && m.contains("pin"), "{m}");
+}
+
+#[test]
+fn an_fe_command_refuses_a_particle_scene_by_name() {
+    let dir = scratch_dir("calibrate");
+    std::fs::write(dir.join("scene.toml"), VALID).unwrap();
+    let o = fpz(&dir, &["calibrate", "scene.toml", "--target-peak", "1000"]);
+    let m = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{m}");
+    assert!(m.contains("a particle scene"), "{m}");
+}
+
+/// The number after `key` in `text` (up to the next space or parenthesis).
+fn number_after(text: &str, key: &str) -> f64 {
+    let i = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
+    let s: String = text[i..]
+        .chars()
+        .take_while(|c| !c.is_whitespace() && *c != '(' && *c != ';' && *c != ',')
+        .collect();
+    s.parse()
+        .unwrap_or_else(|_| panic!("{key}: '{s}' in {text}"))
+}
+
+#[test]
+fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_step() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let pi = std::f64::consts::PI;
+    for (scene, r_min) in [
+        ("scenes/cn5-1-bpm.toml", 0.3),
+        ("scenes/cn5-1-bpm-seed.toml", 0.068),
+    ] {
+        let o = fpz(root, &["check", scene]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{scene}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(out.contains("valid particle scene"), "{out}");
+        // δ_c = n_b/K_n + n_b/K_np with n_b = 0.5 N/mm, K_n = 1e4 MPa, K_np = 50 MPa.
+        let delta_c = number_after(&out, "δ_c = ");
+        assert!(
+            (delta_c / (0.5 / 1e4 + 0.5 / 50.0) - 1.0).abs() < 1e-4,
+            "{out}"
+        );
+        // Δt = 0.5 √(ρ π r_min² / (6 K_n)), ρ = 2.65e-9 t/mm³.
+        let dt = number_after(&out, "Δt ≈ ");
+        let expected = 0.5 * (2.65e-9 * pi * r_min * r_min / 6e4_f64).sqrt();
+        assert!(
+            (dt / expected - 1.0).abs() < 1e-3,
+            "{scene}: {dt} vs {expected}"
+        );
+    }
+}
