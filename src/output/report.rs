@@ -3,8 +3,8 @@
 //! as a table, the load–CMOD curve, the crack state against load and CMOD, and relative links
 //! to the VTK files. Written atomically.
 //!
-//! [`write_run_report`] is called at the end of every path-following run (it reads the run's
-//! `curve.csv` and `crack_state.csv`); [`write_compare_report`] is the hook for `fpz compare`
+//! [`write_run_report`] is called at the end of every path-following and particle run (it
+//! reads the run's `curve.csv` and `crack_state.csv`, and a particle run's `quasi_static.csv`); [`write_compare_report`] is the hook for `fpz compare`
 //! output (sections and figures made by the comparison).
 
 use crate::atomic_file::write_atomic;
@@ -159,11 +159,13 @@ fn zip(x: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
     x.iter().zip(y).map(|(&a, &b)| [a, b]).collect()
 }
 
-/// The number of `<svg>` figures [`write_run_report`] puts on a page.
+/// The number of `<svg>` figures [`write_run_report`] puts on the page of an FE run (a particle
+/// run's has one more, its quasi-static evidence).
 pub const RUN_REPORT_FIGURES: usize = 3;
 
-/// Write `out/report.html` for a finished path-following run in `out` (reads `curve.csv` and
-/// `crack_state.csv` there; a missing file gives an empty chart, not an error).
+/// Write `out/report.html` for a finished path-following or particle run in `out` (reads
+/// `curve.csv`, `crack_state.csv` and, for a particle run, `quasi_static.csv` there; a missing
+/// file gives an empty chart, not an error).
 pub fn write_run_report(out: &Path, title: &str, scene_text: &str, summary: &Value) -> Result<()> {
     let title = if title.is_empty() { "fpz run" } else { title };
     let mut page = Page::new(title);
@@ -245,17 +247,47 @@ fn run_figures(page: &mut Page, out: &Path) {
         &lengths("Crack state against CMOD", "CMOD (mm)", &crack[1]),
         "The same lengths against CMOD.",
     );
+    quasi_static_figure(page, &read("quasi_static.csv"));
+}
+
+/// A particle run's quasi-static evidence (`quasi_static.csv`; FE runs have none, and get no
+/// figure): the pin force and the sum of the support reactions against the row.
+fn quasi_static_figure(page: &mut Page, text: &str) {
+    if text.is_empty() {
+        return;
+    }
+    let q = csv_columns(text, &["step", "load_N", "reaction_sum_N"]);
+    page.heading("Quasi-static evidence");
+    let chart = Chart::new("Pin force and support reactions", "row", "force (N)")
+        .with(Series::line("pin force", zip(&q[0], &q[1])))
+        .with(Series::line(
+            "sum of the support reactions",
+            zip(&q[0], &q[2]),
+        ));
+    page.figure(
+        &chart.svg(),
+        "The pin's contact force against the sum of the supports' contact forces, every recorded row (quasi_static.csv, which also holds the kinetic and stored energy).",
+    );
 }
 
 /// Relative links to the run's files that exist: the VTK collection, the tables, each step.
 fn run_files(out: &Path) -> Vec<(String, String)> {
     let mut links = Vec::new();
-    for name in ["fields.pvd", "curve.csv", "crack_state.csv", "summary.json"] {
+    // The last four are a particle run's (an FE run has none of them).
+    for name in [
+        "fields.pvd",
+        "curve.csv",
+        "crack_state.csv",
+        "summary.json",
+        "bonds.pvd",
+        "quasi_static.csv",
+        "breakage.csv",
+    ] {
         if out.join(name).exists() {
-            let label = if name == "fields.pvd" {
-                "fields.pvd — the VTK time series (open in ParaView)".to_string()
-            } else {
-                name.to_string()
+            let label = match name {
+                "fields.pvd" => "fields.pvd — the VTK time series (open in ParaView)".to_string(),
+                "bonds.pvd" => "bonds.pvd — the bonds' VTK time series".to_string(),
+                _ => name.to_string(),
             };
             links.push((label, name.to_string()));
         }

@@ -6,8 +6,8 @@
 //! `energy.*`), `fields.pvd` with the particle and bond `.vtu` of `steps/`, `report.html`;
 //! and the particle run's own `quasi_static.csv` and `breakage.csv`.
 //!
-//! **Quasi-static or nothing.** Near the peak — once a bond has started to soften, every row
-//! whose load is at least [`summary::NEAR_PEAK`] of the peak so far — a row is written only
+//! **Quasi-static or nothing.** Near the peak — once a bond has broken, every row whose load
+//! is at least [`summary::NEAR_PEAK`] of the peak so far — a row is written only
 //! when the test's check passes (`bpm::beam_test::check_quasi_static`: the pin force against
 //! the sum of the support reactions within `analysis.max_force_imbalance`, the kinetic over
 //! the stored energy within `analysis.max_kinetic_ratio`). A row that fails it, or an unstable
@@ -22,25 +22,392 @@
 //! Files: `plan.rs` (scene → typed BPM inputs, predictions), `rows.rs` (a row and its table
 //! rows), `recorder.rs`, `checkpoint.rs`, `summary.rs`.
 
+mod checkpoint;
 mod plan;
+mod recorder;
+mod rows;
+mod summary;
 
 pub use plan::{plan, Estimate, Plan};
 
+use self::checkpoint::Recorded;
+use self::recorder::{Recorder, Recording, Snapshot};
+use self::rows::Sample;
+use self::summary::{
+    GenesisSummary, ParticleEnergy, ParticleLawSummary, ParticleSolver, ParticleSummary,
+    QuasiStaticSummary, NEAR_PEAK,
+};
+use super::summary::{FinalSummary, PeakSummary};
 use super::RunOutcome;
+use crate::bpm::beam_test::{
+    check_quasi_static, BeamState, BeamTest, BpmControl, LoadingSpec, QuasiStaticLimits,
+};
+use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
+use crate::bpm::genesis::pack_cell;
+use crate::bpm::specimen::fill_beam;
 use crate::error::{Error, Result};
-use crate::scene::particles::ParticleScene;
+use crate::output::particles_vtu::{self, BpmFields};
+use crate::post::crack_state::CrackState;
+use crate::scene::particles::{ParticleControl, ParticleScene};
 use std::path::Path;
+use std::time::Instant;
 
-/// Run a particle scene (the loading driver is not part of this revision).
-pub fn run(scene: &ParticleScene, _out: &Path, _threads: usize) -> Result<RunOutcome> {
-    plan(scene)?;
-    Err(Error::input(format!(
-        "{}: particle scenes are checked (`fpz check`) but not yet run",
-        scene.origin
-    )))
+/// Run a particle scene, writing into `out` (created if needed). Bad input fails before
+/// anything is written.
+pub fn run(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOutcome> {
+    let t0 = Instant::now();
+    let plan = plan(scene)?;
+    let pool = thread_pool(threads)?;
+    let built = pool.install(|| Built::new(scene, &plan))?;
+    let existed = out.exists();
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let result = pool.install(|| execute(scene, &plan, built, out, threads, t0, None));
+    if result.is_err() && !existed {
+        // An error before anything was written leaves no empty directory behind.
+        let _ = std::fs::remove_dir(out);
+    }
+    result
 }
 
-/// Resume a particle run (see [`run`]).
+/// Continue a stopped particle run in `out` from its `checkpoint.bin`; the scene must be the
+/// stopped run's (only its stop rules may change). Nothing is written when the checkpoint is
+/// missing or belongs to another scene.
 pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOutcome> {
-    run(scene, out, threads)
+    let t0 = Instant::now();
+    let plan = plan(scene)?;
+    let ck = checkpoint::read(out, &fingerprint(scene))?;
+    let test = BeamTest::read_checkpoint(&mut ck.test.as_slice())
+        .map_err(|e| Error::input(format!("{}: {e}", checkpoint::path(out).display())))?;
+    let built = Built {
+        test,
+        genesis: ck.genesis,
+        genesis_s: 0.0,
+    };
+    let pool = thread_pool(threads)?;
+    pool.install(|| execute(scene, &plan, built, out, threads, t0, Some(ck.recorded)))
+}
+
+/// The scene's values a resumed run must share with the stopped one: all but the stop rules.
+fn fingerprint(scene: &ParticleScene) -> String {
+    let mut a = scene.analysis.clone();
+    a.stop_load_fraction = 0.0;
+    a.max_cmod = None;
+    a.max_steps = 0;
+    format!(
+        "{:?}|{:?}|{:?}|{}",
+        scene.particles, scene.thickness.0, a, scene.output.record_every
+    )
+}
+
+/// A pool of `threads` threads (0: all cores): the integrator's parallel loops run in it.
+fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Numerical(format!("bpm: cannot start {threads} threads: {e}")))
+}
+
+/// The specimen made by genesis and the bending test built on it.
+struct Built {
+    test: BeamTest,
+    genesis: GenesisSummary,
+    /// Seconds of genesis (0 for a resumed run: its test comes from the checkpoint).
+    genesis_s: f64,
+}
+
+impl Built {
+    fn new(scene: &ParticleScene, plan: &Plan) -> Result<Built> {
+        let t = Instant::now();
+        let cell = pack_cell(&plan.cell, &plan.genesis_law)?;
+        let specimen = fill_beam(&cell, &plan.beam)?;
+        let genesis = GenesisSummary::of(plan, &specimen.report, cell.pressure, cell.steps);
+        let test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
+        Ok(Built {
+            test,
+            genesis,
+            genesis_s: t.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// The bending test's loading from the scene.
+fn loading_spec(scene: &ParticleScene, plan: &Plan) -> LoadingSpec {
+    let a = &scene.analysis;
+    let g = &plan.geometry;
+    LoadingSpec {
+        span: g.span,
+        height: g.height,
+        notch_width: g.notch_width,
+        notch_depth: g.notch_length,
+        pin_radius: g.pin_radius,
+        support_radius: g.support_radius,
+        body_stiffness: g.body_stiffness,
+        control: match a.control {
+            ParticleControl::Cmod => BpmControl::Cmod,
+            ParticleControl::Pin => BpmControl::PinVelocity,
+        },
+        rate: a.rate.0,
+        elastic_rate_factor: a.elastic_rate_factor,
+        time_step_factor: a.time_step_factor,
+        damping: a.damping,
+        mass_scale: a.mass_scale,
+        skin: scene.skin(),
+        servo_transits: a.servo_transits,
+        relax_tolerance: a.relax_tolerance,
+        relax_steps: a.relax_steps,
+    }
+}
+
+/// The live bending test as the recorder sees it.
+struct Live<'a> {
+    test: &'a BeamTest,
+    porosity: f64,
+}
+
+impl Snapshot for Live<'_> {
+    fn write_fields(&self, out: &Path, step: usize, broken: &[BrokenBond]) -> Result<()> {
+        let t = self.test;
+        let fields = BpmFields {
+            particles: t.particles(),
+            reference: t.reference_positions(),
+            contacts: t.contacts(),
+            forces: t.contact_forces(),
+            law: t.law(),
+            broken,
+            porosity: self.porosity,
+        };
+        particles_vtu::write_step(out, step, &fields)
+    }
+    fn checkpoint(&self) -> Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        self.test.write_checkpoint(&mut bytes)?;
+        Ok(bytes)
+    }
+}
+
+/// The crack state of the bonds (`bpm::crack_state`) in the FE record's terms.
+fn bond_crack_state(test: &BeamTest, g: &Plan, broken: &[BrokenBond]) -> CrackState {
+    let notch = Notch {
+        tip: [0.0, g.geometry.notch_length],
+        half_width: 0.5 * g.geometry.notch_width,
+    };
+    let c = crack_state(
+        test.particles(),
+        test.reference_positions(),
+        test.contacts(),
+        test.law(),
+        broken,
+        &notch,
+    );
+    CrackState {
+        traction_free_length_mm: c.traction_free_length_mm,
+        process_zone_length_mm: c.process_zone_length_mm,
+        crack_tip_mm: c.crack_tip_mm,
+        real_crack_tip_mm: c.real_crack_tip_mm,
+        crack_tip_xy: c.crack_tip_xy,
+        ctod_mm: c.ctod_mm,
+    }
+}
+
+/// A row from the test's state.
+fn sample(step: usize, previous: Option<&Sample>, s: &BeamState, crack: CrackState) -> Sample {
+    let integrator_step = s.step as usize;
+    Sample {
+        step,
+        integrator_step,
+        steps_in_row: integrator_step - previous.map_or(0, |p| p.integrator_step),
+        time: s.time,
+        load: s.load,
+        pin_displacement: s.pin_displacement,
+        reactions: s.reactions,
+        cmod: s.cmod,
+        kinetic: s.kinetic,
+        stored: s.stored,
+        dissipated_softening: s.dissipated_softening,
+        dissipated_friction: s.dissipated_friction,
+        damping_work: s.damping_work,
+        external_work: s.external_work,
+        bonds_broken: s.bonds_broken,
+        bonds_softening: s.bonds_softening,
+        unbalanced_force_ratio: s.unbalanced_force_ratio,
+        crack,
+    }
+}
+
+/// Why the run stops after `last`, if it does.
+fn stop_reason(scene: &ParticleScene, last: &Sample, peak: &Sample) -> Option<String> {
+    let a = &scene.analysis;
+    let broken = last.bonds_broken[0] + last.bonds_broken[1];
+    if last.step > peak.step
+        && broken > 0
+        && last.load.abs() < a.stop_load_fraction * peak.load.abs()
+    {
+        return Some(format!(
+            "the load fell below {} of the peak after the peak",
+            a.stop_load_fraction
+        ));
+    }
+    if let Some(m) = a.max_cmod {
+        if last.cmod >= m.0 {
+            return Some(format!("reached max_cmod = {} mm", m.0));
+        }
+    }
+    if last.integrator_step >= a.max_steps {
+        return Some(format!("reached max_steps = {}", a.max_steps));
+    }
+    None
+}
+
+/// Whether the quasi-static check applies to `state`: near the peak — once a bond has broken
+/// (the ductile bonds break only well past the elastic range; softening alone is no sign, a
+/// bond installed with a gap above n_b/K_n starts softened), at a load of at least
+/// [`NEAR_PEAK`] of the peak so far.
+fn near_peak(state: &BeamState, peak: &Sample) -> bool {
+    let broken = state.bonds_broken.iter().sum::<usize>() > 0;
+    broken && state.load > 0.0 && state.load >= NEAR_PEAK * peak.load
+}
+
+/// The loading loop, the summary and the report.
+fn execute(
+    scene: &ParticleScene,
+    plan: &Plan,
+    built: Built,
+    out: &Path,
+    threads: usize,
+    t0: Instant,
+    resumed: Option<Recorded>,
+) -> Result<RunOutcome> {
+    let Built {
+        mut test,
+        genesis,
+        genesis_s,
+    } = built;
+    let porosity = genesis.porosity;
+    let mut recorder = Recorder::new(
+        out,
+        scene.analysis.control,
+        scene.output.vtk_every,
+        fingerprint(scene),
+        genesis.clone(),
+        resumed,
+    );
+    let limits = QuasiStaticLimits {
+        force_imbalance: scene.analysis.max_force_imbalance,
+        kinetic_ratio: scene.analysis.max_kinetic_ratio,
+    };
+    let t_loading = Instant::now();
+    let (mut last, mut peak) = match (recorder.last(), recorder.peak()) {
+        (Some(l), Some(p)) => (l.clone(), p.clone()),
+        _ => {
+            // Row 0: the relaxed specimen on the rig, unloaded.
+            let state = test.advance(0)?;
+            let crack = bond_crack_state(&test, plan, recorder.broken());
+            let row = sample(0, None, &state, crack);
+            let live = Live {
+                test: &test,
+                porosity,
+            };
+            recorder.record(row.clone(), &[], &live)?;
+            (row.clone(), row)
+        }
+    };
+    let first_step = last.integrator_step;
+    let status: std::result::Result<String, String> = loop {
+        if let Some(why) = stop_reason(scene, &last, &peak) {
+            break Ok(why);
+        }
+        let chunk =
+            (scene.output.record_every).min(scene.analysis.max_steps - last.integrator_step);
+        let state = match test.advance(chunk) {
+            Ok(state) => state,
+            Err(Error::Numerical(why)) => break Err(why),
+            Err(e) => return Err(e),
+        };
+        if near_peak(&state, &peak) {
+            if let Err(e) = check_quasi_static(&state, &limits) {
+                break Err(e.to_string());
+            }
+        }
+        let breakages: Vec<(usize, BrokenBond)> = test
+            .take_breakages()
+            .iter()
+            .map(|b| {
+                let bond = BrokenBond {
+                    particles: [b.particles[0] as u32, b.particles[1] as u32],
+                    point: b.position,
+                    mode: b.mode,
+                };
+                (b.step as usize, bond)
+            })
+            .collect();
+        let mut broken = recorder.broken().to_vec();
+        broken.extend(breakages.iter().map(|(_, b)| *b));
+        let crack = bond_crack_state(&test, plan, &broken);
+        let row = sample(last.step + 1, Some(&last), &state, crack);
+        let live = Live {
+            test: &test,
+            porosity,
+        };
+        recorder.record(row.clone(), &breakages, &live)?;
+        if row.load.abs() > peak.load.abs() {
+            peak = row.clone();
+        }
+        last = row;
+    };
+    let loading_s = t_loading.elapsed().as_secs_f64();
+    let live = Live {
+        test: &test,
+        porosity,
+    };
+    let recording = recorder.finish(&live, status.is_ok())?;
+    let steps = last.integrator_step;
+    let solver = ParticleSolver {
+        genesis_s,
+        integrator_steps: steps,
+        loading_s,
+        particle_steps_per_s: (steps - first_step) as f64 * genesis.particles as f64
+            / loading_s.max(1e-9),
+        rows: last.step + 1,
+        threads,
+        time_step_s: test.time_step(),
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
+    let summary = super::summary::write(out, &summary)?;
+    crate::output::report::write_run_report(out, &scene.title, &scene.source, &summary)?;
+    Ok(RunOutcome {
+        warnings: Vec::new(),
+        failed: status.err(),
+        summary,
+    })
+}
+
+fn particle_summary(
+    scene: &ParticleScene,
+    plan: &Plan,
+    genesis: GenesisSummary,
+    recording: &Recording,
+    status: &std::result::Result<String, String>,
+    solver: ParticleSolver,
+) -> ParticleSummary {
+    let control = scene.analysis.control;
+    let rec = |s: &Sample| s.step_record(control);
+    ParticleSummary {
+        analysis: "particles",
+        control,
+        energy: recording.last.as_ref().map(ParticleEnergy::of),
+        last: (recording.last.as_ref()).map(|s| FinalSummary::of(&rec(s), 1.0)),
+        genesis,
+        law: ParticleLawSummary::of(scene, plan),
+        peak: (recording.peak.as_ref()).map(|s| PeakSummary::of(&rec(s), &s.crack, 1.0)),
+        quasi_static: (recording.peak.as_ref())
+            .map(|p| QuasiStaticSummary::of(p, &recording.quasi_static_csv)),
+        solver,
+        status: match status {
+            Ok(why) => format!("completed: {why}"),
+            Err(why) => format!("failed: {why}"),
+        },
+        title: scene.title.clone(),
+        warnings: Vec::new(),
+    }
 }

@@ -1,0 +1,311 @@
+//! TEST GOAL
+//!   `fpz solve` on a particle scene runs genesis and the three-point bending test through
+//!   fpz's run machinery (src/run/particles/) and writes what an FE run writes, with the FE
+//!   layout: `curve.csv` and `crack_state.csv` with the FE headers, `summary.json` with the FE
+//!   `peak.*` and `final.*` keys and `energy.*`, `fields.pvd` (and `bonds.pvd`) listing
+//!   particle and bond `.vtu` files that exist, `report.html`; and the particle run's own
+//!   `quasi_static.csv` and `breakage.csv`. A run stopped at `max_steps` and resumed
+//!   (`--resume`, the scene's `max_steps` raised) gives the uninterrupted run's tables byte for
+//!   byte. A run loaded absurdly fast is refused as not quasi-static (exit 1, `status`
+//!   "failed: … not quasi-static …", the good rows and the checkpoint kept). A missing or
+//!   foreign checkpoint is an input error (exit 2).
+//!
+//! SETUP
+//!   A 24 × 12 mm beam (span 20 mm, notch 2 × 3.44 mm), radii 0.3–0.4 mm from a 150-disk cell
+//!   packed to 10 MPa (about 470 disks; floaters are disks with fewer than 2 contacts), the shipped law (K_n = 10 GPa, K_s = 2.5 GPa,
+//!   n_b = 0.5 N/mm, s_b = 5 N/mm, K_np = 50 MPa, μ = 0.5), CMOD control, rows every 100
+//!   integrator steps.
+//!
+//! REFERENCES
+//!   The FE run's headers (`fpz::run::curve::HEADER`, README "Outputs"); the energy balance of
+//!   the leapfrog scheme, W_ext = W_e + K + D_softening + D_friction + W_damping up to its
+//!   O(Δt) error (src/bpm/beam_test.rs); the uninterrupted run as the reference of the resumed
+//!   one (bit-exact checkpoints, src/run/particles/checkpoint.rs).
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+mod common;
+use common::scratch::scratch_dir;
+
+const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
+
+fn fpz(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(FPZ)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("fpz runs")
+}
+
+/// The small scene of SETUP with the given rate, integrator-step limit and .vtu cadence.
+fn scene(rate: &str, max_steps: usize, vtk_every: usize) -> String {
+    format!(
+        r#"title = "small particle beam"
+thickness = "10 mm"
+
+[particles]
+r_min = "0.3 mm"
+r_max = "0.4 mm"
+seed = 7
+density = "2650 kg/m3"
+
+[particles.beam]
+length = "24 mm"
+height = "12 mm"
+span = "20 mm"
+notch_length = "3.44 mm"
+notch_width = "2 mm"
+pin_radius = "2 mm"
+support_radius = "2 mm"
+
+[particles.genesis]
+pressure = "10 MPa"
+cell_particles = 150
+min_contacts = 2
+
+[particles.law]
+kn = "10 GPa"
+ks = "2.5 GPa"
+nb = "0.5 N/mm"
+sb = "5 N/mm"
+knp = "0.05 GPa"
+friction = 0.5
+
+[analysis]
+control = "cmod"
+rate = "{rate}"
+max_steps = {max_steps}
+
+[output]
+record_every = 100
+vtk_every = {vtk_every}
+"#
+    )
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn summary(out: &Path) -> Value {
+    serde_json::from_str(&read(&out.join("summary.json"))).expect("summary.json parses")
+}
+
+/// The summary without wall-clock figures (`*_s` keys and the throughput).
+fn without_timings(v: &Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.iter()
+                .filter(|(k, _)| !k.ends_with("_s") && *k != "particle_steps_per_s")
+                .map(|(k, v)| (k.clone(), without_timings(v)))
+                .collect(),
+        ),
+        other => other.clone(),
+    }
+}
+
+/// Rows of a CSV text (without the header) as numbers (blank cells NaN).
+fn rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect()
+}
+
+/// The files a .pvd lists; each must exist.
+fn pvd_files(out: &Path, name: &str) -> Vec<String> {
+    let pvd = read(&out.join(name));
+    let files: Vec<String> = pvd
+        .split("file=\"")
+        .skip(1)
+        .map(|s| s[..s.find('"').unwrap()].to_string())
+        .collect();
+    for f in &files {
+        assert!(out.join(f).is_file(), "{name} lists a missing {f}");
+    }
+    files
+}
+
+fn solve(dir: &Path, text: &str, out: &str, resume: bool) -> Output {
+    std::fs::write(dir.join("scene.toml"), text).unwrap();
+    let mut args = vec!["solve", "scene.toml", "-o", out, "--threads", "2"];
+    if resume {
+        args.push("--resume");
+    }
+    fpz(dir, &args)
+}
+
+#[test]
+fn a_solve_writes_every_output_with_the_fe_layout() {
+    let dir = scratch_dir("outputs");
+    let o = solve(&dir, &scene("50 mm/s", 600, 2), "out", false);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let out = dir.join("out");
+    let curve = read(&out.join("curve.csv"));
+    assert!(curve.starts_with(fpz::run::curve::HEADER), "{curve}");
+    let crack = read(&out.join("crack_state.csv"));
+    assert!(
+        crack.starts_with("step,load_N,cmod_mm,traction_free_length_mm,process_zone_length_mm,crack_tip_mm,real_crack_tip_mm,crack_tip_y_mm,ctod_mm\n"),
+        "{crack}"
+    );
+    assert!(read(&out.join("quasi_static.csv"))
+        .starts_with("step,integrator_step,time_s,load_N,reaction_sum_N,reaction_ratio,"));
+    assert!(read(&out.join("breakage.csv")).starts_with("step,particle_i,particle_j,"));
+    // Rows 0, 100, …, 600 integrator steps: 7 rows, 100 steps each after row 0.
+    let c = rows(&curve);
+    assert_eq!(c.len(), 7, "{curve}");
+    for (k, r) in c.iter().enumerate() {
+        assert_eq!(r[0], k as f64);
+        assert_eq!(r[6], if k == 0 { 0.0 } else { 100.0 }, "{curve}");
+    }
+    // Energy balance at the last row (J): W_ext = W_e + K + D + W_damping, within the
+    // leapfrog's bookkeeping error (2.2 % measured here; bpm::beam_test states it).
+    let s = summary(&out);
+    let e = &s["energy"];
+    let f = |k: &str| e[k].as_f64().unwrap_or_else(|| panic!("energy.{k}: {s}"));
+    let ledger = f("elastic_J") + f("kinetic_J") + f("dissipated_J") + f("damping_J");
+    assert!(f("external_work_J") > 0.0, "{s}");
+    assert!(
+        (f("external_work_J") - ledger).abs() <= 0.05 * f("external_work_J"),
+        "{s}"
+    );
+    assert!((f("dissipated_J") - f("softening_J") - f("friction_J")).abs() < 1e-12);
+    // The FE summary's peak keys; the peak load is the curve's largest load.
+    let peak = &s["peak"];
+    for key in [
+        "load_N",
+        "cmod_mm",
+        "deflection_mm",
+        "step",
+        "traction_free_length_mm",
+        "process_zone_length_mm",
+        "crack_tip_mm",
+        "real_crack_tip_mm",
+        "ctod_mm",
+        "cohesionless_crack",
+    ] {
+        assert!(!peak[key].is_null(), "peak.{key}: {s}");
+    }
+    let max_load = c.iter().map(|r| r[1].abs()).fold(0.0, f64::max);
+    // (curve.csv holds 10 significant digits)
+    assert!(
+        (peak["load_N"].as_f64().unwrap() / max_load - 1.0).abs() < 1e-9,
+        "{s}"
+    );
+    assert_eq!(s["final"]["step"], 6);
+    assert_eq!(s["analysis"], "particles");
+    assert!(s["status"]
+        .as_str()
+        .unwrap()
+        .starts_with("completed: reached max_steps = 600"));
+    let n = s["genesis"]["particles"].as_u64().unwrap();
+    assert!((200..2000).contains(&n), "{s}");
+    // Fields every 2nd row (2, 4, 6; row 0 has none) plus the peak's, each a particle and a
+    // bond file, listed in fields.pvd and bonds.pvd.
+    let particles = pvd_files(&out, "fields.pvd");
+    let bonds = pvd_files(&out, "bonds.pvd");
+    assert_eq!(particles.len(), bonds.len());
+    for step in [2, 4, 6] {
+        assert!(particles.contains(&format!("steps/particles_{step:05}.vtu")));
+        assert!(bonds.contains(&format!("steps/bonds_{step:05}.vtu")));
+    }
+    let peak_step = peak["step"].as_u64().unwrap() as usize;
+    if peak_step > 0 {
+        assert!(particles.contains(&format!("steps/particles_{peak_step:05}.vtu")));
+    }
+    let report = read(&out.join("report.html"));
+    assert!(report.contains("Peak load") && report.contains("small particle beam"));
+    assert!(out.join("checkpoint.bin").is_file());
+}
+
+#[test]
+fn a_resumed_run_gives_the_uninterrupted_rows() {
+    let dir = scratch_dir("resume");
+    let whole = solve(&dir, &scene("50 mm/s", 800, 3), "whole", false);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let first = solve(&dir, &scene("50 mm/s", 300, 3), "parts", false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert_eq!(rows(&read(&dir.join("parts/curve.csv"))).len(), 4);
+    let second = solve(&dir, &scene("50 mm/s", 800, 3), "parts", true);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    for name in [
+        "curve.csv",
+        "crack_state.csv",
+        "quasi_static.csv",
+        "breakage.csv",
+        "fields.pvd",
+        "bonds.pvd",
+    ] {
+        assert_eq!(
+            read(&dir.join("whole").join(name)),
+            read(&dir.join("parts").join(name)),
+            "{name}"
+        );
+    }
+    assert_eq!(
+        without_timings(&summary(&dir.join("whole"))),
+        without_timings(&summary(&dir.join("parts")))
+    );
+}
+
+#[test]
+fn an_absurd_rate_is_refused_as_not_quasi_static() {
+    let dir = scratch_dir("absurd");
+    let o = solve(&dir, &scene("2e4 mm/s", 4000, 0), "out", false);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("not quasi-static"), "{err}");
+    let out = dir.join("out");
+    let s = summary(&out);
+    let status = s["status"].as_str().unwrap();
+    assert!(
+        status.starts_with("failed: ") && status.contains("not quasi-static"),
+        "{status}"
+    );
+    // The rows written are the good ones, the checkpoint holds the last of them.
+    let c = rows(&read(&out.join("curve.csv")));
+    assert!(!c.is_empty());
+    assert_eq!(s["final"]["step"].as_u64().unwrap() as usize, c.len() - 1);
+    assert!(out.join("checkpoint.bin").is_file());
+}
+
+#[test]
+fn a_missing_or_foreign_checkpoint_is_an_input_error() {
+    let dir = scratch_dir("foreign");
+    let o = solve(&dir, &scene("50 mm/s", 200, 0), "none", true);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!dir.join("none").exists());
+    let o = solve(&dir, &scene("50 mm/s", 200, 0), "run", false);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = read(&dir.join("run/curve.csv"));
+    let other = scene("50 mm/s", 400, 0).replace("seed = 7", "seed = 8");
+    let o = solve(&dir, &other, "run", true);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another particle model"), "{err}");
+    assert_eq!(read(&dir.join("run/curve.csv")), before);
+}
