@@ -28,7 +28,8 @@
 //!
 //! The filled specimen is not in equilibrium at its cut faces (the tiling's mirror neighbours
 //! are gone); it is first relaxed with no body present (local damping α) until the
-//! unbalanced-force ratio is ≤ `relax_tolerance`. Those positions are the reference x_ref of
+//! unbalanced-force ratio is ≤ `relax_tolerance` (with α = max(α, 0.7), so that an undamped
+//! test can start from rest too). Those positions are the reference x_ref of
 //! every displacement.
 //!
 //! # Control
@@ -39,9 +40,10 @@
 //!   rate/g₀ (g₀ = ½, a three-point beam's typical CMOD per pin travel), then the servo
 //!   takes over with the measured g = CMOD/δ_pin of that phase, the target starting at the
 //!   CMOD reached.
-//! * While no bond has started to soften the rate is multiplied by `elastic_rate_factor`
-//!   (≥ 1): the elastic range needs no slow loading. From the first softening step on, the
-//!   nominal rate applies.
+//! * Until damage begins the rate is multiplied by `elastic_rate_factor` (≥ 1): the elastic
+//!   range needs no slow loading. Damage begins at the first breakage or when the bonds'
+//!   dissipation since the start of loading exceeds 10⁻³ of the external work; from then on
+//!   the nominal rate applies.
 //! * Density scaling: the masses are multiplied by `mass_scale` (≥ 1), which lengthens the
 //!   critical time step by √mass_scale. For a quasi-static test only the ratio of the loading
 //!   rate to the wave speed matters; it is recorded in the spec.
@@ -60,8 +62,12 @@
 //! * `dissipated_softening` = B Σ_steps Σ_contacts (ΔD_b + release at breakage),
 //!   `dissipated_friction` = B Σ (ΔD − that) (Coulomb sliding and detachment releases);
 //! * `damping_work` = B Σ_steps Σ α |F_k| sign(v_{n−½,k}) v̄_k Δt;
-//! * `external_work` W = B Σ_steps [U_pin(x_n, c_n) − U_pin(x_n, c_{n−1})]: the work of the
-//!   pin's prescribed motion (the supports do not move);
+//! * `external_work` W = B Σ_steps ½ (G_n + G_{n−1})·(c_n − c_{n−1}), G = Σ_p F_p(pin) the
+//!   pin's force on the particles: the work of the pin's prescribed motion by the trapezoidal
+//!   rule, the same rule by which the leapfrog's K_n (product form) takes up the work of the
+//!   forces on the particles, so that the ledger is exact for a quadratic penalty (a one-sided
+//!   rule, U_pin(x_n, c_n) − U_pin(x_n, c_{n−1}), leaves ½ k (v Δt)² per step and contact —
+//!   measured, it grows as v² × steps); the supports do not move;
 //! * balance: W = K + U + D_softening + D_friction + W_damping up to the leapfrog's error
 //!   (all counted from the start of loading);
 //! * `bonds_broken` [tensile, shear] so far, `bonds_softening` (bonded, κ > δ_0, counted at
@@ -71,7 +77,7 @@
 use super::checkpoint::{Decoder, Encoder};
 use super::contact::{ContactHistory, ContactLaw, Failure};
 use super::gauges::{GaugeGeometry, Gauges};
-use super::integrator::{critical_time_step_with, Integrator, StepReport};
+use super::integrator::{critical_time_step_with, Integrator, StepReport, DEFAULT_DAMPING};
 use super::neighbours::{gap, ContactList};
 use super::particles::Particles;
 use super::servo::CmodServo;
@@ -254,7 +260,7 @@ struct Control {
     target: f64,
     /// The servo, once it has taken over.
     servo: Option<CmodServo>,
-    /// Whether some bond has started to soften.
+    /// Whether damage has begun (the elastic rate factor no longer applies).
     softening_started: bool,
 }
 
@@ -269,8 +275,9 @@ pub struct BeamTest {
     /// Left support, right support, pin.
     bodies: [Cylinder; 3],
     pin_start: [f64; 2],
-    /// The pin's centre at the previous force evaluation (external work).
+    /// The pin's centre and G = Σ_p F_p(pin) at the previous force evaluation (external work).
     pin_previous: [f64; 2],
+    pin_force_previous: [f64; 2],
     gauges: Gauges,
     reference: Vec<[f64; 2]>,
     /// τ (s).
@@ -292,6 +299,10 @@ pub struct BeamTest {
 
 /// CMOD per pin travel assumed for the servo's first phase.
 const INITIAL_GAIN: f64 = 0.5;
+/// The damage onset that ends the elastic rate: the bonds' dissipation since the start of
+/// loading above this fraction of the external work (bonds softened at genesis dissipate as
+/// soon as they open further, so "a bond dissipates" would end it at once), or a breakage.
+const DAMAGE_ONSET: f64 = 1e-3;
 /// Steps between two checks of the relaxation.
 const RELAX_CHUNK: usize = 100;
 
@@ -303,7 +314,6 @@ impl LoadingSpec {
             ("height", self.height),
             ("pin_radius", self.pin_radius),
             ("support_radius", self.support_radius),
-            ("rate", self.rate),
             ("skin", self.skin),
             ("servo_transits", self.servo_transits),
             ("relax_tolerance", self.relax_tolerance),
@@ -313,6 +323,7 @@ impl LoadingSpec {
             }
         }
         for (name, v) in [
+            ("rate", self.rate),
             ("notch_width", self.notch_width),
             ("notch_depth", self.notch_depth),
         ] {
@@ -378,7 +389,9 @@ impl BeamTest {
         let dt =
             spec.time_step_factor * critical_time_step_with(&particles, &contacts, &law, &extra)?;
         let mut integrator = Integrator::new(dt, spec.damping)?;
+        integrator.damping = spec.damping.max(DEFAULT_DAMPING);
         let relax_steps = relax(&mut particles, &mut contacts, &law, &mut integrator, &spec)?;
+        integrator.damping = spec.damping;
         particles.v.iter_mut().for_each(|v| *v = [0.0; 2]);
         particles.omega.iter_mut().for_each(|w| *w = 0.0);
 
@@ -425,6 +438,7 @@ impl BeamTest {
             bodies,
             pin_start,
             pin_previous: pin_start,
+            pin_force_previous: [0.0; 2],
             gauges,
             servo_time,
             control: Control {
@@ -479,9 +493,13 @@ impl BeamTest {
                 .iter()
                 .map(|c| c.action(&self.particles))
                 .collect();
+            // W += ½ (G_n + G_{n−1})·(c_n − c_{n−1}), G = −(force on the pin).
             let pin = &self.bodies[2];
-            self.ledger.external +=
-                actions[2].energy - pin.energy_at(&self.particles, self.pin_previous);
+            let g = [-actions[2].on_body[0], -actions[2].on_body[1]];
+            self.ledger.external += 0.5
+                * ((g[0] + self.pin_force_previous[0]) * (pin.centre[0] - self.pin_previous[0])
+                    + (g[1] + self.pin_force_previous[1]) * (pin.centre[1] - self.pin_previous[1]));
+            self.pin_force_previous = g;
             let mut external: Vec<(usize, [f64; 2])> = actions
                 .iter()
                 .flat_map(|a| a.forces.iter().copied())
@@ -523,7 +541,9 @@ impl BeamTest {
             self.ledger.damping += report.damping;
             self.ledger.broken[0] += report.broken[0];
             self.ledger.broken[1] += report.broken[1];
-            if report.bond_dissipated > 0.0 {
+            if self.ledger.broken != [0, 0]
+                || self.ledger.softening > DAMAGE_ONSET * self.ledger.external
+            {
                 self.control.softening_started = true;
             }
 
@@ -587,6 +607,18 @@ impl BeamTest {
             }
             self.locked.push(q);
         }
+    }
+
+    /// Change the nominal rate (mm/s of pin or CMOD); 0 holds the pin (pin-velocity control)
+    /// or the CMOD (servo). An error for a negative or non-finite rate.
+    pub fn set_rate(&mut self, rate: f64) -> Result<()> {
+        if !(rate.is_finite() && rate >= 0.0) {
+            return Err(Error::input(format!(
+                "bpm loading: rate must be ≥ 0, got {rate}"
+            )));
+        }
+        self.spec.rate = rate;
+        Ok(())
     }
 
     /// The pin velocity for the next step from the control (CMOD c and pin travel δ at x_n).
@@ -759,7 +791,7 @@ impl BeamTest {
             e.indices(candidates)?;
             e.u64(builds)?;
         }
-        e.points(&[self.pin_start, self.pin_previous])?;
+        e.points(&[self.pin_start, self.pin_previous, self.pin_force_previous])?;
         e.tag("gauges")?;
         for g in self.gauges.mouths.iter().chain(&self.gauges.neutral_axis) {
             e.indices(g)?;
@@ -932,8 +964,8 @@ impl BeamTest {
                 c[0], radius, stiffness, candidates, c[1], builds,
             ));
         }
-        let pins = d.points(2)?;
-        if pins.len() != 2 {
+        let pins = d.points(3)?;
+        if pins.len() != 3 {
             return Err(d.error("the pin's start and previous centres are missing"));
         }
         d.tag("gauges")?;
@@ -1012,6 +1044,7 @@ impl BeamTest {
             bodies,
             pin_start: pins[0],
             pin_previous: pins[1],
+            pin_force_previous: pins[2],
             gauges,
             reference,
             servo_time,
