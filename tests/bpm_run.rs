@@ -17,7 +17,8 @@
 //!   integrator steps.
 //!
 //! REFERENCES
-//!   The FE run's headers (`fpz::run::curve::HEADER`, README "Outputs"); the energy balance of
+//!   Stereology for the bonds across the ligament (a line crosses (bonds per area) × 2 d̄/π
+//!   bonds per unit length in an isotropic packing); the FE run's headers (`fpz::run::curve::HEADER`, README "Outputs"); the energy balance of
 //!   the leapfrog scheme, W_ext = W_e + K + D_softening + D_friction + W_damping up to its
 //!   O(Δt) error (src/bpm/beam_test.rs); the uninterrupted run as the reference of the resumed
 //!   one (bit-exact checkpoints, src/run/particles/checkpoint.rs).
@@ -166,14 +167,14 @@ fn a_solve_writes_every_output_with_the_fe_layout() {
         assert_eq!(r[6], if k == 0 { 0.0 } else { 100.0 }, "{curve}");
     }
     // Energy balance at the last row (J): W_ext = W_e + K + D + W_damping, within the
-    // leapfrog's bookkeeping error (2.2 % measured here; bpm::beam_test states it).
+    // leapfrog's bookkeeping error (0.06 % measured here; bpm::beam_test states it).
     let s = summary(&out);
     let e = &s["energy"];
     let f = |k: &str| e[k].as_f64().unwrap_or_else(|| panic!("energy.{k}: {s}"));
     let ledger = f("elastic_J") + f("kinetic_J") + f("dissipated_J") + f("damping_J");
     assert!(f("external_work_J") > 0.0, "{s}");
     assert!(
-        (f("external_work_J") - ledger).abs() <= 0.05 * f("external_work_J"),
+        (f("external_work_J") - ledger).abs() <= 5e-3 * f("external_work_J"),
         "{s}"
     );
     assert!((f("dissipated_J") - f("softening_J") - f("friction_J")).abs() < 1e-12);
@@ -205,8 +206,27 @@ fn a_solve_writes_every_output_with_the_fe_layout() {
         .as_str()
         .unwrap()
         .starts_with("completed: reached max_steps = 600"));
-    let n = s["genesis"]["particles"].as_u64().unwrap();
+    let g = &s["genesis"];
+    let n = g["particles"].as_u64().unwrap();
     assert!((200..2000).contains(&n), "{s}");
+    // The bonds across the ligament (x = 0, a < y < H) against stereology: a line crosses
+    // (bonds per area) × (mean |projection| of a bond on the line's normal, 2 d̄/π) bonds per
+    // unit length, bonds per area = (Z/2)(1 − φ)/(π ⟨r²⟩), d̄ = 0.7 mm, ⟨r²⟩ = 0.37/3 mm².
+    let (z, phi) = (
+        g["coordination"].as_f64().unwrap(),
+        g["porosity"].as_f64().unwrap(),
+    );
+    let per_area = 0.5 * z * (1.0 - phi) / (std::f64::consts::PI * 0.37 / 3.0);
+    let expected = per_area * 2.0 * 0.7 / std::f64::consts::PI * (12.0 - 3.44);
+    let across = g["ligament_bonds"].as_f64().unwrap();
+    assert!(
+        (across / expected - 1.0).abs() < 0.5,
+        "{across} vs {expected}"
+    );
+    // … each with ½ n_b δ_c (δ_c = 0.5/1e4 + 0.5/50 mm) per mm of the 10 mm thickness, in J.
+    let per_bond = 1e-3 * 10.0 * 0.5 * 0.5 * (0.5 / 1e4 + 0.5 / 50.0);
+    let ligament = f("fracture_energy_of_ligament_J");
+    assert!((ligament / (across * per_bond) - 1.0).abs() < 1e-12, "{s}");
     // Fields every 2nd row (2, 4, 6; row 0 has none) plus the peak's, each a particle and a
     // bond file, listed in fields.pvd and bonds.pvd.
     let particles = pvd_files(&out, "fields.pvd");

@@ -124,6 +124,7 @@ impl W {
             g.cell_particles,
             g.cell_steps,
             g.floaters,
+            g.ligament_bonds,
             g.particles,
             g.touching,
         ] {
@@ -276,6 +277,7 @@ impl R<'_> {
             cell_particles: self.usize()?,
             cell_steps: self.usize()?,
             floaters: self.usize()?,
+            ligament_bonds: self.usize()?,
             particles: self.usize()?,
             touching: self.usize()?,
             ..GenesisSummary::default()

@@ -44,7 +44,7 @@ use crate::bpm::beam_test::{
 };
 use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
 use crate::bpm::genesis::pack_cell;
-use crate::bpm::specimen::fill_beam;
+use crate::bpm::specimen::{fill_beam, Specimen};
 use crate::error::{Error, Result};
 use crate::output::particles_vtu::{self, BpmFields};
 use crate::post::crack_state::CrackState;
@@ -120,7 +120,9 @@ impl Built {
         let t = Instant::now();
         let cell = pack_cell(&plan.cell, &plan.genesis_law)?;
         let specimen = fill_beam(&cell, &plan.beam)?;
-        let genesis = GenesisSummary::of(plan, &specimen.report, cell.pressure, cell.steps);
+        let across = ligament_bonds(&specimen, plan.geometry.notch_length);
+        let genesis =
+            GenesisSummary::of(plan, &specimen.report, (cell.pressure, cell.steps), across);
         let test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
         Ok(Built {
             test,
@@ -128,6 +130,21 @@ impl Built {
             genesis_s: t.elapsed().as_secs_f64(),
         })
     }
+}
+
+/// The bonds across the ligament: their disks on either side of x = 0, the middle of their
+/// centres above the notch (y > a).
+fn ligament_bonds(specimen: &Specimen, notch_length: f64) -> usize {
+    let x = &specimen.particles.x;
+    let c = &specimen.contacts;
+    c.pairs
+        .iter()
+        .zip(&c.history)
+        .filter(|(&[i, j], h)| {
+            let (a, b) = (x[i as usize], x[j as usize]);
+            h.bonded && (a[0] < 0.0) != (b[0] < 0.0) && 0.5 * (a[1] + b[1]) > notch_length
+        })
+        .count()
 }
 
 /// The bending test's loading from the scene.
@@ -392,10 +409,14 @@ fn particle_summary(
 ) -> ParticleSummary {
     let control = scene.analysis.control;
     let rec = |s: &Sample| s.step_record(control);
+    // ½ n_b δ_c per bond, per unit thickness → J for the thickness B.
+    let law = &scene.particles.law;
+    let per_bond = 0.5 * law.nb.0 * plan.estimate.critical_opening_mm;
+    let ligament_j = 1e-3 * scene.thickness.0 * genesis.ligament_bonds as f64 * per_bond;
     ParticleSummary {
         analysis: "particles",
         control,
-        energy: recording.last.as_ref().map(ParticleEnergy::of),
+        energy: (recording.last.as_ref()).map(|s| ParticleEnergy::of(s, ligament_j)),
         last: (recording.last.as_ref()).map(|s| FinalSummary::of(&rec(s), 1.0)),
         genesis,
         law: ParticleLawSummary::of(scene, plan),

@@ -33,7 +33,9 @@ pub struct ParticleSummary {
 }
 
 /// The energy ledger: W_ext = W_e + K + D_softening + D_friction + W_damping (+ the balance
-/// error); `dissipated_J` = softening + friction, as `curve.csv`.
+/// error); `dissipated_J` = softening + friction, as `curve.csv`;
+/// `fracture_energy_of_ligament_J` as FE's, the dissipation of a fully separated ligament: the
+/// bonds across it (x = 0 above the notch) × ½ n_b δ_c (the area under the bond law) × B.
 #[derive(Serialize)]
 pub struct ParticleEnergy {
     #[serde(rename = "balance_error_J")]
@@ -46,6 +48,8 @@ pub struct ParticleEnergy {
     pub elastic_j: f64,
     #[serde(rename = "external_work_J")]
     pub external_work_j: f64,
+    #[serde(rename = "fracture_energy_of_ligament_J")]
+    pub fracture_energy_of_ligament_j: f64,
     #[serde(rename = "friction_J")]
     pub friction_j: f64,
     #[serde(rename = "kinetic_J")]
@@ -55,9 +59,11 @@ pub struct ParticleEnergy {
 }
 
 impl ParticleEnergy {
-    pub fn of(s: &Sample) -> Self {
+    /// `ligament_j`: the ligament's fracture energy (J).
+    pub fn of(s: &Sample, ligament_j: f64) -> Self {
         let kj = 1e-3;
         ParticleEnergy {
+            fracture_energy_of_ligament_j: ligament_j,
             external_work_j: kj * s.external_work,
             elastic_j: kj * s.stored,
             kinetic_j: kj * s.kinetic,
@@ -81,6 +87,8 @@ pub struct GenesisSummary {
     pub cell_steps: usize,
     pub coordination: f64,
     pub floaters: usize,
+    /// Bonds across the ligament (x = 0 above the notch).
+    pub ligament_bonds: usize,
     pub particles: usize,
     /// The prediction `fpz check` gives (porosity and coordination assumed).
     pub predicted_particles: f64,
@@ -89,8 +97,15 @@ pub struct GenesisSummary {
 }
 
 impl GenesisSummary {
-    pub fn of(plan: &Plan, report: &GenesisReport, cell_pressure: f64, cell_steps: usize) -> Self {
+    pub fn of(
+        plan: &Plan,
+        report: &GenesisReport,
+        cell: (f64, usize),
+        ligament_bonds: usize,
+    ) -> Self {
+        let (cell_pressure, cell_steps) = cell;
         GenesisSummary {
+            ligament_bonds,
             particles: report.particles,
             bonds: report.bonds,
             touching: report.touching,
