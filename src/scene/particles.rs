@@ -25,7 +25,7 @@
 //! cell_particles = 2000          # disks in the cell
 //! friction = 0.0                 # μ during packing (0: the densest random packing)
 //! gap_tolerance = "3e-4 mm"      # pairs with gap ≤ this are bonded (default 1e-3 r_min)
-//! min_contacts = 3               # floaters (fewer contacts) are removed
+//! min_contacts = 2               # floaters (fewer contacts) are removed
 //!
 //! [particles.law]                # per unit thickness (docs/BPM.md): K in N/mm per mm of
 //! kn = "10 GPa"                  # thickness per mm of overlap = MPa; n_b, s_b in N/mm
@@ -183,7 +183,8 @@ fn cell_particles() -> usize {
     2000
 }
 fn min_contacts() -> usize {
-    3
+    // 3 removes a quarter of the disks of a 0.92 MPa packing in cascades.
+    2
 }
 fn genesis_steps() -> usize {
     2_000_000
