@@ -1,16 +1,28 @@
-//! BPM kernel throughput: a bonded hexagonal block of 100 × 100 disks (10 000 particles,
-//! about 30 000 contacts) with local damping, 1 and 2 threads, in particle-steps per second.
-//! Prints a Markdown table on stdout.
+//! BPM speed, Markdown tables on stdout.
+//!
+//! * `kernel` (default): throughput of a bonded hexagonal block of 100 × 100 disks (10 000
+//!   particles, about 30 000 contacts) with local damping, 1 and 2 threads, particle-steps/s.
+//! * `cost`: the beam test's cost per step against N (packed beams of about 10 k, 40 k and
+//!   160 k disks, radii 0.3–0.4 mm, the CN5-1 aspect), 2 threads, side by side with the
+//!   kernel's bare step on the same beam (the loading's overhead is the ratio).
+//! * `beam [RATE ELASTIC_FACTOR]`: the scaled CN5-1 (160 × 62.46 mm, notch 3.44 × 2 mm, span
+//!   146.8 mm, radii 0.3–0.4 mm, about 25 k disks) from genesis under CMOD control to the
+//!   peak and to 20 % post-peak (the load below 80 % of the peak): wall-clock time of each
+//!   part, steps, and the quasi-static evidence at the peak; a progress line every 10 000
+//!   steps (the run may take long: run it in the background).
 //!
 //! ```sh
-//! cargo bench --bench bpm
+//! cargo bench --bench bpm [-- kernel | cost | beam [RATE ELASTIC_FACTOR]]
 //! ```
 
+use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
+use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
 use fpz::bpm::integrator::{critical_time_step, Integrator, DEFAULT_DAMPING};
 use fpz::bpm::lattice::hexagonal;
 use fpz::bpm::neighbours::ContactList;
 use fpz::bpm::particles::Particles;
+use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use std::time::Instant;
 
 fn run(steps: usize) -> (usize, f64) {
@@ -37,6 +49,169 @@ fn run(steps: usize) -> (usize, f64) {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    match args.first().map(String::as_str) {
+        Some("cost") => cost(),
+        Some("beam") => {
+            let rate = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(5.0);
+            let factor = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(4.0);
+            beam(rate, factor)
+        }
+        _ => kernel(),
+    }
+}
+
+/// The 500-disk cell at 10 MPa (radii 0.3–0.4 mm) and its packing time (s).
+fn cell() -> (PackedCell, f64) {
+    let spec = CellSpec {
+        count: 500,
+        r_min: 0.3,
+        r_max: 0.4,
+        seed: 14,
+        pressure: 10.0,
+        tolerance: 0.05,
+        density: 2.65e-9,
+        max_steps: 2_000_000,
+    };
+    let law = ContactLaw::new(1e4, 2.5e3, 0.069, 0.69, 50.0, 0.0).unwrap();
+    let start = Instant::now();
+    let cell = pack_cell(&spec, &law).unwrap();
+    (cell, start.elapsed().as_secs_f64())
+}
+
+fn specimen(cell: &PackedCell, length: f64, height: f64) -> Specimen {
+    let spec = BeamSpec {
+        length,
+        height,
+        notch_width: 2.0,
+        notch_depth: 3.44,
+        gap_tolerance: 1e-3 * 0.3,
+        min_contacts: 2,
+        density: 2.65e-9,
+        thickness: 30.9,
+    };
+    fill_beam(cell, &spec).unwrap()
+}
+
+/// n_b = 5 N/mm, s_b = 50 N/mm, K_np = 500 MPa (K_n/K_np = 20), μ = 0.5.
+fn beam_law() -> ContactLaw {
+    ContactLaw::new(1e4, 2.5e3, 5.0, 50.0, 500.0, 0.5).unwrap()
+}
+
+fn loading(span: f64, height: f64, rate: f64, factor: f64, relax_tolerance: f64) -> LoadingSpec {
+    LoadingSpec {
+        span,
+        height,
+        notch_width: 2.0,
+        notch_depth: 3.44,
+        pin_radius: 5.0,
+        support_radius: 5.0,
+        body_stiffness: None,
+        control: BpmControl::Cmod,
+        rate,
+        elastic_rate_factor: factor,
+        time_step_factor: 0.5,
+        damping: 0.7,
+        mass_scale: 1.0,
+        skin: 0.03,
+        servo_transits: 20.0,
+        relax_tolerance,
+        relax_steps: 1_000_000,
+    }
+}
+
+fn cost() {
+    let (cell, _) = cell();
+    println!(
+        "| N | bonds | beam test (s/step) | kernel step (s/step) | particle-steps/s (beam test) |"
+    );
+    println!("|---|---|---|---|---|");
+    for (length, height) in [(80.0, 60.0), (160.0, 120.0), (320.0, 240.0)] {
+        let specimen = specimen(&cell, length, height);
+        let (n, bonds) = (specimen.report.particles, specimen.report.bonds);
+        let mut bare = specimen.clone();
+        let span = 0.9 * length;
+        let mut test =
+            BeamTest::new(specimen, beam_law(), loading(span, height, 5.0, 1.0, 1.0)).unwrap();
+        let steps = 300;
+        test.advance(20).unwrap();
+        let start = Instant::now();
+        test.advance(steps).unwrap();
+        let per_step = start.elapsed().as_secs_f64() / steps as f64;
+        let law = beam_law();
+        let dt = 0.5 * critical_time_step(&bare.particles, &bare.contacts, &law).unwrap();
+        let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
+        let start = Instant::now();
+        for _ in 0..steps {
+            integrator
+                .step(&mut bare.particles, &mut bare.contacts, &law)
+                .unwrap();
+        }
+        let kernel = start.elapsed().as_secs_f64() / steps as f64;
+        println!(
+            "| {n} | {bonds} | {per_step:.3e} | {kernel:.3e} | {:.3e} |",
+            n as f64 / per_step
+        );
+    }
+}
+
+fn beam(rate: f64, factor: f64) {
+    let start = Instant::now();
+    let (cell, t_cell) = cell();
+    let specimen = specimen(&cell, 160.0, 62.46);
+    let n = specimen.report.particles;
+    let mut test = BeamTest::new(
+        specimen,
+        beam_law(),
+        loading(146.8, 62.46, rate, factor, 1e-4),
+    )
+    .unwrap();
+    let t_setup = start.elapsed().as_secs_f64();
+    println!(
+        "scaled CN5-1: {n} disks; cell {t_cell:.1} s; genesis + relaxation ({} steps) {t_setup:.1} s; Δt = {:.3e} s; CMOD rate {rate} mm/s (× {factor} until damage)",
+        test.relax_steps(),
+        test.time_step()
+    );
+    let mut peak = test.advance(1).unwrap();
+    let mut t_peak = 0.0;
+    loop {
+        let s = test.advance(1000).unwrap();
+        if s.load > peak.load {
+            peak = s;
+            t_peak = start.elapsed().as_secs_f64();
+        }
+        if s.step % 10_000 == 0 {
+            println!(
+                "step {} t {:.1} s: CMOD {:.5} mm, load {:.1} N, reactions {:.1} N, imbalance {:.2e}, K/U {:.2e}, broken {:?}",
+                s.step,
+                start.elapsed().as_secs_f64(),
+                s.cmod,
+                s.load,
+                s.reactions[0] + s.reactions[1],
+                s.force_imbalance(),
+                s.kinetic_ratio(),
+                s.bonds_broken
+            );
+        }
+        if s.load < 0.8 * peak.load && s.bonds_broken != [0, 0] {
+            let total = start.elapsed().as_secs_f64();
+            println!("| part | steps | wall-clock (s) |");
+            println!("|---|---|---|");
+            println!(
+                "| genesis + relaxation | {} | {t_setup:.1} |",
+                test.relax_steps()
+            );
+            println!("| to the peak ({:.1} N, CMOD {:.5} mm, imbalance {:.2e}, K/U {:.2e}) | {} | {t_peak:.1} |", peak.load, peak.cmod, peak.force_imbalance(), peak.kinetic_ratio(), peak.step);
+            println!("| to 20 % post-peak | {} | {total:.1} |", s.step);
+            return;
+        }
+    }
+}
+
+fn kernel() {
     let steps = 1000;
     println!("| threads | particles | steps | time (s) | particle-steps/s |");
     println!("|---|---|---|---|---|");

@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! cargo run --release --example bpm_beam -- LENGTH HEIGHT SPAN CONTROL RATE [ELASTIC_FACTOR
-//!     MASS_SCALE CELL N_B POST_PEAK_FRACTION PRINT_EVERY MAX_STEPS]
+//!     MASS_SCALE CELL N_B POST_PEAK_FRACTION PRINT_EVERY MAX_STEPS MIN_CONTACTS K_NP]
 //! ```
 //! CONTROL: 0 pin velocity, 1 CMOD; RATE in mm/s. Radii 0.3–0.4 mm, a 500-disk cell at
 //! p = 10 MPa, K_n = 1e4 MPa, K_s = 2.5e3 MPa, s_b = 10 n_b, K_np = 50 MPa, μ = 0.5, notch
@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    let law = ContactLaw::new(1e4, 2.5e3, nb, 10.0 * nb, 50.0, 0.5)?;
+    let law = ContactLaw::new(1e4, 2.5e3, nb, 10.0 * nb, arg(13, 50.0), 0.5)?;
     let spec = LoadingSpec {
         span,
         height,
@@ -81,7 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         damping: 0.7,
         mass_scale: arg(6, 1.0),
         skin: 0.03,
-        servo_transits: 4.0,
+        servo_transits: 20.0,
         relax_tolerance: 1e-4,
         relax_steps: 200_000,
     };

@@ -36,10 +36,11 @@
 //!
 //! * Pin velocity: the pin moves down at v = `rate` (mm/s).
 //! * CMOD: the commanded CMOD grows at `rate` (mm/s); a PI servo ([`CmodServo`]) sets the pin
-//!   velocity. For the first τ (the servo's time constant) the pin moves at a fixed speed
-//!   rate/g₀ (g₀ = ½, a three-point beam's typical CMOD per pin travel), then the servo
-//!   takes over with the measured g = CMOD/δ_pin of that phase, the target starting at the
-//!   CMOD reached.
+//!   velocity. For the first 2τ (τ the servo's time constant) the pin moves at a fixed speed
+//!   rate/g₀ (g₀ = ½, a three-point beam's typical CMOD per pin travel) while the contacts
+//!   with the bodies settle, then the servo takes over with the measured g = CMOD/δ_pin of
+//!   that phase (kept in [0.05, 5]), the target starting at the CMOD reached. Its speed is
+//!   capped at 20 × the elastic rate / g.
 //! * Until damage begins the rate is multiplied by `elastic_rate_factor` (≥ 1): the elastic
 //!   range needs no slow loading. Damage begins at the first breakage or when the bonds'
 //!   dissipation since the start of loading exceeds 10⁻³ of the external work; from then on
@@ -299,6 +300,10 @@ pub struct BeamTest {
 
 /// CMOD per pin travel assumed for the servo's first phase.
 const INITIAL_GAIN: f64 = 0.5;
+/// The servo's first (open-loop) phase lasts this many time constants τ.
+const OPEN_LOOP_TIME_CONSTANTS: f64 = 2.0;
+/// The measured g is kept within these bounds.
+const GAIN_RANGE: [f64; 2] = [0.05, 5.0];
 /// The damage onset that ends the elastic rate: the bonds' dissipation since the start of
 /// loading above this fraction of the external work (bonds softened at genesis dissipate as
 /// soon as they open further, so "a bond dissipates" would end it at once), or a breakage.
@@ -629,12 +634,12 @@ impl BeamTest {
             return rate;
         }
         if self.control.servo.is_none() {
-            if self.time + dt < self.servo_time {
+            if self.time + dt < OPEN_LOOP_TIME_CONSTANTS * self.servo_time {
                 return self.open_loop_speed();
             }
             // The servo takes over with g = c/δ_pin measured over the first phase.
             let gain = if travel > 0.0 && cmod > 0.0 {
-                cmod / travel
+                (cmod / travel).clamp(GAIN_RANGE[0], GAIN_RANGE[1])
             } else {
                 INITIAL_GAIN
             };

@@ -13,7 +13,7 @@
 //! (g grows), the loop gets faster and stays overdamped; a snap-back in the pin's travel
 //! (g < 0) is not expected under CMOD control and would show as a diverging error. τ must be
 //! long against the beam's lowest bending period (the plant is quasi-static only on that scale).
-//! |v_pin| is capped at `max_speed`.
+//! |v_pin| is capped at `max_speed`, and the error is not integrated while the cap binds.
 
 /// The servo's state.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,10 +40,16 @@ impl CmodServo {
     }
 
     /// The pin velocity (mm/s, downward positive) for the error e (mm) over the next Δt (s).
+    /// While the speed is capped the error is not integrated (anti-windup: a pin that has lost
+    /// contact, or a cap that binds, would otherwise build up an integral that overshoots).
     pub fn pin_velocity(&mut self, error: f64, dt: f64) -> f64 {
-        self.integral += error * dt;
         let tau = self.time_constant;
-        let v = (2.0 * error + self.integral / tau) / (self.gain * tau);
+        let integral = self.integral + error * dt;
+        let v = (2.0 * error + integral / tau) / (self.gain * tau);
+        if v.abs() <= self.max_speed {
+            self.integral = integral;
+            return v;
+        }
         v.clamp(-self.max_speed, self.max_speed)
     }
 }
