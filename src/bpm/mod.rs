@@ -15,8 +15,9 @@
 //!   the energy ledger; deterministic for any thread count.
 //! * [`random`]: SplitMix64, the seeded generator of genesis.
 //! * [`genesis`]: a packed cell at a target pressure (radius expansion between flat walls).
-//! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
+//! * [`specimen`]: the beam (or the lab rectangle) filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
+//! * [`lab`]: lab tests of a bonded sample between grips: E, ν, UCS, σ_t.
 //!
 //! ## Glossary of the BPM symbols
 //!
@@ -43,6 +44,7 @@
 pub mod contact;
 pub mod genesis;
 pub mod integrator;
+pub mod lab;
 pub mod lattice;
 pub mod neighbours;
 pub mod particles;
