@@ -15,7 +15,7 @@
 //!   the energy ledger; deterministic for any thread count.
 //! * [`random`]: SplitMix64, the seeded generator of genesis.
 //! * [`genesis`]: a packed cell at a target pressure (radius expansion between flat walls).
-//! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
+//! * [`specimen`]: the beam (or the lab rectangle) filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
 //! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact.
 //! * [`gauges`]: CMOD and neutral-axis deflection from particle groups (the FE probes' match).
@@ -23,6 +23,7 @@
 //! * [`beam_test`]: the three-point bending test: bodies, control, the state of each step
 //!   with its energies and quasi-static evidence, breakages, checkpoints.
 //! * [`checkpoint`]: the exact binary encoding of checkpoints.
+//! * [`lab`]: lab tests of a bonded sample between grips: E, ν, UCS, σ_t.
 //!
 //! ## Glossary of the BPM symbols
 //!
@@ -51,7 +52,7 @@
 //! | δ | — | overlap of a disk and a body, R + r − \|x − c\| | mm |
 //! | P, R_k | `load`, `reactions` | pin force and support reactions × B | N |
 //! | δ_pin | `pin_displacement` | the pin's travel (down positive) | mm |
-//! | CMOD | `cmod` | ū_x(right mouth group) − ū_x(left mouth group) | mm |
+//! | CMOD | `cmod` | α_right − α_left: the notch flanks' u_x lines at y = 0 | mm |
 //! | δ_NA | `deflection` | mid-span neutral-axis deflection relative to the supports' | mm |
 //! | τ, g | `time_constant`, `gain` | CMOD servo time constant and CMOD per pin travel | s, – |
 //! | K, U, W | `kinetic`, `stored`, `external_work` | kinetic, stored energy, external work × B | N·mm |
@@ -62,6 +63,7 @@ pub mod contact;
 pub mod gauges;
 pub mod genesis;
 pub mod integrator;
+pub mod lab;
 pub mod lattice;
 pub mod neighbours;
 pub mod particles;
