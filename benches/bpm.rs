@@ -183,7 +183,7 @@ fn beam(rate: f64, factor: f64) {
             peak = s;
             t_peak = start.elapsed().as_secs_f64();
         }
-        if s.step % 10_000 == 0 {
+        if s.step.is_multiple_of(10_000) {
             println!(
                 "step {} t {:.1} s: CMOD {:.5} mm, load {:.1} N, reactions {:.1} N, imbalance {:.2e}, K/U {:.2e}, broken {:?}",
                 s.step,
