@@ -18,7 +18,7 @@
 //! * [`love_stress`]: the stress of each disk by Love's formula, σ̄_p = (1/A_p) Σ_c ℓ_c ⊗ f_c.
 //! * [`crack_state`]: the broken-bond crack from the notch and the softening bonds ahead of
 //!   it, measured as the FE interface's crack state.
-//! * [`specimen`]: the beam filled with mirror copies of the cell, floaters removed, bonds
+//! * [`specimen`]: the beam (or the lab rectangle) filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
 //! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact.
 //! * [`gauges`]: CMOD and neutral-axis deflection from particle groups (the FE probes' match).
@@ -26,6 +26,7 @@
 //! * [`beam_test`]: the three-point bending test: bodies, control, the state of each step
 //!   with its energies and quasi-static evidence, breakages, checkpoints.
 //! * [`checkpoint`]: the exact binary encoding of checkpoints.
+//! * [`lab`]: lab tests of a bonded sample between grips: E, ν, UCS, σ_t.
 //!
 //! ## Glossary of the BPM symbols
 //!
@@ -57,7 +58,7 @@
 //! | δ | — | overlap of a disk and a body, R + r − \|x − c\| | mm |
 //! | P, R_k | `load`, `reactions` | pin force and support reactions × B | N |
 //! | δ_pin | `pin_displacement` | the pin's travel (down positive) | mm |
-//! | CMOD | `cmod` | ū_x(right mouth group) − ū_x(left mouth group) | mm |
+//! | CMOD | `cmod` | α_right − α_left: the notch flanks' u_x lines at y = 0 | mm |
 //! | δ_NA | `deflection` | mid-span neutral-axis deflection relative to the supports' | mm |
 //! | τ, g | `time_constant`, `gain` | CMOD servo time constant and CMOD per pin travel | s, – |
 //! | K, U, W | `kinetic`, `stored`, `external_work` | kinetic, stored energy, external work × B | N·mm |
@@ -69,6 +70,7 @@ pub mod crack_state;
 pub mod gauges;
 pub mod genesis;
 pub mod integrator;
+pub mod lab;
 pub mod lattice;
 pub mod love_stress;
 pub mod neighbours;
