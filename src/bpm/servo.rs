@@ -3,10 +3,12 @@
 //! Target CMOD c*(t) = ∫ ċ* dt (the commanded rate, integrated by the caller step by step);
 //! error e = c* − c (mm). The pin's downward velocity is a proportional–integral law
 //!
-//!     v_pin = (2 e + (1/τ) ∫ e dt) / (g τ),
+//! ```text
+//! v_pin = (2 e + (1/τ) ∫ e dt) / (g τ),
+//! ```
 //!
 //! with τ the servo's time constant (s) and g = dc/dδ_pin the CMOD gained per mm of pin
-//! travel, measured by the caller (the elastic beam's ratio; about ½ for CN5-1). For a
+//! travel, measured by the caller (the ratio over the servo's open-loop start). For a
 //! quasi-static plant c = g δ_pin the closed loop is ë + (2/τ) ė + e/τ² = c̈* (critically
 //! damped, time constant τ): a ramp c* = ċ* t is followed with no steady error, the CMOD rate
 //! converges to ċ* within a few τ. Past the peak the crack opens more per mm of pin travel
