@@ -185,8 +185,9 @@ fn the_cmod_servo_follows_the_commanded_ramp() {
     let rate = 5.0;
     let mut test = BeamTest::new(specimen(), law(50.0), loading(BpmControl::Cmod, rate)).unwrap();
     let tau = (test.servo_time() / test.time_step()).round() as usize;
-    // The open-loop phase (2τ) and 4τ of settling, then 5 windows of τ.
-    test.advance(6 * tau).unwrap();
+    // The open-loop phase (2τ) and 8τ of settling (the critically damped loop's error decays
+    // as (1 + t/τ) e^(−t/τ): 3e-3 of its start after 8τ), then 5 windows of τ.
+    test.advance(10 * tau).unwrap();
     let mut states = vec![test.advance(1).unwrap()];
     for _ in 0..5 {
         states.push(test.advance(tau).unwrap());
