@@ -1,8 +1,9 @@
 //! TEST GOAL
 //!   BPM genesis: a seeded packed cell (radius expansion between flat frictionless walls) is
 //!   bit-identical for the same seed on 1 and 2 threads; it reaches the target pressure within
-//!   its tolerance (checked by an independent Love-stress sum; the wall tractions are printed);
-//!   its
+//!   its tolerance in static equilibrium (an independent Love-stress sum, and the wall
+//!   tractions equal to it within the tolerance: at rest Love's stress is the boundary
+//!   traction); its
 //!   porosity is that of a dense random disk packing; the beam filled with it has no disk in
 //!   the notch, no floater, bonds exactly on the pairs within the gap tolerance; bad input is
 //!   an error.
@@ -22,8 +23,9 @@
 //!   porosity of a 500-disk cell: the band asserted is 0.15–0.20.
 
 use fpz::bpm::contact::ContactLaw;
-use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
+use fpz::bpm::genesis::{draw_radii, pack_cell, CellSpec, PackedCell};
 use fpz::bpm::neighbours::gap;
+use fpz::bpm::random::SplitMix64;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use fpz::error::Error;
 use std::sync::OnceLock;
@@ -82,8 +84,18 @@ fn the_same_seed_gives_a_bit_identical_packing_on_one_and_two_threads() {
             .build()
             .unwrap()
     };
-    let one = pool(1).install(genesis);
-    let two = pool(2).install(genesis);
+    // A smaller cell than the shared one (the same code path, a third of the cost).
+    let small = || {
+        let spec = CellSpec {
+            count: 150,
+            ..cell_spec()
+        };
+        let cell = pack_cell(&spec, &law()).unwrap();
+        let beam = fill_beam(&cell, &beam_spec()).unwrap();
+        (cell, beam)
+    };
+    let one = pool(1).install(small);
+    let two = pool(2).install(small);
     let bits = |s: &Specimen| {
         s.particles
             .x
@@ -95,12 +107,13 @@ fn the_same_seed_gives_a_bit_identical_packing_on_one_and_two_threads() {
     assert_eq!(bits(&one.1), bits(&two.1), "1 vs 2 threads");
     assert_eq!(one.0.particles.x, two.0.particles.x);
     assert_eq!(one.1.report, two.1.report);
-    let other = CellSpec {
-        seed: 15,
-        ..cell_spec()
-    };
-    let different = pack_cell(&other, &law()).unwrap();
-    assert_ne!(different.particles.radius, one.0.particles.radius);
+    let radii = |seed| draw_radii(150, R_MIN, R_MAX, &mut SplitMix64::new(seed));
+    assert_eq!(
+        radii(14),
+        one.0.particles.radius,
+        "the cell keeps the drawn radii"
+    );
+    assert_ne!(radii(15), radii(14));
 }
 
 /// σ from Love's formula, summed here independently of the library: contact forces from the
@@ -139,9 +152,10 @@ fn the_cell_reaches_the_target_pressure_within_its_tolerance() {
     let (love, walls) = love_and_wall_pressure(cell);
     println!(
         "cell: p = {:.4} MPa (library), {love:.4} (Love, here), {walls:.4} (wall tractions); \
-         target {P_T} ± {} %; {} steps",
+         target {P_T} ± {} %; unbalanced-force ratio {:.2e}; {} steps",
         cell.pressure,
         100.0 * TOL,
+        cell.unbalanced,
         cell.steps
     );
     assert!(
@@ -149,11 +163,20 @@ fn the_cell_reaches_the_target_pressure_within_its_tolerance() {
         "Love here vs library"
     );
     assert!((love - P_T).abs() <= TOL * P_T, "p = {love}");
-    // The wall tractions are printed, not asserted: they measure 15.5 MPa against Love's
-    // 9.65 MPa, so the cell is not yet in static equilibrium when genesis stops (its rest
-    // criterion, the kinetic energy one 50-step stage builds up from rest, is too weak);
-    // see docs/BPM.md, "What comes next".
-    assert!(walls.is_finite() && walls > 0.0);
+    // Static equilibrium: Love's stress equals the boundary (wall) tractions.
+    assert!(
+        (walls - love).abs() <= TOL * P_T,
+        "walls {walls} MPa vs Love {love} MPa"
+    );
+    assert!(
+        (walls / cell.wall_pressure - 1.0).abs() < 1e-9,
+        "walls here vs library"
+    );
+    assert!(
+        cell.unbalanced <= 1e-3,
+        "unbalanced-force ratio {}",
+        cell.unbalanced
+    );
     let radii = &cell.particles.radius;
     assert!(radii.iter().all(|r| (R_MIN..=R_MAX).contains(r)));
 }

@@ -9,23 +9,29 @@
 //!    disks). The disks are placed at random without overlap (random sequential addition, a
 //!    cell grid for the overlap test) at the reduced radii s₀ r_k, s₀ = √(φ₀/φ_ref), φ₀ = 0.35.
 //! 3. All radii are scaled by s and grown or shrunk (radius expansion) under the kernel's
-//!    integrator with local damping and the caller's contact law acting on unbonded contacts
-//!    (normal spring, Coulomb friction with its shear spring, no tension; μ = 0 gives the
-//!    densest random packing). Each stage of `STAGE_STEPS` steps ends with the mean stress
-//!    p = −½ tr σ of Love's formula
+//!    integrator without local damping, with the caller's contact law acting on unbonded
+//!    contacts (normal spring, Coulomb friction with its shear spring, no tension; μ = 0 gives
+//!    the densest random packing), relaxed by **viscous (mass-proportional) damping**: after
+//!    each step v ← (1 − c) v, ω ← (1 − c) ω, with c ≈ ω_min Δt of the box's slowest mode
+//!    (ω_min ≈ π c_p/W, Δt ≈ d̄/(4.4 c_p): c = (π/4.4) d̄/W), which damps that mode about
+//!    critically and every faster one within ~1/c steps. The velocity is damped *before* the
+//!    wall kick (below): damping a velocity that holds the kick would hold every wall disk by a
+//!    spurious force c F_w — with local damping it was α |F|, the cause of the wall tractions
+//!    that exceeded Love's stress by 60 % in an earlier version.
+//!    The stress is measured after every stage of `STAGE_STEPS` steps:
+//!    Love's mean stress p = −½ tr σ,
 //!    σ = (1/A) [Σ_contacts (x_j − x_i) ⊗ F_i + Σ_wall contacts (x_c − x_p) ⊗ F_w],
-//!    A = W², F_i the force on i, x_c the wall contact point. Far below the target (p < p_t/2)
-//!    the radii grow by ε per stage; near it by half the stiffness estimate of a jammed
-//!    packing, Δs/s = ½ (p_t − p)/K_n (p ≈ (Z φ/π) K_n Δs/s with Z φ/π ≈ 1), capped at ±ε. The cap ε
-//!    starts at ε_max and is halved whenever the change of radius reverses (an overshoot), so
-//!    the growth settles on the target instead of cycling around it.
-//!    Within ½ tol of p_t the radii are held. The packing is done when it is "at rest" (the kinetic
-//!    energy a stage builds up from rest ≤ `REST` × stored energy: a weak criterion, see
-//!    docs/BPM.md, the wall tractions do not yet agree with Love's stress) and
-//!    |p − p_t| ≤ tol p_t. Each stage ends with a quench (kinetic damping: every
-//!    velocity set to zero), so that the rattlers' free flight (undamped: local damping is
-//!    ∝ |F| = 0) and the slow creep of a frictionless packing near jamming die out; the
-//!    kinetic energy a stage builds up from rest measures the unbalanced forces.
+//!    A = W², F_i the force on i, x_c the wall contact point; the walls' mean traction
+//!    p_w = ½ (ΣF_left + ΣF_right)/(2H) + ½ (ΣF_bottom + ΣF_top)/(2W); and the unbalanced-force
+//!    ratio R = Σ_p |F_p| / Σ_p Σ_c |F_{c,p}| (walls counted as contacts).
+//!    Far below the target (p < p_t/2) the radii grow by ε per stage; near it the packing is
+//!    first relaxed (R ≤ `RELAX`, at most `RELAX_STAGES` stages), then the radii change by the
+//!    stiffness estimate of a jammed packing, Δs/s = (p_t − p)/K_n
+//!    (p ≈ (Z φ/π) K_n Δs/s with Z φ/π ≈ 1), capped at ±ε. The cap ε starts at ε_max and is
+//!    halved whenever the change of radius reverses (an overshoot). Within ½ tol of p_t the
+//!    radii are held. **Done** when the packing is in static equilibrium and at the target:
+//!    R ≤ `RELAX`, |p − p_t| ≤ tol p_t and |p_w − p| ≤ tol p_t (Love's stress equals the
+//!    boundary tractions only at equilibrium: the sum of x_p ⊗ F_p that separates them vanishes).
 //! 4. Finally positions, radii and the box are scaled by 1/s, so that the radii are exactly the
 //!    drawn ones. For linear springs per unit thickness σ is invariant under this scaling
 //!    (A ∝ s², x_j − x_i ∝ s, F = K u ∝ s), so the pressure is unchanged.
@@ -34,7 +40,7 @@
 //!
 //! The kernel's contact list has no periodic boundary. The walls are flat and frictionless, of
 //! stiffness K_w = 2 K_n, applied as a kick v ← v + Δt F_w(x_{n+1})/m after each step (the
-//! leapfrog update with the wall force added), locally damped as the contact forces are. A disk touching a wall with
+//! leapfrog update with the wall force added), after the damping. A disk touching a wall with
 //! overlap δ feels K_w δ; its mirror image across the wall would overlap it by 2δ and push with
 //! K_n 2δ — the same force. So the cell tiles the plane by **mirror images** (the tile (a, b)
 //! reflected in x when a is odd, in y when b is odd; see `specimen`) with the seams in
@@ -44,6 +50,7 @@
 
 use super::contact::ContactLaw;
 use super::integrator::Integrator;
+use super::lab::measure::{contact_forces, force_floor, resultants, unbalanced_ratio};
 use super::neighbours::{gap, ContactList};
 use super::particles::Particles;
 use super::random::SplitMix64;
@@ -59,14 +66,15 @@ const STAGE_STEPS: usize = 50;
 /// Largest relative radius change per stage, ε_max.
 const GROWTH_MAX: f64 = 2e-3;
 /// Gain of the pressure servo.
-const GAIN: f64 = 0.5;
-/// At rest: the kinetic energy a stage builds up from rest is at most this fraction of the
-/// stored energy.
-const REST: f64 = 1e-2;
+const GAIN: f64 = 1.0;
+/// Static equilibrium: the unbalanced-force ratio R at most this.
+const RELAX: f64 = 1e-3;
+/// Most stages of relaxation before the servo acts again.
+const RELAX_STAGES: usize = 20;
 /// Safety factor on √(m_min / (8 K_n)) (at most 6 contacts and a wall of 2 K_n per disk).
 const TIME_STEP_FACTOR: f64 = 0.5;
-/// Local damping during genesis.
-const DAMPING: f64 = 0.7;
+/// The viscous damping per step is c = VISCOUS d̄/W (≈ ω_min Δt of the box's slowest mode).
+const VISCOUS: f64 = std::f64::consts::PI / 4.4;
 
 /// What to pack.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,6 +109,10 @@ pub struct PackedCell {
     pub wall_stiffness: f64,
     /// Love's mean stress p at the end (MPa).
     pub pressure: f64,
+    /// The walls' mean traction p_w at the end (MPa).
+    pub wall_pressure: f64,
+    /// The unbalanced-force ratio R at the end.
+    pub unbalanced: f64,
     /// Integrator steps taken.
     pub steps: usize,
 }
@@ -160,24 +172,27 @@ pub fn pack_cell(spec: &CellSpec, law: &ContactLaw) -> Result<PackedCell> {
         stiffness: 2.0 * law.kn(),
     };
     let mut contacts = ContactList::new(&p, 0.1 * spec.r_min);
-    let mut integrator = Integrator::new(1.0, DAMPING)?;
+    let mut integrator = Integrator::new(time_step(&p, law), 0.0)?;
+    // c = ω_min Δt for the slowest mode of the box, ω_min ≈ π c_p/W, Δt ≈ d̄/(4.4 c_p).
+    let mean_diameter = 2.0 * radii.iter().sum::<f64>() / radii.len() as f64;
+    let damping = Viscous {
+        c: (VISCOUS * mean_diameter / side).min(0.1),
+    };
     let mut steps = 0;
     let (mut cap, mut last_growth) = (GROWTH_MAX, 0.0);
+    let mut relaxing = 0;
     loop {
-        integrator.dt = time_step(&p, law);
-        let mut stored = 0.0;
         for _ in 0..STAGE_STEPS {
-            let report = integrator.step(&mut p, &mut contacts, law)?;
-            stored = report.stored + walls.kick(&mut p, integrator.dt);
+            damping.step(&mut p, &mut contacts, law, &walls, &mut integrator)?;
         }
         steps += STAGE_STEPS;
-        let rest = (p.kinetic_energy(), stored);
-        // Kinetic damping (a quench): every stage starts at rest.
-        p.v.iter_mut().for_each(|v| *v = [0.0; 2]);
-        p.omega.iter_mut().for_each(|w| *w = 0.0);
-        let pressure = mean_pressure(&love_stress(&p, &contacts, law, &walls));
-        let at_rest = rest.0 <= REST * rest.1;
-        if at_rest && (pressure - spec.pressure).abs() <= spec.tolerance * spec.pressure {
+        let state = balance(&p, &contacts, law, &walls);
+        let pressure = state.pressure;
+        let near = pressure >= 0.5 * spec.pressure;
+        let relaxed = state.unbalanced <= RELAX;
+        let on_target = (pressure - spec.pressure).abs() <= spec.tolerance * spec.pressure;
+        let agree = (state.wall_pressure - pressure).abs() <= spec.tolerance * spec.pressure;
+        if relaxed && on_target && agree {
             let end = Finish {
                 radii: &radii,
                 scale,
@@ -188,16 +203,24 @@ pub fn pack_cell(spec: &CellSpec, law: &ContactLaw) -> Result<PackedCell> {
         }
         if steps >= spec.max_steps {
             return Err(Error::Numerical(format!(
-                "bpm genesis: the cell of {} disks did not reach p = {} MPa within {} % in {} \
-                 steps (p = {pressure:.4e} MPa, kinetic/stored energy {:.2e})",
+                "bpm genesis: the cell of {} disks did not reach p = {} MPa within {} % in \
+                 static equilibrium in {} steps (p = {pressure:.4e} MPa, walls {:.4e} MPa, \
+                 unbalanced-force ratio {:.2e})",
                 spec.count,
                 spec.pressure,
                 100.0 * spec.tolerance,
                 steps,
-                rest.0 / rest.1.max(f64::MIN_POSITIVE)
+                state.wall_pressure,
+                state.unbalanced
             )));
         }
-        let growth = if pressure < 0.5 * spec.pressure {
+        // Near the target, the servo acts on a relaxed packing only.
+        if near && !relaxed && relaxing < RELAX_STAGES {
+            relaxing += 1;
+            continue;
+        }
+        relaxing = 0;
+        let growth = if !near {
             cap
         } else if (pressure - spec.pressure).abs() <= 0.5 * spec.tolerance * spec.pressure {
             0.0
@@ -212,7 +235,84 @@ pub fn pack_cell(spec: &CellSpec, law: &ContactLaw) -> Result<PackedCell> {
             scale *= 1.0 + growth;
             set_radii(&mut p, &radii, scale, spec.density);
             contacts.rebuild(&p);
+            integrator.dt = time_step(&p, law);
         }
+    }
+}
+
+/// Viscous (mass-proportional) damping of the packing: after each step v ← (1 − c) v,
+/// ω ← (1 − c) ω.
+struct Viscous {
+    /// c per step.
+    c: f64,
+}
+
+impl Viscous {
+    /// One leapfrog step, the velocity scaling, the wall kick.
+    fn step(
+        &self,
+        p: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        walls: &Walls,
+        integrator: &mut Integrator,
+    ) -> Result<()> {
+        integrator.step(p, contacts, law)?;
+        // Damp the half-step velocity before the wall kick: the kick belongs to the next
+        // half step (damping it would hold a wall disk by a spurious force c F_w).
+        let keep = 1.0 - self.c;
+        p.v.iter_mut().for_each(|v| *v = [keep * v[0], keep * v[1]]);
+        p.omega.iter_mut().for_each(|w| *w *= keep);
+        walls.kick(p, integrator.dt);
+        Ok(())
+    }
+}
+
+/// The equilibrium measures of the cell.
+#[derive(Clone, Copy, Debug)]
+struct Balance {
+    /// Love's mean stress p (MPa).
+    pressure: f64,
+    /// The walls' mean traction p_w (MPa).
+    wall_pressure: f64,
+    /// R = Σ_p |F_p| / Σ_p Σ_c |F_{c,p}|, wall forces included.
+    unbalanced: f64,
+}
+
+/// p, p_w and R of the current state.
+fn balance(p: &Particles, contacts: &ContactList, law: &ContactLaw, walls: &Walls) -> Balance {
+    let forces = contact_forces(p, contacts, law);
+    let (mut resultant, mut magnitude) = resultants(p, contacts, &forces);
+    let mut wall_force = [0.0; 4]; // left, right, bottom, top
+    for k in 0..p.len() {
+        for (c, f) in walls.forces(p, k) {
+            resultant[k] = [resultant[k][0] + f[0], resultant[k][1] + f[1]];
+            let size = f[0].hypot(f[1]);
+            magnitude[k] += size;
+            let side = if c[0] == 0.0 {
+                0
+            } else if c[0] == walls.size[0] {
+                1
+            } else if c[1] == 0.0 {
+                2
+            } else {
+                3
+            };
+            wall_force[side] += size;
+        }
+    }
+    let [w, h] = walls.size;
+    let sxx = 0.5 * (wall_force[0] + wall_force[1]) / h;
+    let syy = 0.5 * (wall_force[2] + wall_force[3]) / w;
+    Balance {
+        pressure: mean_pressure(&love_stress(p, contacts, law, walls)),
+        wall_pressure: 0.5 * (sxx + syy),
+        unbalanced: unbalanced_ratio(
+            &resultant,
+            &magnitude,
+            &vec![true; p.len()],
+            force_floor(p, law),
+        ),
     }
 }
 
@@ -262,13 +362,15 @@ impl Finish<'_> {
             size: [walls.size[0] / s, walls.size[1] / s],
             ..walls
         };
-        let pressure = mean_pressure(&love_stress(&particles, &contacts, law, &walls));
+        let state = balance(&particles, &contacts, law, &walls);
         Ok(PackedCell {
             particles,
             contacts,
             size: walls.size,
             wall_stiffness: walls.stiffness,
-            pressure,
+            pressure: state.pressure,
+            wall_pressure: state.wall_pressure,
+            unbalanced: state.unbalanced,
             steps: self.steps,
         })
     }
@@ -346,26 +448,20 @@ impl Walls {
         .map(move |(d, c, n)| (c, [kw * (r - d) * n[0], kw * (r - d) * n[1]]))
     }
 
-    /// v ← v + Δt (F_w − α |F_w| sign v)/m for the free components; returns the walls' stored energy ½ K_w δ².
-    fn kick(&self, p: &mut Particles, dt: f64) -> f64 {
-        let mut energy = 0.0;
+    /// v ← v + Δt F_w/m for the free components (the leapfrog update with the wall force).
+    fn kick(&self, p: &mut Particles, dt: f64) {
         for k in 0..p.len() {
             let mut f = [0.0; 2];
             for (_, fw) in self.forces(p, k) {
                 f[0] += fw[0];
                 f[1] += fw[1];
-                energy += 0.5 * (fw[0].powi(2) + fw[1].powi(2)) / self.stiffness;
             }
             for (a, fa) in f.into_iter().enumerate() {
                 if !p.fixed[k][a] {
-                    // The same local damping as the integrator's: F − α |F| sign(v).
-                    let v = p.v[k][a];
-                    let damped = fa - DAMPING * fa.abs() * v.signum() * f64::from(v != 0.0);
-                    p.v[k][a] += dt * damped / p.mass[k];
+                    p.v[k][a] += dt * fa / p.mass[k];
                 }
             }
         }
-        energy
     }
 }
 
