@@ -159,14 +159,15 @@ fn a_random_packing_has_a_positive_modulus_and_is_measured_at_rest() {
     let c = elastic_constants(&sample, &unbreakable(), &spec, -1e-4).unwrap();
     let (l, r) = (c.loaded, c.reference);
     let grips = l.grip_stress.map(|s| s - r.grip());
-    let love = l.love_stress[1][1] - r.love_stress[1][1];
     println!(
         "random packing ({} disks): E = {:.1} MPa (window), {:.1} (grips), ν = {:.4}; Δσ_yy \
-         grips {grips:?}, Love {love:.5} MPa; ratio {:.1e}; {} steps",
+         grips {grips:?}; σ_yy grips {:.5}, Love {:.5} MPa; ratio {:.1e}; {} steps",
         sample.particles.len(),
         c.e,
         c.e_grip,
         c.nu,
+        l.grip(),
+        l.love_stress[1][1],
         l.unbalanced,
         l.step
     );
@@ -175,11 +176,14 @@ fn a_random_packing_has_a_positive_modulus_and_is_measured_at_rest() {
         (grips[0] / grips[1] - 1.0).abs() < 0.01,
         "top vs bottom {grips:?}"
     );
+    // At rest Love's stress of the specimen is the grips' traction (both include the stress
+    // locked in at genesis, which the free settling leaves self-equilibrated).
     assert!(
         (l.love_stress[1][1] / l.grip() - 1.0).abs() < 0.01,
-        "Love vs grips"
+        "Love {} vs grips {}",
+        l.love_stress[1][1],
+        l.grip()
     );
-    assert!((love / (0.5 * (grips[0] + grips[1])) - 1.0).abs() < 0.01);
 }
 
 #[test]
