@@ -47,11 +47,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_fill = start.elapsed().as_secs_f64();
     let r = specimen.report;
     println!(
-        "cell: {} disks, {:.3} × {:.3} mm, p = {:.4} MPa, porosity {:.4}, {} steps, {t_cell:.2} s",
+        "cell: {} disks, {:.3} × {:.3} mm, p = {:.4} MPa (walls {:.4}, unbalanced-force ratio \
+         {:.1e}), porosity {:.4}, {} steps, {t_cell:.2} s",
         cell.count,
         packed.size[0],
         packed.size[1],
         packed.pressure,
+        packed.wall_pressure,
+        packed.unbalanced,
         packed.porosity(),
         packed.steps
     );
