@@ -32,6 +32,18 @@
 //!
 //! Parts: [`measure`] (forces, unbalanced ratio, Love's stress, affine strain), `rig` (grips,
 //! stepping, relaxation).
+//!
+//! ## Symbols
+//!
+//! | symbol | code | meaning | unit |
+//! |---|---|---|---|
+//! | W, H | `width`, `height` | the sample's extents | mm |
+//! | g | `grip_depth` | depth of the grip layers | mm |
+//! | Δε | `strain_per_step` | nominal grip strain per time step | – |
+//! | R | `unbalanced` | Σ_p \|F_p\| / Σ_p Σ_c \|F_{c,p}\| over the specimen's disks | – |
+//! | φ_m | `solid_fraction` | the material's solid fraction | – |
+//! | σ_grip | `grip_stress` | grip reaction / W (tension positive) | MPa |
+//! | E, ν | `e`, `nu` | Young's modulus and Poisson's ratio (plane, per unit thickness) | MPa, – |
 
 pub mod measure;
 mod rig;
