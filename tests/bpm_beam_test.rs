@@ -108,8 +108,11 @@ fn held_at_rest_the_pin_force_equals_the_support_reactions() {
     assert!(loaded.load > 0.0, "the pin loads the beam: {loaded:?}");
     test.set_rate(0.0).unwrap();
     let mut rest = test.advance(2_000).unwrap();
+    // The ratio is mean |ΣF_p| / mean |F_c|; the genesis prestress makes mean |F_c| of the order
+    // of the load, so the beam's net vertical force is ≤ N × ratio × mean |F_c| ≈ 5e-4 P at
+    // 1e-6 for these ~500 disks: below the 1e-3 P asserted.
     for _ in 0..40 {
-        if rest.unbalanced_force_ratio <= 1e-5 {
+        if rest.unbalanced_force_ratio <= 1e-6 {
             break;
         }
         rest = test.advance(1_000).unwrap();

@@ -155,7 +155,13 @@ fn a_random_packing_has_a_positive_modulus_and_is_measured_at_rest() {
         },
     )
     .unwrap();
-    let spec = LabSpec::standard(0.4);
+    // Rest at an unbalanced-force ratio of 1e-5 (the standard 1e-4 leaves the net force on a
+    // grip uncertain by ~N × ratio × mean |F_c|, about 1 % of the traction with the genesis
+    // prestress of these ~700 disks).
+    let spec = LabSpec {
+        rest_tolerance: 1e-5,
+        ..LabSpec::standard(0.4)
+    };
     let c = elastic_constants(&sample, &unbreakable(), &spec, -1e-4).unwrap();
     let (l, r) = (c.loaded, c.reference);
     let grips = l.grip_stress.map(|s| s - r.grip());

@@ -14,7 +14,7 @@
 //!
 //! REFERENCES
 //!   Closed forms of the plan (src/run/particles/plan.rs): δ_c = n_b/K_n + n_b/K_np
-//!   (= 0.5/1e4 + 0.5/50 = 1.005e-2 mm for the shipped scenes), Δt = f √(m/(6 K_n)) with
+//!   (= 4.5/1e4 + 4.5/50 = 9.045e-2 mm for the scaled scene), Δt = f √(m/(6 K_n)) with
 //!   m = ρ π r_min² (the smallest disk with 6 contacts; the rotational bound √(I/(6 K_s r²))
 //!   = √(m/(12 K_s)) is larger for K_s = K_n/4). README "Exit codes".
 
@@ -226,9 +226,10 @@ fn number_after(text: &str, key: &str) -> f64 {
 fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_step() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let pi = std::f64::consts::PI;
-    for (scene, r_min) in [
-        ("scenes/cn5-1-bpm.toml", 0.3),
-        ("scenes/cn5-1-bpm-seed.toml", 0.068),
+    // (scene, r_min in mm, n_b in N/mm as the scene states it)
+    for (scene, r_min, nb) in [
+        ("scenes/cn5-1-bpm.toml", 0.3, 4.5),
+        ("scenes/cn5-1-bpm-seed.toml", 0.068, 0.96),
     ] {
         let o = fpz(root, &["check", scene]);
         let out = String::from_utf8_lossy(&o.stdout);
@@ -238,11 +239,11 @@ fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_ste
             String::from_utf8_lossy(&o.stderr)
         );
         assert!(out.contains("valid particle scene"), "{out}");
-        // δ_c = n_b/K_n + n_b/K_np with n_b = 0.5 N/mm, K_n = 1e4 MPa, K_np = 50 MPa.
+        // δ_c = n_b/K_n + n_b/K_np with K_n = 1e4 MPa, K_np = 50 MPa.
         let delta_c = number_after(&out, "δ_c = ");
         assert!(
-            (delta_c / (0.5 / 1e4 + 0.5 / 50.0) - 1.0).abs() < 1e-4,
-            "{out}"
+            (delta_c / (nb / 1e4 + nb / 50.0) - 1.0).abs() < 1e-4,
+            "{scene}: {out}"
         );
         // Δt = 0.5 √(ρ π r_min² / (6 K_n)), ρ = 2.65e-9 t/mm³.
         let dt = number_after(&out, "Δt ≈ ");

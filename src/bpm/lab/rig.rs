@@ -171,13 +171,13 @@ impl<'a> Rig<'a> {
         mean(&self.top) - mean(&self.bottom)
     }
 
-    /// `n` steps; counts broken bonds and notes the first softening (bond dissipation).
+    /// `n` steps; counts broken bonds and notes the first softening (bond dissipation; friction of unbonded contacts does not count).
     pub fn run(&mut self, n: usize) -> Result<()> {
         for _ in 0..n {
             let r = self.integrator.step(&mut self.p, &mut self.c, self.law)?;
             self.steps += 1;
             self.broken += r.broken[0] + r.broken[1];
-            if r.dissipated > 0.0 {
+            if r.bond_dissipated > 0.0 {
                 self.softened = true;
             }
         }
