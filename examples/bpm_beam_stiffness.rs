@@ -1,0 +1,385 @@
+//! Where the elastic bonded beam's stiffness against fpz's FE beam comes from: three
+//! measurements on one beam geometry.
+//!
+//! ```sh
+//! cargo run --release --example bpm_beam_stiffness -- hex [LENGTH HEIGHT SPAN RADIUS]
+//! cargo run --release --example bpm_beam_stiffness -- lab [HEIGHT CELL]
+//! cargo run --release --example bpm_beam_stiffness -- packed [LENGTH HEIGHT SPAN CELL]
+//! ```
+//!
+//! - `hex`: a beam of the regular hexagonal packing (rows along x, every touching pair bonded,
+//!   no prestress), whose E and ν have a closed form (E = 2√3 k_n (k_n + k_s)/(3k_n + k_s),
+//!   ν = (k_n − k_s)/(3k_n + k_s), isotropic in-plane): against the FE beam with those
+//!   constants, plane stress. If it agrees, the driver, the gauges and the comparison are right.
+//! - `lab`: the lab's uniaxial-stress E and ν of the packed cell along y (as the beam example)
+//!   and along x (the same rectangle filled from the cell transposed): the anisotropy of the
+//!   one cell that every tile of the beam copies.
+//! - `packed`: the packed beam against FE with the constants measured along x and along y.
+//! - `drift`: the packed beam with the pin held still from the relaxed reference (no load
+//!   applied): the gauges' drift over the steps of a loading run, with the relaxation
+//!   tolerance RELAX (default 1e-5, the beam examples' value).
+//!
+//! Defaults: a 48 × 24 mm beam, span 44 mm, notch 2 × 3.44 mm, B = 30.9 mm; disks 0.35 mm
+//! (hex) or a 500-disk cell of radii 0.3–0.4 mm at 10 MPa (seed 14, or `FPZ_CELL_SEED`);
+//! elastic bonds (n_b = 50 N/mm).
+
+use fpz::bpm::beam_test::{BeamState, BeamTest, BpmControl, LoadingSpec};
+use fpz::bpm::contact::ContactLaw;
+use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
+use fpz::bpm::lab::{elastic_constants, LabSample, LabSpec};
+use fpz::bpm::lattice::hexagonal;
+use fpz::bpm::neighbours::ContactList;
+use fpz::bpm::particles::Particles;
+use fpz::bpm::specimen::{fill_beam, BeamSpec, GenesisReport, RectangleSpec, Specimen};
+use fpz::scene::Scene;
+
+const THICKNESS: f64 = 30.9;
+const NOTCH_WIDTH: f64 = 2.0;
+const NOTCH_DEPTH: f64 = 3.44;
+const DENSITY: f64 = 2.65e-9;
+const KN: f64 = 1e4;
+const KS: f64 = 2.5e3;
+
+type Args = Vec<f64>;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mode = std::env::args().nth(1).unwrap_or_else(|| "hex".into());
+    let args: Args = std::env::args()
+        .skip(2)
+        .map(|a| a.parse::<f64>())
+        .collect::<Result<_, _>>()?;
+    match mode.as_str() {
+        "hex" => hex_beam(&args),
+        "lab" => {
+            let height = args.first().copied().unwrap_or(24.0);
+            let cell = cell(args.get(1).copied().unwrap_or(500.0) as usize)?;
+            let width = args.get(2).copied().unwrap_or(height);
+            let strain = args.get(3).copied().unwrap_or(-1e-4);
+            lab_both(&cell, width, height, strain).map(|_| ())
+        }
+        "packed" => packed_beam(&args),
+        "drift" => drift(&args),
+        other => Err(format!("unknown mode {other:?} (hex, lab, packed)").into()),
+    }
+}
+
+/// Elastic bonds; the unbonded contacts frictionless (μ = 0), so that no contact dissipates
+/// (with μ = 0.5 a slipping unbonded contact of the released packing counts as "softened" and
+/// the lab's elastic test refuses the state).
+fn law() -> Result<ContactLaw, String> {
+    ContactLaw::new(KN, KS, 50.0, 500.0, 50.0, 0.0)
+}
+
+fn cell(count: usize) -> Result<PackedCell, Box<dyn std::error::Error>> {
+    let seed = std::env::var("FPZ_CELL_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(14);
+    Ok(pack_cell(
+        &CellSpec {
+            count,
+            r_min: 0.3,
+            r_max: 0.4,
+            seed,
+            pressure: 10.0,
+            tolerance: 0.05,
+            density: DENSITY,
+            max_steps: 2_000_000,
+        },
+        &ContactLaw::new(KN, KS, 0.069, 0.69, 50.0, 0.0)?,
+    )?)
+}
+
+/// The cell mirrored about x = y: its x direction becomes y.
+fn transposed(cell: &PackedCell) -> PackedCell {
+    let mut t = cell.clone();
+    t.particles.x.iter_mut().for_each(|x| *x = [x[1], x[0]]);
+    t.size = [cell.size[1], cell.size[0]];
+    t.contacts = ContactList::new(&t.particles, 0.05 * cell.particles.max_radius());
+    t
+}
+
+/// E (window), E (grips), ν along y and along x.
+fn lab_both(
+    cell: &PackedCell,
+    width: f64,
+    height: f64,
+    strain: f64,
+) -> Result<[[f64; 3]; 2], Box<dyn std::error::Error>> {
+    let spec = RectangleSpec {
+        width,
+        height,
+        gap_tolerance: 3e-4,
+        min_contacts: 2,
+        density: DENSITY,
+        thickness: THICKNESS,
+    };
+    let mut out = [[0.0; 3]; 2];
+    for (k, (label, c)) in [("y", cell.clone()), ("x", transposed(cell))]
+        .into_iter()
+        .enumerate()
+    {
+        let sample = LabSample::packed(&c, &spec)?;
+        let lab = elastic_constants(&sample, &law()?, &LabSpec::standard(0.4), strain)?;
+        println!(
+            "lab {width} × {height} mm along {label}, strain {strain:e} ({} disks): E = {:.1} MPa (window), {:.1} MPa (grips), ν = {:.4}",
+            sample.particles.len(),
+            lab.e,
+            lab.e_grip,
+            lab.nu
+        );
+        out[k] = [lab.e, lab.e_grip, lab.nu];
+    }
+    Ok(out)
+}
+
+fn loading(span: f64, height: f64, relax_tolerance: f64) -> LoadingSpec {
+    LoadingSpec {
+        span,
+        height,
+        notch_width: NOTCH_WIDTH,
+        notch_depth: NOTCH_DEPTH,
+        pin_radius: 2.0,
+        support_radius: 2.0,
+        body_stiffness: None,
+        control: BpmControl::PinVelocity,
+        rate: 0.5,
+        elastic_rate_factor: 1.0,
+        time_step_factor: 0.5,
+        damping: 0.7,
+        mass_scale: 1.0,
+        skin: 0.03,
+        servo_transits: 20.0,
+        relax_tolerance,
+        relax_steps: 400_000,
+    }
+}
+
+/// Load by the pin, hold, damp to rest.
+fn load_to_rest(
+    specimen: Specimen,
+    span: f64,
+    height: f64,
+    relax_tolerance: f64,
+) -> Result<BeamState, Box<dyn std::error::Error>> {
+    let mut test = BeamTest::new(specimen, law()?, loading(span, height, relax_tolerance))?;
+    test.advance(40_000)?;
+    test.set_rate(0.0)?;
+    let mut rest = test.advance(5_000)?;
+    while rest.unbalanced_force_ratio > 1e-6 && rest.step < 400_000 {
+        rest = test.advance(5_000)?;
+    }
+    println!(
+        "BPM: P = {:.3} N (reactions {:.3} N), CMOD = {:.4e} mm, δ_NA = {:.4e} mm, pin = {:.4e} mm, unbalanced {:.1e}, step {}",
+        rest.load,
+        rest.reactions[0] + rest.reactions[1],
+        rest.cmod,
+        rest.deflection,
+        rest.pin_displacement,
+        rest.unbalanced_force_ratio,
+        rest.step
+    );
+    Ok(rest)
+}
+
+/// FE slopes (load–CMOD, load–δ_NA, load–load-node) of the beam, plane stress or strain.
+fn fe(
+    length: f64,
+    height: f64,
+    span: f64,
+    e: f64,
+    nu: f64,
+    plane: &str,
+) -> Result<[f64; 3], Box<dyn std::error::Error>> {
+    let p = 1000.0;
+    let text = format!(
+        r#"
+title = "BPM beam against FE"
+thickness = {THICKNESS:?}
+
+[mesh.beam]
+height = {height:?}
+span = {span:?}
+length = {length:?}
+notch_length = {NOTCH_DEPTH:?}
+notch_width = {NOTCH_WIDTH:?}
+h_min = 0.25
+h_max = 2.0
+growth = 1.1
+kind = "q4"
+
+[[material]]
+group = "bulk"
+E = {e:?}
+nu = {nu:?}
+plane = "{plane}"
+formulation = "qm6"
+
+[[support]]
+group = "support_left"
+x = 0.0
+y = 0.0
+
+[[support]]
+group = "support_right"
+y = 0.0
+
+[[load]]
+group = "load"
+fy = {fy:?}
+
+[analysis]
+control = "load"
+"#,
+        fy = -p,
+    );
+    let out = std::env::temp_dir().join(format!("fpz-bpm-stiffness-{}", std::process::id()));
+    let scene = Scene::parse(&text, "bpm_beam_stiffness", std::path::Path::new("."))?;
+    let outcome = fpz::run::run(&scene, &out, 2)?;
+    let s = &outcome.summary;
+    let get = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    let _ = std::fs::remove_dir_all(&out);
+    Ok([
+        p / get("cmod_mm"),
+        p / get("deflection_na_mm"),
+        p / get("deflection_mm"),
+    ])
+}
+
+fn table(rest: &BeamState, rows: &[(String, [f64; 3])]) {
+    let bpm = [
+        rest.load / rest.cmod,
+        rest.load / rest.deflection,
+        rest.load / rest.pin_displacement,
+    ];
+    for (label, fe) in rows {
+        println!("FE {label}:");
+        for (k, name) in ["load–CMOD", "load–δ_NA", "load–pin travel"]
+            .iter()
+            .enumerate()
+        {
+            println!(
+                "  {name}: BPM {:.4e}, FE {:.4e}, BPM/FE {:.4}",
+                bpm[k],
+                fe[k],
+                bpm[k] / fe[k]
+            );
+        }
+    }
+}
+
+/// The hexagonal beam: rows along x, centred on x = 0, bottom row touching y = 0, the notch's
+/// intersecting disks removed.
+fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let arg = |k: usize, d: f64| args.get(k).copied().unwrap_or(d);
+    let (length, height, span, r) = (arg(0, 48.0), arg(1, 24.0), arg(2, 44.0), arg(3, 0.35));
+    let d = 2.0 * r;
+    let dy = d * 3f64.sqrt() / 2.0;
+    let columns = ((length - 2.0 * r - 0.5 * d) / d).floor() as usize + 1;
+    let rows = ((height - 2.0 * r) / dy).floor() as usize + 1;
+    let h = (rows - 1) as f64 * dy + 2.0 * r;
+    let l = (columns - 1) as f64 * d + 0.5 * d + 2.0 * r;
+    let centres: Vec<[f64; 2]> = hexagonal(columns, rows, r)
+        .into_iter()
+        .map(|x| [x[0] + r - 0.5 * l, x[1] + r])
+        .filter(|x| !(x[0].abs() < 0.5 * NOTCH_WIDTH + r && x[1] < NOTCH_DEPTH + r))
+        .collect();
+    let n = centres.len();
+    let particles = Particles::new(centres, vec![r; n], DENSITY, THICKNESS)?;
+    let mut contacts = ContactList::new(&particles, 0.03);
+    let bonds = contacts.bond_within(&particles, 1e-9 * r);
+    let e = 2.0 * 3f64.sqrt() * KN * (KN + KS) / (3.0 * KN + KS);
+    let nu = (KN - KS) / (3.0 * KN + KS);
+    println!(
+        "hex beam {l:.3} × {h:.3} mm, span {span}, r = {r}: {n} disks, {bonds} bonds; closed form E = {e:.1} MPa, ν = {nu:.5}"
+    );
+    let specimen = Specimen {
+        particles,
+        contacts,
+        report: GenesisReport {
+            particles: n,
+            touching: bonds,
+            bonds,
+            floaters: 0,
+            passes: 0,
+            porosity: 0.0,
+            coordination: 2.0 * bonds as f64 / n as f64,
+        },
+        solid_fraction: std::f64::consts::PI / (2.0 * 3f64.sqrt()),
+    };
+    // Unstressed at the start: the unbalanced-force ratio is round-off over round-off, so the
+    // initial relaxation is skipped (tolerance 1).
+    let rest = load_to_rest(specimen, span, h, 1.0)?;
+    let rows = vec![
+        ("plane stress".to_string(), fe(l, h, span, e, nu, "stress")?),
+        ("plane strain".to_string(), fe(l, h, span, e, nu, "strain")?),
+    ];
+    table(&rest, &rows);
+    Ok(())
+}
+
+fn packed_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let arg = |k: usize, d: f64| args.get(k).copied().unwrap_or(d);
+    let (length, height, span) = (arg(0, 48.0), arg(1, 24.0), arg(2, 44.0));
+    let cell = cell(arg(3, 500.0) as usize)?;
+    let [y, x] = lab_both(&cell, height, height, -1e-4)?;
+    let specimen = fill_beam(
+        &cell,
+        &BeamSpec {
+            length,
+            height,
+            notch_width: NOTCH_WIDTH,
+            notch_depth: NOTCH_DEPTH,
+            gap_tolerance: 3e-4,
+            min_contacts: 2,
+            density: DENSITY,
+            thickness: THICKNESS,
+        },
+    )?;
+    println!("packed beam: {} disks", specimen.report.particles);
+    let rest = load_to_rest(specimen, span, height, 1e-5)?;
+    let mut rows = Vec::new();
+    for (label, c) in [("y", y), ("x", x)] {
+        rows.push((
+            format!("E_{label} window {:.0}", c[0]),
+            fe(length, height, span, c[0], c[2], "stress")?,
+        ));
+        rows.push((
+            format!("E_{label} grips {:.0}", c[1]),
+            fe(length, height, span, c[1], c[2], "stress")?,
+        ));
+    }
+    table(&rest, &rows);
+    Ok(())
+}
+
+/// The packed beam held unloaded: what the gauges read without load.
+fn drift(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let arg = |k: usize, d: f64| args.get(k).copied().unwrap_or(d);
+    let (length, height, span) = (arg(0, 48.0), arg(1, 24.0), arg(2, 44.0));
+    let cell = cell(arg(3, 500.0) as usize)?;
+    let relax_tolerance = arg(4, 1e-5);
+    let specimen = fill_beam(
+        &cell,
+        &BeamSpec {
+            length,
+            height,
+            notch_width: NOTCH_WIDTH,
+            notch_depth: NOTCH_DEPTH,
+            gap_tolerance: 3e-4,
+            min_contacts: 2,
+            density: DENSITY,
+            thickness: THICKNESS,
+        },
+    )?;
+    let mut test = BeamTest::new(specimen, law()?, loading(span, height, relax_tolerance))?;
+    test.set_rate(0.0)?;
+    for _ in 0..10 {
+        let s = test.advance(5_000)?;
+        println!(
+            "step {}: P = {:.4} N, CMOD = {:.4e} mm, δ_NA = {:.4e} mm, pin = {:.4e} mm, unbalanced {:.1e}",
+            s.step, s.load, s.cmod, s.deflection, s.pin_displacement, s.unbalanced_force_ratio
+        );
+    }
+    Ok(())
+}
