@@ -19,6 +19,20 @@
 //!   applied): the gauges' drift over the steps of a loading run, with the relaxation
 //!   tolerance RELAX (default 1e-5, the beam examples' value).
 //!
+//! Measured (48 × 24 mm, span 44 mm, BPM/FE slope ratios, plane stress, window E):
+//!
+//! | beam | load–CMOD | load–δ_NA | pin/support horizontal forces |
+//! |---|---|---|---|
+//! | hexagonal r = 0.35 mm (2 628 disks) | 0.832 | 0.937 | none (flat faces) |
+//! | hexagonal r = 0.2 mm (8 151 disks) | 0.988 | 1.033 | none |
+//! | packed, 500-disk cell, seed 14, bodies R = 2 mm | 2.23 | 1.65 | pin F_x = −15.8 N at P = 19.5 N; reactions 18.2 / 1.3 N |
+//! | the same, bodies R = 8 mm | 0.96 | 0.97 | |
+//! | packed, seed 15, R = 2 mm | 0.48 | 0.61 | pin F_x = 2.6 N at P = 15.6 N; reactions 6.4 / 9.1 N |
+//!
+//! The packed beam's slopes are set by where the pin and supports touch its ragged faces: a
+//! disk off a body's axis takes an inclined frictionless force, the horizontal part is carried
+//! by the disk held in x at the left support, and that couple opens or closes the notch.
+//!
 //! Defaults: a 48 × 24 mm beam, span 44 mm, notch 2 × 3.44 mm, B = 30.9 mm; disks 0.35 mm
 //! (hex) or a 500-disk cell of radii 0.3–0.4 mm at 10 MPa (seed 14, or `FPZ_CELL_SEED`);
 //! elastic bonds (n_b = 50 N/mm).
@@ -133,14 +147,19 @@ fn lab_both(
     Ok(out)
 }
 
+/// The pin's and supports' radius: 2 mm, or `FPZ_BODY_RADIUS`.
 fn loading(span: f64, height: f64, relax_tolerance: f64) -> LoadingSpec {
+    let body_radius = std::env::var("FPZ_BODY_RADIUS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2.0);
     LoadingSpec {
         span,
         height,
         notch_width: NOTCH_WIDTH,
         notch_depth: NOTCH_DEPTH,
-        pin_radius: 2.0,
-        support_radius: 2.0,
+        pin_radius: body_radius,
+        support_radius: body_radius,
         body_stiffness: None,
         control: BpmControl::PinVelocity,
         rate: 0.5,
@@ -162,7 +181,22 @@ fn load_to_rest(
     height: f64,
     relax_tolerance: f64,
 ) -> Result<BeamState, Box<dyn std::error::Error>> {
+    let bonds = specimen
+        .contacts
+        .history
+        .iter()
+        .filter(|h| h.bonded)
+        .count();
     let mut test = BeamTest::new(specimen, law()?, loading(span, height, relax_tolerance))?;
+    let h = &test.contacts().history;
+    let onset = law()?.softening_onset();
+    println!(
+        "relaxed in {} steps: bonds {} of {bonds} intact, {} opened (κ > 0), {} softened (κ > δ_0 = {onset:e} mm)",
+        test.relax_steps(),
+        h.iter().filter(|h| h.bonded).count(),
+        h.iter().filter(|h| h.bonded && h.kappa > 0.0).count(),
+        h.iter().filter(|h| h.bonded && h.kappa > onset).count()
+    );
     test.advance(40_000)?;
     test.set_rate(0.0)?;
     let mut rest = test.advance(5_000)?;
@@ -179,6 +213,22 @@ fn load_to_rest(
         rest.unbalanced_force_ratio,
         rest.step
     );
+    // Each body's force on the beam (N, for the thickness B): a frictionless cylinder pushes
+    // along the line from its centre to the touched disk's, so a disk off the body's axis gets
+    // a horizontal force.
+    let b = test.particles().thickness;
+    for (name, body) in ["left support", "right support", "pin"]
+        .iter()
+        .zip(test.bodies())
+    {
+        let a = body.action(test.particles());
+        println!(
+            "  {name} at x = {:.3} mm: force on the beam ({:.3}, {:.3}) N",
+            body.centre[0],
+            -b * a.on_body[0],
+            -b * a.on_body[1]
+        );
+    }
     Ok(rest)
 }
 
