@@ -14,6 +14,7 @@ use crate::atomic_file;
 use crate::cohesive::History;
 use crate::error::{Error, Result};
 use crate::post::crack_state::CrackState;
+use crate::run::binary::{Reader, Writer};
 use crate::scene::Control;
 use crate::solver::cursor::Cursor;
 use crate::solver::newton::State;
@@ -52,27 +53,7 @@ pub fn path(out: &Path) -> PathBuf {
 
 // ------------------------------------------------------------------ encoding
 
-struct W(Vec<u8>);
-
-impl W {
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
-    }
-    fn opt_f64(&mut self, v: Option<f64>) {
-        self.u64(v.is_some() as u64);
-        self.f64(v.unwrap_or(0.0));
-    }
-    fn vec(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        v.iter().for_each(|&x| self.f64(x));
-    }
-    fn str(&mut self, s: &str) {
-        self.u64(s.len() as u64);
-        self.0.extend_from_slice(s.as_bytes());
-    }
+impl Writer {
     fn control(&mut self, c: Control) {
         self.u64(control_code(c));
     }
@@ -101,19 +82,6 @@ impl W {
         self.u64(r.iterations as u64);
         self.control(r.control);
     }
-    fn crack(&mut self, c: &CrackState) {
-        for v in [
-            c.traction_free_length_mm,
-            c.process_zone_length_mm,
-            c.crack_tip_mm,
-            c.real_crack_tip_mm,
-            c.crack_tip_xy[0],
-            c.crack_tip_xy[1],
-            c.ctod_mm,
-        ] {
-            self.f64(v);
-        }
-    }
 }
 
 fn control_code(c: Control) -> u64 {
@@ -128,7 +96,7 @@ fn control_code(c: Control) -> u64 {
 
 /// Encodes a checkpoint.
 pub fn encode(ck: &Checkpoint) -> Vec<u8> {
-    let mut w = W(MAGIC.to_vec());
+    let mut w = Writer(MAGIC.to_vec());
     w.u64(ck.free_dofs as u64);
     w.u64(ck.interface_cells as u64);
     let c = &ck.cursor;
@@ -170,65 +138,7 @@ pub fn write(out: &Path, ck: &Checkpoint) -> Result<()> {
 
 // ------------------------------------------------------------------ decoding
 
-struct R<'a> {
-    b: &'a [u8],
-    at: usize,
-}
-
-impl R<'_> {
-    fn bad(&self, what: &str) -> Error {
-        Error::input(format!(
-            "checkpoint: {what} at byte {} of {} (truncated or corrupted file)",
-            self.at,
-            self.b.len()
-        ))
-    }
-    fn u64(&mut self) -> Result<u64> {
-        let s = self
-            .b
-            .get(self.at..self.at + 8)
-            .ok_or_else(|| self.bad("unexpected end"))?;
-        self.at += 8;
-        Ok(u64::from_le_bytes(s.try_into().expect("8 bytes")))
-    }
-    /// A count of items of `size` bytes each, checked against the remaining bytes.
-    fn len(&mut self, size: usize) -> Result<usize> {
-        let n = self.u64()?;
-        let left = (self.b.len() - self.at) as u64;
-        if n.checked_mul(size as u64).is_none_or(|t| t > left) {
-            return Err(self.bad(&format!("a length of {n} items exceeds the file")));
-        }
-        Ok(n as usize)
-    }
-    fn usize(&mut self) -> Result<usize> {
-        let v = self.u64()?;
-        usize::try_from(v).map_err(|_| self.bad("a counter out of range"))
-    }
-    fn f64(&mut self) -> Result<f64> {
-        Ok(f64::from_bits(self.u64()?))
-    }
-    fn flag(&mut self) -> Result<bool> {
-        match self.u64()? {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(self.bad("a flag that is neither 0 nor 1")),
-        }
-    }
-    fn opt_f64(&mut self) -> Result<Option<f64>> {
-        let some = self.flag()?;
-        let v = self.f64()?;
-        Ok(some.then_some(v))
-    }
-    fn vec(&mut self) -> Result<Vec<f64>> {
-        let n = self.len(8)?;
-        (0..n).map(|_| self.f64()).collect()
-    }
-    fn str(&mut self) -> Result<String> {
-        let n = self.len(1)?;
-        let s = &self.b[self.at..self.at + n];
-        self.at += n;
-        String::from_utf8(s.to_vec()).map_err(|_| self.bad("text that is not UTF-8"))
-    }
+impl Reader<'_> {
     fn control(&mut self) -> Result<Control> {
         Ok(match self.u64()? {
             0 => Control::Load,
@@ -242,7 +152,7 @@ impl R<'_> {
     fn state(&mut self) -> Result<State> {
         let u = self.vec()?;
         let lambda = self.f64()?;
-        let n = self.len(48)?;
+        let n = self.count(48)?;
         let mut history = Vec::with_capacity(n);
         for _ in 0..n {
             let mut pair = [History::default(); 2];
@@ -278,16 +188,6 @@ impl R<'_> {
             control: self.control()?,
         })
     }
-    fn crack(&mut self) -> Result<CrackState> {
-        Ok(CrackState {
-            traction_free_length_mm: self.f64()?,
-            process_zone_length_mm: self.f64()?,
-            crack_tip_mm: self.f64()?,
-            real_crack_tip_mm: self.f64()?,
-            crack_tip_xy: [self.f64()?, self.f64()?],
-            ctod_mm: self.f64()?,
-        })
-    }
 }
 
 /// Decodes a checkpoint; every inconsistency is an input error naming the byte offset.
@@ -297,7 +197,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
             "checkpoint: not an fpz checkpoint (bad magic; expected FPZCKPT2)",
         ));
     }
-    let mut r = R { b: bytes, at: 8 };
+    let mut r = Reader { b: bytes, at: 8 };
     let free_dofs = r.usize()?;
     let interface_cells = r.usize()?;
     let committed = r.state()?;
@@ -308,7 +208,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
     let (steps, newton_iterations, cutbacks) = (r.usize()?, r.usize()?, r.usize()?);
     let curve_csv = r.str()?;
     let crack_csv = r.str()?;
-    let n = r.len(16)?;
+    let n = r.count(16)?;
     let mut pvd = Vec::with_capacity(n);
     for _ in 0..n {
         pvd.push((r.f64()?, r.str()?));

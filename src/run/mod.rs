@@ -12,6 +12,7 @@
 //! (genesis, the bending test, the same tables, summary keys and report); [`solve`] dispatches
 //! on the scene's kind.
 
+mod binary;
 pub mod checkpoint;
 pub mod curve;
 mod linear;

@@ -17,7 +17,7 @@ use crate::atomic_file;
 use crate::bpm::contact::Failure;
 use crate::bpm::crack_state::BrokenBond;
 use crate::error::{Error, Result};
-use crate::post::crack_state::CrackState;
+use crate::run::binary::{Reader, Writer};
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"FPZBPMK1";
@@ -56,32 +56,7 @@ pub fn path(out: &Path) -> PathBuf {
     out.join(crate::run::checkpoint::FILE)
 }
 
-struct W(Vec<u8>);
-
-impl W {
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
-    }
-    fn bytes(&mut self, b: &[u8]) {
-        self.u64(b.len() as u64);
-        self.0.extend_from_slice(b);
-    }
-    fn crack(&mut self, c: &CrackState) {
-        for v in [
-            c.traction_free_length_mm,
-            c.process_zone_length_mm,
-            c.crack_tip_mm,
-            c.real_crack_tip_mm,
-            c.crack_tip_xy[0],
-            c.crack_tip_xy[1],
-            c.ctod_mm,
-        ] {
-            self.f64(v);
-        }
-    }
+impl Writer {
     fn sample(&mut self, s: &Sample) {
         for v in [
             s.step,
@@ -143,7 +118,7 @@ impl W {
 
 /// Encodes a checkpoint.
 pub fn encode(ck: &Checkpoint) -> Vec<u8> {
-    let mut w = W(MAGIC.to_vec());
+    let mut w = Writer(MAGIC.to_vec());
     w.bytes(ck.fingerprint.as_bytes());
     w.genesis(&ck.genesis);
     let r = &ck.recorded;
@@ -178,77 +153,10 @@ pub fn write(out: &Path, bytes: &[u8]) -> Result<()> {
     atomic_file::write_replace(&path(out), bytes)
 }
 
-struct R<'a> {
-    b: &'a [u8],
-    at: usize,
-}
-
-impl R<'_> {
-    fn bad(&self, what: &str) -> Error {
-        Error::input(format!(
-            "checkpoint: {what} at byte {} of {} (truncated or corrupted file)",
-            self.at,
-            self.b.len()
-        ))
-    }
-    fn u64(&mut self) -> Result<u64> {
-        let s = self
-            .b
-            .get(self.at..self.at + 8)
-            .ok_or_else(|| self.bad("unexpected end"))?;
-        self.at += 8;
-        Ok(u64::from_le_bytes(s.try_into().expect("8 bytes")))
-    }
-    fn usize(&mut self) -> Result<usize> {
-        let v = self.u64()?;
-        usize::try_from(v).map_err(|_| self.bad("a counter out of range"))
-    }
+impl Reader<'_> {
     fn index(&mut self) -> Result<u32> {
         let v = self.u64()?;
         u32::try_from(v).map_err(|_| self.bad("a particle index out of range"))
-    }
-    /// A count of items of `size` bytes each, checked against the remaining bytes.
-    fn count(&mut self, size: usize) -> Result<usize> {
-        let n = self.u64()?;
-        let left = (self.b.len() - self.at) as u64;
-        if n.checked_mul(size as u64).is_none_or(|t| t > left) {
-            return Err(self.bad(&format!("a length of {n} items exceeds the file")));
-        }
-        Ok(n as usize)
-    }
-    fn f64(&mut self) -> Result<f64> {
-        Ok(f64::from_bits(self.u64()?))
-    }
-    fn flag(&mut self) -> Result<bool> {
-        match self.u64()? {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(self.bad("a flag that is neither 0 nor 1")),
-        }
-    }
-    fn bytes(&mut self) -> Result<Vec<u8>> {
-        let n = self.u64()?;
-        let left = (self.b.len() - self.at) as u64;
-        if n > left {
-            return Err(self.bad(&format!("a length of {n} bytes exceeds the file")));
-        }
-        let s = self.b[self.at..self.at + n as usize].to_vec();
-        self.at += n as usize;
-        Ok(s)
-    }
-    fn str(&mut self) -> Result<String> {
-        let b = self.bytes()?;
-        String::from_utf8(b).map_err(|_| self.bad("text that is not UTF-8"))
-    }
-    fn crack(&mut self) -> Result<CrackState> {
-        Ok(CrackState {
-            traction_free_length_mm: self.f64()?,
-            process_zone_length_mm: self.f64()?,
-            crack_tip_mm: self.f64()?,
-            real_crack_tip_mm: self.f64()?,
-            crack_tip_xy: [self.f64()?, self.f64()?],
-            ctod_mm: self.f64()?,
-        })
     }
     fn sample(&mut self) -> Result<Sample> {
         let mut s = Sample {
@@ -304,7 +212,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint> {
             "checkpoint: not the checkpoint of a particle run (bad magic; expected FPZBPMK1)",
         ));
     }
-    let mut r = R { b: bytes, at: 8 };
+    let mut r = Reader { b: bytes, at: 8 };
     let fingerprint = r.str()?;
     let genesis = r.genesis()?;
     let (curve_csv, crack_csv) = (r.str()?, r.str()?);
@@ -377,6 +285,7 @@ pub fn read(out: &Path, fingerprint: &str) -> Result<Checkpoint> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::post::crack_state::CrackState;
 
     fn example() -> Checkpoint {
         let s = Sample {
