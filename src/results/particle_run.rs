@@ -34,14 +34,15 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
 use crate::mesh::vtk::arrays::read_arrays;
 use crate::results::compare::fit::measured_jump;
 use crate::results::compare::CompareOptions;
 use crate::results::field_sampler::Side;
 use crate::results::measured::MeasuredField;
-use crate::results::profiles::{csv, figure, Line, ProfileOptions, ProfilePoint};
+use crate::results::profiles::{
+    csv, figure, write_profile_files, Line, ProfileOptions, ProfilePoint,
+};
 use crate::results::run_dir::RunDir;
 use crate::results::states::{choose, ChosenState};
 
@@ -388,16 +389,7 @@ pub fn run_profile(
         },
         "lines": report_lines,
     });
-    files.push((out.join("profiles.csv"), combined));
-    files.push((
-        out.join("profile.json"),
-        serde_json::to_string_pretty(&report).expect("json"),
-    ));
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    for (p, text) in files {
-        write_atomic(&p, text.as_bytes())?;
-    }
-    Ok(report)
+    write_profile_files(out, files, combined, report)
 }
 
 /// A BPM run directory as a measured source of `fpz compare`: per line (`--lines`, default

@@ -255,6 +255,17 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
         "to": b,
         "lines": report_lines,
     });
+    write_profile_files(out, files, combined, report)
+}
+
+/// Writes the per-line files, `profiles.csv` (all lines) and `profile.json` into `out`, every
+/// file through the atomic writer; returns the report.
+pub(crate) fn write_profile_files(
+    out: &Path,
+    mut files: Vec<(PathBuf, String)>,
+    combined: String,
+    report: serde_json::Value,
+) -> Result<serde_json::Value> {
     files.push((out.join("profiles.csv"), combined));
     files.push((
         out.join("profile.json"),
