@@ -3,8 +3,9 @@
 //! * `kernel` (default): throughput of a bonded hexagonal block of 100 × 100 disks (10 000
 //!   particles, about 30 000 contacts) with local damping, 1 and 2 threads, particle-steps/s.
 //! * `cost`: the beam test's cost per step against N (packed beams of about 10 k, 40 k and
-//!   160 k disks, radii 0.3–0.4 mm, the CN5-1 aspect), 2 threads, side by side with the
-//!   kernel's bare step on the same beam (the loading's overhead is the ratio).
+//!   160 k disks, radii 0.3–0.4 mm, the CN5-1 aspect, and one of the seed's 633 k), 2 threads,
+//!   side by side with the kernel's bare step on the same beam (the loading's overhead is the
+//!   ratio), and the peak resident memory of the beam test (VmHWM, reset per beam).
 //! * `beam [RATE ELASTIC_FACTOR]`: the scaled CN5-1 (160 × 62.46 mm, notch 3.44 × 2 mm, span
 //!   146.8 mm, radii 0.3–0.4 mm, about 25 k disks) from genesis under CMOD control to the
 //!   peak and to 20 % post-peak (the load below 80 % of the peak): wall-clock time of each
@@ -126,36 +127,57 @@ fn loading(span: f64, height: f64, rate: f64, factor: f64, relax_tolerance: f64)
 fn cost() {
     let (cell, _) = cell();
     println!(
-        "| N | bonds | beam test (s/step) | kernel step (s/step) | particle-steps/s (beam test) |"
+        "| N | bonds | beam test (s/step) | kernel step (s/step) | particle-steps/s (beam test) | peak memory (MB) |"
     );
-    println!("|---|---|---|---|---|");
-    for (length, height) in [(80.0, 60.0), (160.0, 120.0), (320.0, 240.0)] {
-        let specimen = specimen(&cell, length, height);
-        let (n, bonds) = (specimen.report.particles, specimen.report.bonds);
-        let mut bare = specimen.clone();
+    println!("|---|---|---|---|---|---|");
+    // The last beam has the seed's 633 000 disks (and its bonds per disk) at the scaled radii.
+    for (length, height) in [(80.0, 60.0), (160.0, 120.0), (320.0, 240.0), (640.0, 480.0)] {
+        let hwm_reset = reset_hwm();
+        let beam = specimen(&cell, length, height);
+        let (n, bonds) = (beam.report.particles, beam.report.bonds);
         let span = 0.9 * length;
         let mut test =
-            BeamTest::new(specimen, beam_law(), loading(span, height, 5.0, 1.0, 1.0)).unwrap();
+            BeamTest::new(beam, beam_law(), loading(span, height, 5.0, 1.0, 1.0)).unwrap();
         let steps = 300;
         test.advance(20).unwrap();
         let start = Instant::now();
         test.advance(steps).unwrap();
         let per_step = start.elapsed().as_secs_f64() / steps as f64;
+        let memory = match (hwm_reset, status_kb("VmHWM:")) {
+            (true, Some(kb)) => format!("{:.0}", kb / 1024.0),
+            _ => "–".into(),
+        };
+        // The bare kernel from the same state (a freshly filled beam is not comparable: its
+        // cut faces release the genesis prestress and the contact list rebuilds every step).
+        let (mut particles, mut contacts) = (test.particles().clone(), test.contacts().clone());
+        drop(test);
         let law = beam_law();
-        let dt = 0.5 * critical_time_step(&bare.particles, &bare.contacts, &law).unwrap();
+        let dt = 0.5 * critical_time_step(&particles, &contacts, &law).unwrap();
         let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
         let start = Instant::now();
         for _ in 0..steps {
             integrator
-                .step(&mut bare.particles, &mut bare.contacts, &law)
+                .step(&mut particles, &mut contacts, &law)
                 .unwrap();
         }
         let kernel = start.elapsed().as_secs_f64() / steps as f64;
         println!(
-            "| {n} | {bonds} | {per_step:.3e} | {kernel:.3e} | {:.3e} |",
+            "| {n} | {bonds} | {per_step:.3e} | {kernel:.3e} | {:.3e} | {memory} |",
             n as f64 / per_step
         );
     }
+}
+
+/// A line of /proc/self/status in kB (Linux).
+fn status_kb(key: &str) -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with(key))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Resets VmHWM to the current resident size, so the next reading is the peak since (Linux).
+fn reset_hwm() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 fn beam(rate: f64, factor: f64) {
