@@ -5,14 +5,15 @@
 //! * `cost`: the beam test's cost per step against N (packed beams of about 10 k, 40 k and
 //!   160 k disks, radii 0.3–0.4 mm, the CN5-1 aspect), 2 threads, side by side with the
 //!   kernel's bare step on the same beam (the loading's overhead is the ratio).
-//! * `beam [RATE ELASTIC_FACTOR]`: the scaled CN5-1 (160 × 62.46 mm, notch 3.44 × 2 mm, span
+//! * `beam [RATE FAST_FACTOR]`: the scaled CN5-1 (160 × 62.46 mm, notch 3.44 × 2 mm, span
 //!   146.8 mm, radii 0.3–0.4 mm, about 25 k disks) from genesis under CMOD control to the
 //!   peak and to 20 % post-peak (the load below 80 % of the peak): wall-clock time of each
 //!   part, steps, and the quasi-static evidence at the peak; a progress line every 10 000
-//!   steps (the run may take long: run it in the background).
+//!   steps (the run may take long: run it in the background). FAST_FACTOR × RATE until the
+//!   bonds have dissipated 10⁻³ of the external work, then RATE.
 //!
 //! ```sh
-//! cargo bench --bench bpm [-- kernel | cost | beam [RATE ELASTIC_FACTOR]]
+//! cargo bench --bench bpm [-- kernel | cost | beam [RATE FAST_FACTOR]]
 //! ```
 
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
@@ -22,6 +23,7 @@ use fpz::bpm::integrator::{critical_time_step, Integrator, DEFAULT_DAMPING};
 use fpz::bpm::lattice::hexagonal;
 use fpz::bpm::neighbours::ContactList;
 use fpz::bpm::particles::Particles;
+use fpz::bpm::schedule::{RateSchedule, SwitchTrigger};
 use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use std::time::Instant;
 
@@ -112,7 +114,7 @@ fn loading(span: f64, height: f64, rate: f64, factor: f64, relax_tolerance: f64)
         body_stiffness: None,
         control: BpmControl::Cmod,
         rate,
-        elastic_rate_factor: factor,
+        schedule: RateSchedule::fast(rate, factor, SwitchTrigger::Dissipation(1e-3)),
         time_step_factor: 0.5,
         damping: 0.7,
         mass_scale: 1.0,

@@ -2,16 +2,18 @@
 //! fraction of the peak after it; prints the states and the quasi-static evidence.
 //!
 //! ```sh
-//! cargo run --release --example bpm_beam -- LENGTH HEIGHT SPAN CONTROL RATE [ELASTIC_FACTOR
+//! cargo run --release --example bpm_beam -- LENGTH HEIGHT SPAN CONTROL RATE [FAST_FACTOR
 //!     MASS_SCALE CELL N_B POST_PEAK_FRACTION PRINT_EVERY MAX_STEPS MIN_CONTACTS K_NP]
 //! ```
-//! CONTROL: 0 pin velocity, 1 CMOD; RATE in mm/s. Radii 0.3–0.4 mm, a 500-disk cell at
+//! CONTROL: 0 pin velocity, 1 CMOD; RATE in mm/s (FAST_FACTOR × RATE until the bonds have
+//! dissipated 10⁻³ of the external work). Radii 0.3–0.4 mm, a 500-disk cell at
 //! p = 10 MPa, K_n = 1e4 MPa, K_s = 2.5e3 MPa, s_b = 10 n_b, K_np = 50 MPa, μ = 0.5, notch
 //! 2 × 3.44 mm, B = 30.9 mm.
 
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec};
+use fpz::bpm::schedule::{RateSchedule, SwitchTrigger};
 use fpz::bpm::specimen::{fill_beam, BeamSpec};
 use std::time::Instant;
 
@@ -76,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         body_stiffness: None,
         control,
         rate: arg(4, 1.0),
-        elastic_rate_factor: arg(5, 1.0),
+        schedule: RateSchedule::fast(arg(4, 1.0), arg(5, 1.0), SwitchTrigger::Dissipation(1e-3)),
         time_step_factor: 0.5,
         damping: 0.7,
         mass_scale: arg(6, 1.0),

@@ -44,6 +44,7 @@ use fpz::bpm::lab::{elastic_constants, LabSample, LabSpec};
 use fpz::bpm::lattice::hexagonal;
 use fpz::bpm::neighbours::ContactList;
 use fpz::bpm::particles::Particles;
+use fpz::bpm::schedule::RateSchedule;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, GenesisReport, RectangleSpec, Specimen};
 use fpz::scene::Scene;
 
@@ -163,7 +164,7 @@ fn loading(span: f64, height: f64, relax_tolerance: f64) -> LoadingSpec {
         body_stiffness: None,
         control: BpmControl::PinVelocity,
         rate: 0.5,
-        elastic_rate_factor: 1.0,
+        schedule: RateSchedule::default(),
         time_step_factor: 0.5,
         damping: 0.7,
         mass_scale: 1.0,

@@ -14,6 +14,7 @@ use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec};
 use fpz::bpm::lab::{elastic_constants, LabSample, LabSpec};
+use fpz::bpm::schedule::RateSchedule;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, RectangleSpec};
 use fpz::scene::Scene;
 
@@ -84,7 +85,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             body_stiffness: None,
             control: BpmControl::PinVelocity,
             rate: 0.5,
-            elastic_rate_factor: 1.0,
+            schedule: RateSchedule::default(),
             time_step_factor: 0.5,
             damping: 0.7,
             mass_scale: 1.0,

@@ -13,6 +13,14 @@
 //!   unbalanced-force ratio ≤ TOL, the relaxed load is the point of the curve; to 90 % of the peak.
 //! - `twostage FAST SLOW FRACTION PEAK`: CMOD control at FAST mm/s until the load exceeds
 //!   FRACTION × PEAK (a known or estimated peak), then SLOW.
+//! - `schedule FAST SLOW KIND VALUE [POST_RATE POST_FRACTION STOP]`: CMOD control with the
+//!   loading's schedule (`fpz::bpm::schedule`): FAST mm/s until the trigger KIND (0: the
+//!   load–CMOD tangent over τ below VALUE × the elastic one; 1: the bonds' dissipation above
+//!   VALUE × W; 2: the load above VALUE N; 3: the bonds' share of the work over a window,
+//!   ΔD/ΔW, above VALUE) fires, then SLOW; POST_RATE (> 0) once the load is
+//!   below POST_FRACTION of the peak; to STOP (default 0.9) of the peak after it. Prints the
+//!   switch, D/W and k/k₀ along the way, and the worst imbalance of the rows within 10 % of
+//!   the peak after it (the run layer's check).
 //! - `step RATE1 RATE2 STEPS`: pin control at RATE1 for STEPS steps, then RATE2 (0 holds):
 //!   the imbalance and K/U after the change, in wave transits.
 //!
@@ -21,6 +29,7 @@
 use fpz::bpm::beam_test::{BeamState, BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec};
+use fpz::bpm::schedule::{FastStage, PostPeakStage, RateSchedule, SwitchTrigger};
 use fpz::bpm::specimen::{fill_beam, BeamSpec};
 use std::time::Instant;
 
@@ -58,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let specimen = fill_beam(&packed, &beam)?;
     let n = specimen.report.particles;
     let law = ContactLaw::new(1e4, 2.5e3, 5.0, 50.0, 500.0, 0.5)?;
-    let control = if mode == "ramp" || mode == "adaptive" || mode == "twostage" {
+    let control = if ["ramp", "adaptive", "twostage", "schedule"].contains(&mode.as_str()) {
         BpmControl::Cmod
     } else {
         BpmControl::PinVelocity
@@ -68,6 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "adaptive" => (p(1, 20.0), 1.0),
         "twostage" => (p(0, 40.0), 1.0),
         "static" => (p(2, 1.0), 1.0),
+        "schedule" => (p(1, 5.0), 1.0),
         _ => (p(0, 1.0), 1.0),
     };
     let spec = LoadingSpec {
@@ -80,7 +90,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         body_stiffness: None,
         control,
         rate,
-        elastic_rate_factor: factor,
+        schedule: if mode == "schedule" {
+            RateSchedule {
+                fast: Some(FastStage {
+                    rate: p(0, 40.0),
+                    trigger: match p(2, 0.0) as u32 {
+                        0 => SwitchTrigger::Tangent(p(3, 0.5)),
+                        1 => SwitchTrigger::Dissipation(p(3, 0.01)),
+                        3 => SwitchTrigger::DissipationShare(p(3, 0.3)),
+                        _ => SwitchTrigger::Load(p(3, 500.0)),
+                    },
+                }),
+                post_peak: (p(4, 0.0) > 0.0).then_some(PostPeakStage {
+                    rate: p(4, 0.0),
+                    fraction: p(5, 0.9),
+                }),
+            }
+        } else {
+            RateSchedule::fast(rate, factor, SwitchTrigger::Dissipation(1e-3))
+        },
         time_step_factor: 0.5,
         damping,
         mass_scale: 1.0,
@@ -91,7 +119,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut test = BeamTest::new(specimen, law, spec)?;
     let transit = test.servo_time() / 20.0 / test.time_step();
-    let mut history: Vec<(f64, f64)> = Vec::new();
+    let mut history: Vec<(u64, f64, f64, f64)> = Vec::new();
     println!(
         "{n} particles; relaxed in {} steps; one transit = {transit:.0} steps",
         test.relax_steps()
@@ -99,15 +127,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     let mut peak = BeamState::default();
     let mut worst_near_peak = 0.0f64;
+    let stop = if mode == "schedule" { p(6, 0.9) } else { 0.9 };
     let mut track = |s: &BeamState, peak: &mut BeamState| {
         if s.load > peak.load {
             *peak = *s;
         }
-        history.push((s.load, s.force_imbalance()));
+        history.push((s.step, s.load, s.force_imbalance(), s.cmod));
         let broken = s.bonds_broken[0] + s.bonds_broken[1];
-        broken > 0 && s.load < 0.9 * peak.load
+        broken > 0 && s.load < stop * peak.load
     };
     match mode.as_str() {
+        "schedule" => {
+            let mut switched = false;
+            loop {
+                let s = test.advance(200)?;
+                let st = test.schedule_state();
+                if !switched && st.switched[0].is_some() {
+                    switched = true;
+                    println!(
+                        "SWITCH at step {} ({:.1} transits): load {:.2} N, CMOD {:.5e} mm, D/W {:.4}, k/k0 {:.3}, dD/dW {:.3}",
+                        s.step,
+                        s.step as f64 / transit,
+                        s.load,
+                        s.cmod,
+                        s.dissipated_softening / s.external_work,
+                        st.last_tangent / st.elastic_tangent.unwrap_or(f64::NAN),
+                        st.last_share
+                    );
+                }
+                if s.step % 2000 == 0 {
+                    println!(
+                        "{},{:.5e},{:.2},{:.3e},{:.2},{:.4},{:.3},{:.3},{}",
+                        s.step,
+                        s.cmod,
+                        s.load,
+                        s.force_imbalance(),
+                        test.rate(),
+                        s.dissipated_softening / s.external_work,
+                        st.last_tangent / st.elastic_tangent.unwrap_or(f64::NAN),
+                        st.last_share,
+                        s.bonds_broken[0] + s.bonds_broken[1]
+                    );
+                }
+                if track(&s, &mut peak) || s.step > 3_000_000 {
+                    break;
+                }
+            }
+            let st = test.schedule_state();
+            println!(
+                "post-peak switch at step {:?}; end at step {} load {:.2} N ({:.3} of the peak)",
+                st.switched[1],
+                test.state().step,
+                test.state().load,
+                test.state().load / peak.load
+            );
+        }
         "ramp" | "adaptive" | "twostage" => {
             let (rmin, rmax, limit) = (p(0, 0.5), p(1, 20.0), p(2, 5e-3));
             let mut r = rmax;
@@ -200,11 +274,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             peak = *test.state();
         }
     }
-    for (load, imb) in &history {
+    let mut worst_post_peak = 0.0f64;
+    let mut worst_below = 0.0f64;
+    let mut passed = [None; 3];
+    for (step, load, imb, cmod) in &history {
+        if *step > peak.step {
+            for (k, f) in [0.8, 0.5, 0.3].iter().enumerate() {
+                if passed[k].is_none() && *load < f * peak.load {
+                    passed[k] = Some((*step, *cmod));
+                }
+            }
+            if *load < 0.9 * peak.load {
+                worst_below = worst_below.max(*imb);
+            }
+        }
         if *load > 0.95 * peak.load {
             worst_near_peak = worst_near_peak.max(*imb);
         }
+        if *step > peak.step && *load >= 0.9 * peak.load {
+            worst_post_peak = worst_post_peak.max(*imb);
+        }
     }
+    println!(
+        "worst imbalance after the peak within 10 % of it: {worst_post_peak:.2e}, below: {worst_below:.2e}; steps to the end {}; (step, CMOD) past 0.8, 0.5, 0.3 of the peak: {passed:?}",
+        test.state().step
+    );
     println!(
         "RESULT mode {mode} args {:?}: peak {:.3} N at step {} ({:.1} transits), CMOD {:.5} mm, imbalance {:.2e} (worst within 5 % of the peak {:.2e}); {:.1} s",
         &args,

@@ -35,6 +35,7 @@ use fpz::bpm::beam_test::{
 };
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
+use fpz::bpm::schedule::{FastStage, PostPeakStage, RateSchedule, Stage, SwitchTrigger};
 use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use fpz::error::Error;
 use std::sync::OnceLock;
@@ -89,7 +90,7 @@ fn loading(control: BpmControl, rate: f64) -> LoadingSpec {
         body_stiffness: None,
         control,
         rate,
-        elastic_rate_factor: 1.0,
+        schedule: RateSchedule::default(),
         time_step_factor: 0.5,
         damping: 0.7,
         mass_scale: 1.0,
@@ -234,6 +235,187 @@ fn bad_loading_input_is_an_error_naming_the_parameter() {
     ] {
         let mut spec = loading(BpmControl::PinVelocity, 1.0);
         edit(&mut spec);
+        match BeamTest::new(specimen(), law(1.0), spec) {
+            Err(Error::Input(msg)) => assert!(msg.contains(name), "{name}: {msg}"),
+            other => panic!(
+                "{name}: expected an input error, got {:?}",
+                other.map(|_| ())
+            ),
+        }
+    }
+}
+
+/// The spec with a fast stage at `fast` mm/s until `trigger`, then `rate`.
+fn scheduled(control: BpmControl, fast: f64, rate: f64, trigger: SwitchTrigger) -> LoadingSpec {
+    let mut spec = loading(control, rate);
+    spec.servo_transits = 1.0;
+    spec.schedule = RateSchedule {
+        fast: Some(FastStage {
+            rate: fast,
+            trigger,
+        }),
+        post_peak: None,
+    };
+    spec
+}
+
+/// The first step whose state fires `trigger` by its definition (module doc of
+/// `fpz::bpm::schedule`), from the states of every step of a run at the fast rate under pin
+/// control (the windows of the tangent start at step 1 and are `window` steps long).
+fn predicted_switch(states: &[BeamState], trigger: SwitchTrigger, window: u64) -> Option<u64> {
+    match trigger {
+        SwitchTrigger::Load(p) => states.iter().find(|s| s.load >= p).map(|s| s.step),
+        SwitchTrigger::Dissipation(f) => states
+            .iter()
+            .find(|s| s.external_work > 0.0 && s.dissipated_softening >= f * s.external_work)
+            .map(|s| s.step),
+        SwitchTrigger::Tangent(_) | SwitchTrigger::DissipationShare(_) => {
+            let mut start = &states[0];
+            let mut k0 = None;
+            for s in &states[1..] {
+                if s.step < start.step + window {
+                    continue;
+                }
+                let k = (s.load - start.load) / (s.pin_displacement - start.pin_displacement);
+                let share = (s.dissipated_softening - start.dissipated_softening)
+                    / (s.external_work - start.external_work);
+                start = s;
+                let k0 = *k0.get_or_insert(k);
+                let fire = match trigger {
+                    SwitchTrigger::Tangent(f) => k < f * k0,
+                    SwitchTrigger::DissipationShare(f) => share >= f,
+                    _ => unreachable!(),
+                };
+                if fire {
+                    return Some(s.step);
+                }
+            }
+            None
+        }
+    }
+}
+
+#[test]
+fn each_switch_latches_at_the_step_its_trigger_predicts() {
+    let (fast, slow, n) = (20.0, 5.0, 4_000usize);
+    // The reference: the fast rate throughout; the scheduled runs are the same arithmetic up
+    // to their switch.
+    let mut reference = BeamTest::new(
+        specimen(),
+        law(0.5),
+        scheduled(
+            BpmControl::PinVelocity,
+            fast,
+            fast,
+            SwitchTrigger::Load(1e30),
+        ),
+    )
+    .unwrap();
+    let window = reference.tangent_window();
+    let states: Vec<BeamState> = (0..n).map(|_| reference.advance(1).unwrap()).collect();
+    let last = states[n - 1];
+    assert!(last.dissipated_softening > 0.0, "{last:?}");
+    // Thresholds met halfway through the reference (or, for the tangent, by its lowest window).
+    let mut lowest_ratio = f64::INFINITY;
+    {
+        let mut start = &states[0];
+        let mut k0 = None;
+        for s in &states[1..] {
+            if s.step >= start.step + window {
+                let k = (s.load - start.load) / (s.pin_displacement - start.pin_displacement);
+                start = s;
+                let k0 = *k0.get_or_insert(k);
+                // A ratio the trigger accepts (0 < f < 1).
+                if k != k0 && k / k0 > 0.0 && k / k0 < 1.0 {
+                    lowest_ratio = lowest_ratio.min(k / k0);
+                }
+            }
+        }
+    }
+    for trigger in [
+        SwitchTrigger::Load(0.5 * last.load),
+        SwitchTrigger::Dissipation(0.5 * last.dissipated_softening / last.external_work),
+        SwitchTrigger::Tangent(lowest_ratio + 1e-9),
+    ] {
+        let at = predicted_switch(&states, trigger, window)
+            .unwrap_or_else(|| panic!("{trigger:?} fires in the reference"));
+        let mut test = BeamTest::new(
+            specimen(),
+            law(0.5),
+            scheduled(BpmControl::PinVelocity, fast, slow, trigger),
+        )
+        .unwrap();
+        let before = test.advance(at as usize - 1).unwrap();
+        assert_eq!(
+            before,
+            states[at as usize - 2],
+            "{trigger:?}: the fast stage"
+        );
+        assert_eq!(test.schedule_state().stage, Stage::Fast, "{trigger:?}");
+        assert_eq!(test.rate(), fast);
+        let switched = test.advance(1).unwrap();
+        assert_eq!(test.schedule_state().switched[0], Some(at), "{trigger:?}");
+        assert_eq!(test.schedule_state().stage, Stage::Nominal);
+        assert_eq!(
+            switched.pin_velocity, slow,
+            "{trigger:?}: the pin's next move"
+        );
+        // Latched: the nominal rate stays whatever the state does next.
+        test.advance(500).unwrap();
+        assert_eq!(test.rate(), slow);
+        assert_eq!(test.schedule_state().switched[0], Some(at));
+    }
+}
+
+#[test]
+fn a_checkpoint_resumes_bit_identically_across_the_switch() {
+    let trigger = SwitchTrigger::Tangent(0.9);
+    let spec = scheduled(BpmControl::Cmod, 2.0, 0.5, trigger);
+    let mut whole = BeamTest::new(specimen(), law(0.5), spec.clone()).unwrap();
+    let mut first = whole.clone();
+    whole.advance(6_000).unwrap();
+    let at = whole.schedule_state().switched[0].expect("the switch within 6 000 steps");
+    // The checkpoint mid-window before the switch.
+    let cut = (at as usize - whole.tangent_window() as usize / 2).max(1);
+    first.advance(cut).unwrap();
+    let mut bytes = Vec::new();
+    first.write_checkpoint(&mut bytes).unwrap();
+    let mut resumed = BeamTest::read_checkpoint(&mut bytes.as_slice()).unwrap();
+    assert_eq!(resumed.schedule_state().stage, Stage::Fast);
+    let b = resumed.advance(6_000 - cut).unwrap();
+    assert_eq!(*whole.state(), b);
+    assert_eq!(whole.schedule_state(), resumed.schedule_state());
+    assert_eq!(whole.particles(), resumed.particles());
+    assert_eq!(resumed.rate(), 0.5);
+}
+
+#[test]
+fn a_bad_schedule_is_an_error_naming_the_parameter() {
+    let fast = |rate: f64, trigger: SwitchTrigger| RateSchedule {
+        fast: Some(FastStage { rate, trigger }),
+        post_peak: None,
+    };
+    for (name, schedule) in [
+        ("fast_rate", fast(0.5, SwitchTrigger::Load(10.0))),
+        ("switch_tangent", fast(4.0, SwitchTrigger::Tangent(1.5))),
+        (
+            "switch_dissipation",
+            fast(4.0, SwitchTrigger::Dissipation(0.0)),
+        ),
+        ("switch_load", fast(4.0, SwitchTrigger::Load(f64::NAN))),
+        (
+            "post_peak_fraction",
+            RateSchedule {
+                fast: None,
+                post_peak: Some(PostPeakStage {
+                    rate: 4.0,
+                    fraction: 1.0,
+                }),
+            },
+        ),
+    ] {
+        let mut spec = loading(BpmControl::Cmod, 1.0);
+        spec.schedule = schedule;
         match BeamTest::new(specimen(), law(1.0), spec) {
             Err(Error::Input(msg)) => assert!(msg.contains(name), "{name}: {msg}"),
             other => panic!(

@@ -329,3 +329,78 @@ fn a_missing_or_foreign_checkpoint_is_an_input_error() {
     assert!(err.contains("another particle model"), "{err}");
     assert_eq!(read(&dir.join("run/curve.csv")), before);
 }
+
+#[test]
+fn the_schedule_keys_are_checked_and_printed() {
+    let dir = scratch_dir("schedule-keys");
+    let with = |keys: &str| {
+        scene("5 mm/s", 800, 0).replace("max_steps = 800", &format!("max_steps = 800\n{keys}"))
+    };
+    let check = |text: &str| {
+        std::fs::write(dir.join("scene.toml"), text).unwrap();
+        fpz(&dir, &["check", "scene.toml"])
+    };
+    // Printed: the default trigger with a fast rate alone, and each key as given.
+    for (keys, printed) in [
+        (
+            "fast_rate = \"40 mm/s\"",
+            "rate: 40 mm/s until the bonds' dissipation > 0.06 of the external work, then 5 mm/s",
+        ),
+        (
+            "fast_rate = \"2.4 m/s\"\nswitch_load = \"0.3 kN\"\npost_peak_rate = \"20 mm/s\"\npost_peak_fraction = 0.8",
+            "rate: 2400 mm/s until the load > 300 N, then 5 mm/s; 20 mm/s below 0.8 of the peak",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_tangent = 0.5",
+            "until the load–CMOD tangent over τ < 0.5 of the elastic one",
+        ),
+        ("", "rate: 5 mm/s"),
+    ] {
+        let o = check(&with(keys));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{keys}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(out.contains(printed), "{keys}: {out}");
+    }
+    // Refused, naming the key, exit code 2.
+    for (keys, named) in [
+        (
+            "switch_tangent = 0.5",
+            "analysis.switch_tangent needs analysis.fast_rate",
+        ),
+        (
+            "fast_rate = \"1 mm/s\"",
+            "analysis.fast_rate must be ≥ analysis.rate",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_tangent = 0.5\nswitch_load = \"3 N\"",
+            "analysis.switch_tangent and analysis.switch_load are exclusive",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_dissipation = 1.2",
+            "analysis.switch_dissipation must be in (0, 1)",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_load = \"-3 N\"",
+            "analysis.switch_load must be > 0",
+        ),
+        (
+            "post_peak_rate = \"0 mm/s\"",
+            "analysis.post_peak_rate must be > 0",
+        ),
+        (
+            "post_peak_fraction = 1.5",
+            "analysis.post_peak_fraction must be in (0, 1)",
+        ),
+        // A unit error names the file and the key's line.
+        (
+            "fast_rate = \"40 furlongs\"",
+            "scene.toml:36: \"40 furlongs\": unknown unit",
+        ),
+        ("elastic_rate_factor = 10", "elastic_rate_factor"),
+    ] {
+        let o = check(&with(keys));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{keys}: {err}");
+        assert!(err.contains(named), "{keys}: {err}");
+    }
+}

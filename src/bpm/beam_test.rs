@@ -40,11 +40,13 @@
 //!   rate/g₀ (g₀ = ½, a three-point beam's typical CMOD per pin travel) while the contacts
 //!   with the bodies settle, then the servo takes over with the measured g = CMOD/δ_pin of
 //!   that phase (kept in [0.05, 5]), the target starting at the CMOD reached. Its speed is
-//!   capped at 20 × the elastic rate / g.
-//! * Until damage begins the rate is multiplied by `elastic_rate_factor` (≥ 1): the elastic
-//!   range needs no slow loading. Damage begins at the first breakage or when the bonds'
-//!   dissipation since the start of loading exceeds 10⁻³ of the external work; from then on
-//!   the nominal rate applies.
+//!   capped at 20 × the schedule's largest rate / g.
+//! * The rate follows the spec's [`RateSchedule`] (`schedule.rs`): a fast rate until a
+//!   latched trigger fires (the load–CMOD tangent over τ below a fraction of the elastic one,
+//!   the bonds' dissipation above a fraction of the external work, or a load), then the
+//!   nominal `rate`, and optionally a post-peak rate once the load has fallen below a
+//!   fraction of its largest value. The windows of the tangent are τ long (one servo time
+//!   constant, rounded to steps) and begin when the servo takes over.
 //! * Density scaling: the masses are multiplied by `mass_scale` (≥ 1), which lengthens the
 //!   critical time step by √mass_scale. For a quasi-static test only the ratio of the loading
 //!   rate to the wave speed matters; it is recorded in the spec.
@@ -81,6 +83,7 @@ use super::gauges::{GaugeGeometry, Gauges};
 use super::integrator::{critical_time_step_with, Integrator, StepReport, DEFAULT_DAMPING};
 use super::neighbours::{gap, ContactList};
 use super::particles::Particles;
+use super::schedule::{Observation, RateSchedule, ScheduleState};
 use super::servo::CmodServo;
 use super::specimen::Specimen;
 use super::supports::{touching_height, Cylinder};
@@ -111,10 +114,10 @@ pub struct LoadingSpec {
     /// Penalty stiffness of the bodies (MPa); `None`: the law's K_n.
     pub body_stiffness: Option<f64>,
     pub control: BpmControl,
-    /// mm/s of pin travel or of CMOD.
+    /// mm/s of pin travel or of CMOD: the nominal (slow) rate.
     pub rate: f64,
-    /// Factor on `rate` until the first bond softens (≥ 1).
-    pub elastic_rate_factor: f64,
+    /// The fast stage before the nominal rate and the post-peak stage after it.
+    pub schedule: RateSchedule,
     /// Δt = factor × Δt_crit (0 < factor ≤ 1).
     pub time_step_factor: f64,
     /// Local damping α.
@@ -229,8 +232,8 @@ pub fn check_quasi_static(state: &BeamState, limits: &QuasiStaticLimits) -> Resu
     Err(Error::Numerical(format!(
         "bpm beam test: not quasi-static at step {} (load {:.4} N): the pin force and the \
          support reactions {:.4} + {:.4} N differ by {:.2} % (limit {:.2} %), kinetic/stored \
-         energy {:.3e} (limit {:.1e}); load more slowly (a lower rate, a smaller \
-         elastic_rate_factor or mass_scale)",
+         energy {:.3e} (limit {:.1e}); load more slowly (a lower rate, an earlier switch \
+         from the fast rate, a smaller mass_scale)",
         state.step,
         state.load,
         state.reactions[0],
@@ -261,8 +264,8 @@ struct Control {
     target: f64,
     /// The servo, once it has taken over.
     servo: Option<CmodServo>,
-    /// Whether damage has begun (the elastic rate factor no longer applies).
-    softening_started: bool,
+    /// The rate schedule's latched stage.
+    schedule: ScheduleState,
 }
 
 /// A three-point bending test of a particle beam.
@@ -304,10 +307,6 @@ const INITIAL_GAIN: f64 = 0.5;
 const OPEN_LOOP_TIME_CONSTANTS: f64 = 2.0;
 /// The measured g is kept within these bounds.
 const GAIN_RANGE: [f64; 2] = [0.05, 5.0];
-/// The damage onset that ends the elastic rate: the bonds' dissipation since the start of
-/// loading above this fraction of the external work (bonds softened at genesis dissipate as
-/// soon as they open further, so "a bond dissipates" would end it at once), or a breakage.
-const DAMAGE_ONSET: f64 = 1e-3;
 /// Steps between two checks of the relaxation.
 const RELAX_CHUNK: usize = 100;
 
@@ -347,15 +346,10 @@ impl LoadingSpec {
                 self.time_step_factor
             ));
         }
-        for (name, v) in [
-            ("elastic_rate_factor", self.elastic_rate_factor),
-            ("mass_scale", self.mass_scale),
-        ] {
-            if !(v.is_finite() && v >= 1.0) {
-                return bad(format!("{name} must be ≥ 1, got {v}"));
-            }
+        if !(self.mass_scale.is_finite() && self.mass_scale >= 1.0) {
+            return bad(format!("mass_scale must be ≥ 1, got {}", self.mass_scale));
         }
-        Ok(())
+        self.schedule.check(self.rate)
     }
 }
 
@@ -450,7 +444,7 @@ impl BeamTest {
                 pin_velocity: 0.0,
                 target: 0.0,
                 servo: None,
-                softening_started: false,
+                schedule: ScheduleState::new(&spec.schedule),
             },
             ledger: Ledger::default(),
             time: 0.0,
@@ -467,13 +461,21 @@ impl BeamTest {
         Ok(test)
     }
 
-    /// The rate in force now (the elastic factor until the first softening).
-    fn rate(&self) -> f64 {
-        if self.control.softening_started {
-            self.spec.rate
-        } else {
-            self.spec.rate * self.spec.elastic_rate_factor
-        }
+    /// The rate in force now (mm/s): the schedule's stage.
+    pub fn rate(&self) -> f64 {
+        self.control
+            .schedule
+            .rate(&self.spec.schedule, self.spec.rate)
+    }
+
+    /// The schedule's latched state: the stage, the steps of the switches, the tangents.
+    pub fn schedule_state(&self) -> &ScheduleState {
+        &self.control.schedule
+    }
+
+    /// The tangent window of the schedule: τ in steps (≥ 1).
+    pub fn tangent_window(&self) -> u64 {
+        ((self.servo_time / self.integrator.dt).round() as u64).max(1)
     }
 
     /// The pin speed without feedback: the rate, or under CMOD control rate/g₀.
@@ -546,11 +548,6 @@ impl BeamTest {
             self.ledger.damping += report.damping;
             self.ledger.broken[0] += report.broken[0];
             self.ledger.broken[1] += report.broken[1];
-            if self.ledger.broken != [0, 0]
-                || self.ledger.softening > DAMAGE_ONSET * self.ledger.external
-            {
-                self.control.softening_started = true;
-            }
 
             let pin_c = self.bodies[2].centre;
             state = BeamState {
@@ -572,7 +569,8 @@ impl BeamTest {
                 bonds_softening: 0,
                 unbalanced_force_ratio: report.unbalanced_ratio(self.particles.len()),
             };
-            // The pin's move c_n → c_{n+1}.
+            // The schedule sees the step, then the pin's move c_n → c_{n+1}.
+            self.observe_schedule(&state);
             let v = self.pin_speed(cmod, state.pin_displacement);
             state.pin_velocity = v;
             self.pin_previous = pin_c;
@@ -626,6 +624,25 @@ impl BeamTest {
         Ok(())
     }
 
+    /// Let the schedule take in the step's state (it may latch a switch).
+    fn observe_schedule(&mut self, state: &BeamState) {
+        let observation = Observation {
+            step: state.step,
+            load: state.load,
+            controlled: match self.spec.control {
+                BpmControl::Cmod => state.cmod,
+                BpmControl::PinVelocity => state.pin_displacement,
+            },
+            dissipated_softening: state.dissipated_softening,
+            external_work: state.external_work,
+            measuring: self.spec.control == BpmControl::PinVelocity || self.control.servo.is_some(),
+        };
+        let window = self.tangent_window();
+        self.control
+            .schedule
+            .observe(&self.spec.schedule, window, &observation);
+    }
+
     /// The pin velocity for the next step from the control (CMOD c and pin travel δ at x_n).
     fn pin_speed(&mut self, cmod: f64, travel: f64) -> f64 {
         let dt = self.integrator.dt;
@@ -643,7 +660,7 @@ impl BeamTest {
             } else {
                 INITIAL_GAIN
             };
-            let max_speed = 20.0 * self.spec.rate * self.spec.elastic_rate_factor / gain;
+            let max_speed = 20.0 * self.spec.schedule.largest_rate(self.spec.rate) / gain;
             self.control.servo = Some(CmodServo::new(self.servo_time, gain, max_speed));
             self.control.target = cmod;
         }
@@ -722,7 +739,7 @@ impl BeamTest {
 }
 
 /// The version tag of the checkpoint encoding.
-const CHECKPOINT_TAG: &str = "fpz-bpm-beam-test-1";
+const CHECKPOINT_TAG: &str = "fpz-bpm-beam-test-2";
 /// Largest sequence length a checkpoint may declare.
 const LIMIT: usize = 1 << 32;
 
@@ -740,7 +757,6 @@ impl BeamTest {
             s.pin_radius,
             s.support_radius,
             s.rate,
-            s.elastic_rate_factor,
             s.time_step_factor,
             s.damping,
             s.mass_scale,
@@ -758,6 +774,7 @@ impl BeamTest {
             BpmControl::Cmod => 1,
         })?;
         e.u64(s.relax_steps as u64)?;
+        s.schedule.write(&mut e)?;
         e.tag("law")?;
         e.f64s(&self.law.parameters())?;
         e.tag("particles")?;
@@ -808,7 +825,7 @@ impl BeamTest {
         e.f64(self.servo_time)?;
         e.f64(self.control.pin_velocity)?;
         e.f64(self.control.target)?;
-        e.bool(self.control.softening_started)?;
+        self.control.schedule.write(&mut e)?;
         e.bool(self.control.servo.is_some())?;
         let servo = self
             .control
@@ -855,7 +872,7 @@ impl BeamTest {
         let mut d = Decoder::new(r);
         d.tag(CHECKPOINT_TAG)?;
         d.tag("spec")?;
-        let mut f = [0.0; 14];
+        let mut f = [0.0; 13];
         for v in &mut f {
             *v = d.f64()?;
         }
@@ -870,20 +887,20 @@ impl BeamTest {
             span: f[0],
             height: f[1],
             notch_width: f[2],
-            notch_depth: f[13],
+            notch_depth: f[12],
             pin_radius: f[3],
             support_radius: f[4],
             body_stiffness: has_stiffness.then_some(stiffness),
             control,
             rate: f[5],
-            elastic_rate_factor: f[6],
-            time_step_factor: f[7],
-            damping: f[8],
-            mass_scale: f[9],
-            skin: f[10],
-            servo_transits: f[11],
-            relax_tolerance: f[12],
+            time_step_factor: f[6],
+            damping: f[7],
+            mass_scale: f[8],
+            skin: f[9],
+            servo_transits: f[10],
+            relax_tolerance: f[11],
             relax_steps: d.u64()? as usize,
+            schedule: RateSchedule::read(&mut d)?,
         };
         spec.check()?;
         d.tag("law")?;
@@ -991,7 +1008,7 @@ impl BeamTest {
         let servo_time = d.f64()?;
         let pin_velocity = d.f64()?;
         let target = d.f64()?;
-        let softening_started = d.bool()?;
+        let schedule = ScheduleState::read(&mut d)?;
         let has_servo = d.bool()?;
         let mut servo = CmodServo::new(d.f64()?, d.f64()?, d.f64()?);
         servo.integral = d.f64()?;
@@ -999,7 +1016,7 @@ impl BeamTest {
             pin_velocity,
             target,
             servo: has_servo.then_some(servo),
-            softening_started,
+            schedule,
         };
         d.tag("ledger")?;
         let (softening, friction, damping, external, time) =

@@ -22,6 +22,8 @@
 //!   installed, the counts reported.
 //! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact.
 //! * [`gauges`]: CMOD and neutral-axis deflection from particle groups (the FE probes' match).
+//! * [`schedule`]: the loading's rate schedule: a latched switch from a fast rate to the
+//!   nominal one (tangent, dissipation or load trigger), and a post-peak rate.
 //! * [`servo`]: the PI servo that drives the pin so that the CMOD follows its commanded ramp.
 //! * [`beam_test`]: the three-point bending test: bodies, control, the state of each step
 //!   with its energies and quasi-static evidence, breakages, checkpoints.
@@ -62,6 +64,7 @@
 //! | δ_NA | `deflection` | mid-span neutral-axis deflection relative to the supports' | mm |
 //! | τ, g | `time_constant`, `gain` | CMOD servo time constant and CMOD per pin travel | s, – |
 //! | K, U, W | `kinetic`, `stored`, `external_work` | kinetic, stored energy, external work × B | N·mm |
+//! | k, k₀ | `last_tangent`, `elastic_tangent` | load–CMOD tangent ΔP/ΔCMOD over a window of τ, the first window's | N/mm |
 
 pub mod beam_test;
 pub mod checkpoint;
@@ -76,6 +79,7 @@ pub mod love_stress;
 pub mod neighbours;
 pub mod particles;
 pub mod random;
+pub mod schedule;
 pub mod servo;
 pub mod specimen;
 pub mod supports;

@@ -38,6 +38,13 @@
 //! [analysis]
 //! control = "cmod"               # "cmod" (servo on the notch mouth) or "pin" (pin velocity)
 //! rate = "20 mm/s"               # of CMOD or of the pin's displacement
+//! fast_rate = "40 mm/s"          # before the switch to `rate` (default: `rate` throughout)
+//! switch_dissipation = 0.06      # switch when the bonds' dissipation exceeds this fraction of
+//!                                # the external work (or switch_tangent = f: the load–CMOD
+//!                                # tangent over τ below f of the elastic one; or
+//!                                # switch_load = "500 N")
+//! post_peak_rate = "10 mm/s"     # once the load has fallen below post_peak_fraction
+//! post_peak_fraction = 0.9       # of the peak (default: `rate` to the end)
 //! stop_load_fraction = 0.2       # after the peak, stop below this fraction of it
 //! damping = 0.7                  # local non-viscous damping α
 //! time_step_factor = 0.5         # Δt = factor × Δt_crit
@@ -50,7 +57,7 @@
 use super::measures::{Density, Measure, Speed};
 use crate::error::{Error, Result};
 use crate::mesh::generate::BeamSpec;
-use crate::units::{EnergyPerArea, Length, Stress};
+use crate::units::{EnergyPerArea, Force, Length, Stress};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -238,10 +245,23 @@ pub struct ParticleAnalysisSpec {
     /// Δt = factor × Δt_crit.
     #[serde(default = "time_step_factor")]
     pub time_step_factor: f64,
-    /// Factor on the rate until the first bond softens (≥ 1: the elastic range needs no slow
-    /// loading).
-    #[serde(default = "one")]
-    pub elastic_rate_factor: f64,
+    /// The rate before the switch to `rate` (≥ `rate`; absent: `rate` from the start).
+    pub fast_rate: Option<Speed>,
+    /// The switch's trigger, at most one of the three (with `fast_rate`; none given: the
+    /// dissipation at [`DEFAULT_SWITCH_DISSIPATION`]): the load–CMOD tangent over one servo
+    /// time constant below this fraction of the elastic one …
+    pub switch_tangent: Option<f64>,
+    /// … the bonds' dissipation above this fraction of the external work …
+    pub switch_dissipation: Option<f64>,
+    /// … the bonds' share of the external work over one servo time constant above this …
+    pub switch_dissipation_share: Option<f64>,
+    /// … or the load above this.
+    pub switch_load: Option<Force>,
+    /// The rate once the load has fallen below `post_peak_fraction` of the peak (absent:
+    /// `rate` to the end).
+    pub post_peak_rate: Option<Speed>,
+    #[serde(default = "post_peak_fraction")]
+    pub post_peak_fraction: f64,
     /// Density scaling of the masses (≥ 1; Δt grows by its square root).
     #[serde(default = "one")]
     pub mass_scale: f64,
@@ -278,6 +298,24 @@ fn damping() -> f64 {
 }
 fn time_step_factor() -> f64 {
     0.5
+}
+/// The switch's default trigger: the bonds' dissipation since the start of loading above this
+/// fraction of the external work (docs/BPM.md, "Loading schedules": from 40 mm/s it switched
+/// at 0.80 and 0.85 of the peak of a 24 × 12 and a 48 × 24 mm beam, whose slow rates then
+/// reached the slow ramps' peaks within +0.6 % and −0.2 %).
+pub const DEFAULT_SWITCH_DISSIPATION: f64 = 0.06;
+
+/// The switch of a scene: its trigger.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SwitchKey {
+    Tangent(f64),
+    Dissipation(f64),
+    Load(f64),
+    DissipationShare(f64),
+}
+
+fn post_peak_fraction() -> f64 {
+    0.9
 }
 fn one() -> f64 {
     1.0
@@ -351,6 +389,94 @@ impl ParticleScene {
     pub fn gap_tolerance(&self) -> f64 {
         let p = &self.particles;
         p.genesis.gap_tolerance.map_or(1e-3 * p.r_min.0, |g| g.0)
+    }
+
+    /// The switch from `fast_rate` to `rate`: `None` without a fast rate.
+    pub fn switch(&self) -> Option<SwitchKey> {
+        let a = &self.analysis;
+        a.fast_rate?;
+        Some(if let Some(f) = a.switch_tangent {
+            SwitchKey::Tangent(f)
+        } else if let Some(p) = a.switch_load {
+            SwitchKey::Load(p.0)
+        } else if let Some(f) = a.switch_dissipation_share {
+            SwitchKey::DissipationShare(f)
+        } else {
+            SwitchKey::Dissipation(a.switch_dissipation.unwrap_or(DEFAULT_SWITCH_DISSIPATION))
+        })
+    }
+
+    /// The schedule's keys: a fast rate ≥ the rate, one trigger at most and only with a fast
+    /// rate, fractions in (0, 1), a positive switch load and post-peak rate.
+    fn check_schedule(&self) -> Result<()> {
+        let origin = &self.origin;
+        let bad = |m: String| Err(Error::input(format!("{origin}: {m}")));
+        let a = &self.analysis;
+        let triggers: Vec<&str> = [
+            ("analysis.switch_tangent", a.switch_tangent.is_some()),
+            (
+                "analysis.switch_dissipation",
+                a.switch_dissipation.is_some(),
+            ),
+            ("analysis.switch_load", a.switch_load.is_some()),
+            (
+                "analysis.switch_dissipation_share",
+                a.switch_dissipation_share.is_some(),
+            ),
+        ]
+        .iter()
+        .filter(|(_, given)| *given)
+        .map(|(k, _)| *k)
+        .collect();
+        if triggers.len() > 1 {
+            return bad(format!(
+                "{} are exclusive: give one trigger of the switch",
+                triggers.join(" and ")
+            ));
+        }
+        match a.fast_rate {
+            None => {
+                if let Some(k) = triggers.first() {
+                    return bad(format!(
+                        "{k} needs analysis.fast_rate (the rate before the switch)"
+                    ));
+                }
+            }
+            Some(f) => {
+                if !(f.0.is_finite() && f.0 >= a.rate.0) {
+                    return bad(format!(
+                        "analysis.fast_rate must be ≥ analysis.rate ({} mm/s), got {} mm/s",
+                        a.rate.0, f.0
+                    ));
+                }
+            }
+        }
+        for (key, v) in [
+            ("analysis.switch_tangent", a.switch_tangent),
+            ("analysis.switch_dissipation", a.switch_dissipation),
+            (
+                "analysis.switch_dissipation_share",
+                a.switch_dissipation_share,
+            ),
+            ("analysis.post_peak_fraction", Some(a.post_peak_fraction)),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                    return bad(format!("{key} must be in (0, 1), got {v}"));
+                }
+            }
+        }
+        for (key, v) in [
+            ("analysis.switch_load", a.switch_load.map(|p| p.0)),
+            ("analysis.post_peak_rate", a.post_peak_rate.map(|r| r.0)),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return bad(format!("{key} must be > 0, got {v}"));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Value checks, each naming the file and the key. The contact law's own checks (through
@@ -474,14 +600,13 @@ impl ParticleScene {
         if let Some(k) = g.body_stiffness {
             positive("particles.beam.body_stiffness", k)?;
         }
-        for (key, v) in [
-            ("analysis.elastic_rate_factor", a.elastic_rate_factor),
-            ("analysis.mass_scale", a.mass_scale),
-        ] {
-            if !(v.is_finite() && v >= 1.0) {
-                return bad(format!("{key} must be ≥ 1, got {v}"));
-            }
+        if !(a.mass_scale.is_finite() && a.mass_scale >= 1.0) {
+            return bad(format!(
+                "analysis.mass_scale must be ≥ 1, got {}",
+                a.mass_scale
+            ));
         }
+        self.check_schedule()?;
         if a.relax_steps == 0 {
             return bad("analysis.relax_steps must be ≥ 1, got 0".into());
         }

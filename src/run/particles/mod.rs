@@ -12,7 +12,9 @@
 //! the sum of the support reactions within `analysis.max_force_imbalance`, the kinetic over
 //! the stored energy within `analysis.max_kinetic_ratio`). A row that fails it, or an unstable
 //! step, stops the run as a numerical failure (`status` "failed: …", exit code 1); the last
-//! good row, its checkpoint and its tables are kept.
+//! good row, its checkpoint and its tables are kept. The fast stage of a rate schedule
+//! (`analysis.fast_rate`, before its switch) is not checked: it is not claimed quasi-static,
+//! and the switch comes before the peak; `schedule.csv` lists the stages and their steps.
 //!
 //! **Stop rules** (checked after every row): the load below `stop_load_fraction` of the peak
 //! after the peak (a row after the peak row, with bonds broken), `max_cmod`, `max_steps`
@@ -28,7 +30,7 @@ mod recorder;
 mod rows;
 mod summary;
 
-pub use plan::{plan, Estimate, Plan};
+pub use plan::{describe_schedule, plan, rate_schedule, Estimate, Plan};
 
 use self::checkpoint::Recorded;
 use self::recorder::{Recorder, Recording, Snapshot};
@@ -44,6 +46,7 @@ use crate::bpm::beam_test::{
 };
 use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
 use crate::bpm::genesis::pack_cell;
+use crate::bpm::schedule::Stage;
 use crate::bpm::specimen::{fill_beam, Specimen};
 use crate::error::{Error, Result};
 use crate::output::particles_vtu::{self, BpmFields};
@@ -147,6 +150,29 @@ fn ligament_bonds(specimen: &Specimen, notch_length: f64) -> usize {
         .count()
 }
 
+/// `schedule.csv`: the integrator step at which each stage of the rate schedule began and its
+/// rate (mm/s), rewritten whole at each switch.
+fn write_schedule(out: &Path, test: &BeamTest) -> Result<()> {
+    let spec = test.spec();
+    let st = test.schedule_state();
+    let mut text = String::from("stage,from_step,rate_mm_s\n");
+    if let Some(f) = spec.schedule.fast {
+        text += &format!("fast,0,{}\n", f.rate);
+    }
+    let first = if spec.schedule.fast.is_some() {
+        st.switched[0]
+    } else {
+        Some(0)
+    };
+    if let Some(step) = first {
+        text += &format!("nominal,{step},{}\n", spec.rate);
+    }
+    if let (Some(p), Some(step)) = (spec.schedule.post_peak, st.switched[1]) {
+        text += &format!("post_peak,{step},{}\n", p.rate);
+    }
+    crate::atomic_file::write_replace(&out.join("schedule.csv"), text.as_bytes())
+}
+
 /// The bending test's loading from the scene.
 fn loading_spec(scene: &ParticleScene, plan: &Plan) -> LoadingSpec {
     let a = &scene.analysis;
@@ -164,7 +190,7 @@ fn loading_spec(scene: &ParticleScene, plan: &Plan) -> LoadingSpec {
             ParticleControl::Pin => BpmControl::PinVelocity,
         },
         rate: a.rate.0,
-        elastic_rate_factor: a.elastic_rate_factor,
+        schedule: plan.schedule,
         time_step_factor: a.time_step_factor,
         damping: a.damping,
         mass_scale: a.mass_scale,
@@ -329,6 +355,7 @@ fn execute(
         }
     };
     let first_step = last.integrator_step;
+    let mut stage = test.schedule_state().stage;
     let status: std::result::Result<String, String> = loop {
         if let Some(why) = stop_reason(scene, &last, &peak) {
             break Ok(why);
@@ -340,7 +367,13 @@ fn execute(
             Err(Error::Numerical(why)) => break Err(why),
             Err(e) => return Err(e),
         };
-        if near_peak(&state, &peak) {
+        if test.schedule_state().stage != stage {
+            stage = test.schedule_state().stage;
+            write_schedule(out, &test)?;
+        }
+        // The fast stage of the schedule is not quasi-static and is not claimed to be: the
+        // check applies from the switch to the nominal rate on.
+        if stage != Stage::Fast && near_peak(&state, &peak) {
             if let Err(e) = check_quasi_static(&state, &limits) {
                 break Err(e.to_string());
             }

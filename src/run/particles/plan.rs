@@ -16,9 +16,10 @@
 
 use crate::bpm::contact::ContactLaw;
 use crate::bpm::genesis::CellSpec;
+use crate::bpm::schedule::{FastStage, PostPeakStage, RateSchedule, SwitchTrigger};
 use crate::bpm::specimen::BeamSpec;
 use crate::error::{Error, Result};
-use crate::scene::particles::{BeamGeometry, ParticleScene};
+use crate::scene::particles::{BeamGeometry, ParticleScene, SwitchKey};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -39,7 +40,59 @@ pub struct Plan {
     pub law: ContactLaw,
     /// The law during packing (the run's stiffnesses, the genesis friction).
     pub genesis_law: ContactLaw,
+    /// The loading's rate schedule (`[analysis]` fast_rate, switch_*, post_peak_*).
+    pub schedule: RateSchedule,
     pub estimate: Estimate,
+}
+
+/// The schedule of a scene's `[analysis]`.
+pub fn rate_schedule(scene: &ParticleScene) -> RateSchedule {
+    let a = &scene.analysis;
+    RateSchedule {
+        fast: a
+            .fast_rate
+            .zip(scene.switch())
+            .map(|(rate, key)| FastStage {
+                rate: rate.0,
+                trigger: match key {
+                    SwitchKey::Tangent(f) => SwitchTrigger::Tangent(f),
+                    SwitchKey::Dissipation(f) => SwitchTrigger::Dissipation(f),
+                    SwitchKey::Load(p) => SwitchTrigger::Load(p),
+                    SwitchKey::DissipationShare(f) => SwitchTrigger::DissipationShare(f),
+                },
+            }),
+        post_peak: a.post_peak_rate.map(|r| PostPeakStage {
+            rate: r.0,
+            fraction: a.post_peak_fraction,
+        }),
+    }
+}
+
+/// The schedule in words, for `fpz check` and the run's report: "40 mm/s until the load–CMOD
+/// tangent over τ < 0.5 of the elastic one, then 5 mm/s; 10 mm/s below 0.9 of the peak".
+pub fn describe_schedule(schedule: &RateSchedule, rate: f64) -> String {
+    let mut text = match schedule.fast {
+        None => format!("{rate} mm/s"),
+        Some(f) => {
+            let until = match f.trigger {
+                SwitchTrigger::Tangent(k) => {
+                    format!("the load–CMOD tangent over τ < {k} of the elastic one")
+                }
+                SwitchTrigger::Dissipation(k) => {
+                    format!("the bonds' dissipation > {k} of the external work")
+                }
+                SwitchTrigger::Load(p) => format!("the load > {p} N"),
+                SwitchTrigger::DissipationShare(k) => {
+                    format!("the bonds' share of the work over τ > {k}")
+                }
+            };
+            format!("{} mm/s until {until}, then {rate} mm/s", f.rate)
+        }
+    };
+    if let Some(p) = schedule.post_peak {
+        text += &format!("; {} mm/s below {} of the peak", p.rate, p.fraction);
+    }
+    text
 }
 
 /// What the scene predicts before genesis.
@@ -116,6 +169,7 @@ pub fn plan(scene: &ParticleScene) -> Result<Plan> {
         geometry: g,
         law,
         genesis_law,
+        schedule: rate_schedule(scene),
         estimate,
     })
 }
