@@ -11,7 +11,13 @@
 //!      ±12 % with a period of about 4 τ, the beam's inertia lagging the servo). Past the peak it is measured
 //!      by `examples/bpm_beam.rs` (docs/BPM.md, "Loading"): this small beam's first breakage
 //!      at the notch is a burst, and a ductile law takes too many steps for a fast test;
-//!   5. bad input is an error naming the parameter; a truncated checkpoint names its section.
+//!   5. bad input is an error naming the parameter; a truncated checkpoint names its section;
+//!   6. the rate schedule (`fpz::bpm::schedule`): each trigger (load, the bonds' dissipation
+//!      share, the load–pin tangent over a window) latches at the step its definition predicts
+//!      from the states of a run at the fast rate alone (the scheduled run is the same
+//!      arithmetic up to its switch), the next pin move is at the nominal rate and stays so; a
+//!      checkpoint written mid-window before the switch resumes bit-identically across it; a
+//!      bad schedule is an error naming its parameter.
 //!
 //! SETUP
 //!   A 300-disk cell (radii 0.3–0.4 mm, p = 10 MPa, seed 14) filled into a 24 × 12 mm beam

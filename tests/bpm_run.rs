@@ -8,7 +8,10 @@
 //!   (`--resume`, the scene's `max_steps` raised) gives the uninterrupted run's tables byte for
 //!   byte. A run loaded absurdly fast is refused as not quasi-static (exit 1, `status`
 //!   "failed: … not quasi-static …", the good rows and the checkpoint kept). A missing or
-//!   foreign checkpoint is an input error (exit 2).
+//!   foreign checkpoint is an input error (exit 2). The schedule keys of `[analysis]` are
+//!   printed by `fpz check` and refused when bad (exit 2, naming the key); a run with a fast
+//!   stage interrupted before its switch and resumed gives the uninterrupted rows and
+//!   `schedule.csv`.
 //!
 //! SETUP
 //!   A 24 × 12 mm beam (span 20 mm, notch 2 × 3.44 mm), radii 0.3–0.4 mm from a 150-disk cell
@@ -402,5 +405,68 @@ fn the_schedule_keys_are_checked_and_printed() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{keys}: {err}");
         assert!(err.contains(named), "{keys}: {err}");
+    }
+}
+
+#[test]
+fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
+    let dir = scratch_dir("resume-switch");
+    // The switch load: the load the fast rate alone reaches at step 500 (row 5), so that the
+    // switch comes between the interruption at step 300 and the end at step 800.
+    let probe = solve(&dir, &scene("200 mm/s", 800, 0), "probe", false);
+    assert!(
+        probe.status.success(),
+        "{}",
+        String::from_utf8_lossy(&probe.stderr)
+    );
+    let loads = rows(&read(&dir.join("probe/curve.csv")));
+    let target = loads[5][1];
+    let at_most = |steps: usize| {
+        scene("50 mm/s", steps, 3).replace(
+            "max_steps",
+            &format!("fast_rate = \"200 mm/s\"\nswitch_load = \"{target} N\"\nmax_steps"),
+        )
+    };
+    let whole = solve(&dir, &at_most(800), "whole", false);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let schedule = read(&dir.join("whole/schedule.csv"));
+    let switched: usize = schedule
+        .lines()
+        .find_map(|l| l.strip_prefix("nominal,"))
+        .and_then(|l| l.split(',').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no switch: {schedule}"));
+    assert!((301..=500).contains(&switched), "switch at step {switched}");
+    let first = solve(&dir, &at_most(300), "parts", false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(
+        !dir.join("parts/schedule.csv").exists(),
+        "no switch before step 300"
+    );
+    let second = solve(&dir, &at_most(800), "parts", true);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    for name in [
+        "curve.csv",
+        "quasi_static.csv",
+        "breakage.csv",
+        "schedule.csv",
+    ] {
+        assert_eq!(
+            read(&dir.join("whole").join(name)),
+            read(&dir.join("parts").join(name)),
+            "{name}"
+        );
     }
 }
