@@ -8,7 +8,10 @@
 //!   (`--resume`, the scene's `max_steps` raised) gives the uninterrupted run's tables byte for
 //!   byte. A run loaded absurdly fast is refused as not quasi-static (exit 1, `status`
 //!   "failed: … not quasi-static …", the good rows and the checkpoint kept). A missing or
-//!   foreign checkpoint is an input error (exit 2).
+//!   foreign checkpoint is an input error (exit 2). The schedule keys of `[analysis]` are
+//!   printed by `fpz check` and refused when bad (exit 2, naming the key); a run with a fast
+//!   stage interrupted before its switch and resumed gives the uninterrupted rows and
+//!   `schedule.csv`.
 //!
 //! SETUP
 //!   A 24 × 12 mm beam (span 20 mm, notch 2 × 3.44 mm), radii 0.3–0.4 mm from a 150-disk cell
@@ -328,4 +331,142 @@ fn a_missing_or_foreign_checkpoint_is_an_input_error() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("another particle model"), "{err}");
     assert_eq!(read(&dir.join("run/curve.csv")), before);
+}
+
+#[test]
+fn the_schedule_keys_are_checked_and_printed() {
+    let dir = scratch_dir("schedule-keys");
+    let with = |keys: &str| {
+        scene("5 mm/s", 800, 0).replace("max_steps = 800", &format!("max_steps = 800\n{keys}"))
+    };
+    let check = |text: &str| {
+        std::fs::write(dir.join("scene.toml"), text).unwrap();
+        fpz(&dir, &["check", "scene.toml"])
+    };
+    // Printed: the default trigger with a fast rate alone, and each key as given.
+    for (keys, printed) in [
+        (
+            "fast_rate = \"40 mm/s\"",
+            "rate: 40 mm/s until the bonds' dissipation > 0.06 of the external work, then 5 mm/s",
+        ),
+        (
+            "fast_rate = \"2.4 m/s\"\nswitch_load = \"0.3 kN\"\npost_peak_rate = \"20 mm/s\"\npost_peak_fraction = 0.8",
+            "rate: 2400 mm/s until the load > 300 N, then 5 mm/s; 20 mm/s below 0.8 of the peak",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_tangent = 0.5",
+            "until the load–CMOD tangent over τ < 0.5 of the elastic one",
+        ),
+        ("", "rate: 5 mm/s"),
+    ] {
+        let o = check(&with(keys));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{keys}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(out.contains(printed), "{keys}: {out}");
+    }
+    // Refused, naming the key, exit code 2.
+    for (keys, named) in [
+        (
+            "switch_tangent = 0.5",
+            "analysis.switch_tangent needs analysis.fast_rate",
+        ),
+        (
+            "fast_rate = \"1 mm/s\"",
+            "analysis.fast_rate must be ≥ analysis.rate",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_tangent = 0.5\nswitch_load = \"3 N\"",
+            "analysis.switch_tangent and analysis.switch_load are exclusive",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_dissipation = 1.2",
+            "analysis.switch_dissipation must be in (0, 1)",
+        ),
+        (
+            "fast_rate = \"40 mm/s\"\nswitch_load = \"-3 N\"",
+            "analysis.switch_load must be > 0",
+        ),
+        (
+            "post_peak_rate = \"0 mm/s\"",
+            "analysis.post_peak_rate must be > 0",
+        ),
+        (
+            "post_peak_fraction = 1.5",
+            "analysis.post_peak_fraction must be in (0, 1)",
+        ),
+        // A unit error names the file and the key's line.
+        (
+            "fast_rate = \"40 furlongs\"",
+            "scene.toml:36: \"40 furlongs\": unknown unit",
+        ),
+        ("elastic_rate_factor = 10", "elastic_rate_factor"),
+    ] {
+        let o = check(&with(keys));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{keys}: {err}");
+        assert!(err.contains(named), "{keys}: {err}");
+    }
+}
+
+#[test]
+fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
+    let dir = scratch_dir("resume-switch");
+    // The switch load: the load the fast rate alone reaches at step 500 (row 5), so that the
+    // switch comes between the interruption at step 300 and the end at step 800.
+    let probe = solve(&dir, &scene("200 mm/s", 800, 0), "probe", false);
+    assert!(
+        probe.status.success(),
+        "{}",
+        String::from_utf8_lossy(&probe.stderr)
+    );
+    let loads = rows(&read(&dir.join("probe/curve.csv")));
+    let target = loads[5][1];
+    let at_most = |steps: usize| {
+        scene("50 mm/s", steps, 3).replace(
+            "max_steps",
+            &format!("fast_rate = \"200 mm/s\"\nswitch_load = \"{target} N\"\nmax_steps"),
+        )
+    };
+    let whole = solve(&dir, &at_most(800), "whole", false);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let schedule = read(&dir.join("whole/schedule.csv"));
+    let switched: usize = schedule
+        .lines()
+        .find_map(|l| l.strip_prefix("nominal,"))
+        .and_then(|l| l.split(',').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no switch: {schedule}"));
+    assert!((301..=500).contains(&switched), "switch at step {switched}");
+    let first = solve(&dir, &at_most(300), "parts", false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(
+        !dir.join("parts/schedule.csv").exists(),
+        "no switch before step 300"
+    );
+    let second = solve(&dir, &at_most(800), "parts", true);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    for name in [
+        "curve.csv",
+        "quasi_static.csv",
+        "breakage.csv",
+        "schedule.csv",
+    ] {
+        assert_eq!(
+            read(&dir.join("whole").join(name)),
+            read(&dir.join("parts").join(name)),
+            "{name}"
+        );
+    }
 }
