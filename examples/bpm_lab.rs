@@ -1,27 +1,48 @@
-//! The packed material's macro-properties against the bond strength: pack a cell, cut a
-//! rectangular sample, measure E and ν (uniaxial stress, relaxed to rest), the UCS (uniaxial
-//! compression) and σ_t (direct tension) for each normal bond strength n_b (s_b = 10 n_b),
-//! print the table micro → macro.
+//! The packed material's macro-properties against the micro-parameters: pack a cell, cut a
+//! rectangular sample, count the bonds softening after the genesis stresses are released,
+//! measure E and ν (uniaxial stress, relaxed to rest), the UCS (uniaxial compression) and σ_t
+//! (direct tension) for each normal bond strength n_b (s_b = 10 n_b), print the table
+//! micro → macro.
 //!
 //! ```sh
 //! cargo run --release --example bpm_lab -- [CELL_DISKS PRESSURE WIDTH HEIGHT R_MIN R_MAX NB...]
 //! ```
-//! Defaults: a 500-disk cell packed to 0.92 MPa (μ = 0), a 20 × 40 mm sample, radii
-//! 0.3–0.4 mm, n_b = 0.069 0.25 0.5 1.0 N/mm; K_n = 1e4 MPa, K_s = 2.5e3 MPa, K_np = 50 MPa,
-//! μ = 0.5 (the seed's, per unit thickness). Compression at 2e-7 strain per step, tension at
-//! 2e-8 (≥ 40 P-wave transits of the sample to the peak); the rate-halving check on the last
-//! n_b when `HALVE=1` is set.
+//! Defaults: the scaled scene's packing (`scenes/cn5-1-bpm.toml`): a 500-disk cell packed to
+//! 10 MPa (μ = 0), radii 0.3–0.4 mm, a 20 × 40 mm sample, bonds at gaps ≤ 1e-3 r_min;
+//! n_b = 0.069 0.25 0.5 1.0 N/mm; μ = 0.5. Environment (optional):
+//!
+//! * `KN` K_n in MPa (1e4, the seed's), `KS_RATIO` K_s/K_n (0.25), `KNP_RATIO` K_n/K_np (200),
+//!   `GAP` the bond gap tolerance in mm; `GENESIS_KN` the K_n of the packing (K_n): the
+//!   packing's trajectory changes with K_n, so a sensitivity to K_n on one packing holds it;
+//! * `RATIOS="0.25 0.4 …"`: E and ν for each K_s/K_n on the same sample (no strength tests);
+//! * `TESTS`: `u` (compression), `t` (tension), `ut` (both, the default) or `none`;
+//! * `RATE`, `TRATE`: the nominal strain per step of compression (2e-7) and tension (2e-8);
+//!   `HALVE=1` repeats the last n_b's tests at half the rate (the quasi-static check).
 
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec};
-use fpz::bpm::lab::{direct_tension, elastic_constants, uniaxial_compression, LabSample, LabSpec};
+use fpz::bpm::lab::{
+    direct_tension, elastic_constants, settle, uniaxial_compression, LabSample, LabSpec,
+};
 use fpz::bpm::specimen::RectangleSpec;
 use std::time::Instant;
 
-const KN: f64 = 1e4;
-const KS: f64 = 2.5e3;
-const KNP: f64 = 50.0;
 const RHO: f64 = 2.65e-9;
+
+/// An environment variable parsed as numbers (empty if unset).
+fn env_numbers(key: &str) -> Result<Vec<f64>, Box<dyn std::error::Error>> {
+    match std::env::var(key) {
+        Ok(s) => Ok(s
+            .split_whitespace()
+            .map(|a| a.parse::<f64>())
+            .collect::<Result<_, _>>()?),
+        Err(_) => Ok(Vec::new()),
+    }
+}
+
+fn env_number(key: &str, default: f64) -> Result<f64, Box<dyn std::error::Error>> {
+    Ok(env_numbers(key)?.first().copied().unwrap_or(default))
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -35,7 +56,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         vec![0.069, 0.25, 0.5, 1.0]
     };
-    let genesis_law = ContactLaw::new(KN, KS, 1.0, 10.0, KNP, 0.0)?;
+    let kn = env_number("KN", 1e4)?;
+    let ks = env_number("KS_RATIO", 0.25)? * kn;
+    let knp = kn / env_number("KNP_RATIO", 200.0)?;
+    let gap = env_number("GAP", 1e-3 * r_min)?;
+    let genesis_kn = env_number("GENESIS_KN", kn)?;
+    let tests = std::env::var("TESTS").unwrap_or_else(|_| "ut".into());
+    println!(
+        "K_n = {kn} MPa, K_s = {ks} MPa (K_s/K_n = {:.4}), K_np = {knp} MPa, bond gap ≤ {gap:.3e} mm; \
+         packed with K_n = {genesis_kn} MPa",
+        ks / kn
+    );
+    let genesis_law = ContactLaw::new(genesis_kn, ks, 1.0, 10.0, knp, 0.0)?;
     let start = Instant::now();
     let cell = pack_cell(
         &CellSpec {
@@ -43,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r_min,
             r_max,
             seed: 1,
-            pressure: arg(1, 0.92),
+            pressure: arg(1, 10.0),
             tolerance: 0.05,
             density: RHO,
             max_steps: 5_000_000,
@@ -64,22 +96,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &RectangleSpec {
             width: arg(2, 20.0),
             height: arg(3, 40.0),
-            gap_tolerance: 1e-3 * r_min,
+            gap_tolerance: gap,
             min_contacts: 2,
             density: RHO,
             thickness: 1.0,
         },
     )?;
+    let bonds = sample.contacts.history.iter().filter(|h| h.bonded).count();
     println!(
-        "sample: {:.2} × {:.2} mm, {} disks, {} bonds",
+        "sample: {:.2} × {:.2} mm, {} disks, {} bonds (Z = {:.2})",
         sample.width,
         sample.height,
         sample.particles.len(),
-        sample.contacts.history.iter().filter(|h| h.bonded).count()
+        bonds,
+        2.0 * bonds as f64 / sample.particles.len() as f64
     );
     let spec = LabSpec::standard(r_max);
+    let ratios = env_numbers("RATIOS")?;
+    if !ratios.is_empty() {
+        println!("| K_s/K_n | E (MPa, window) | E (MPa, grips) | ν | R at rest | time |");
+        println!("|---|---|---|---|---|---|");
+        for ratio in ratios {
+            let start = Instant::now();
+            let law = ContactLaw::new(kn, ratio * kn, 1e9, 1e10, knp, 0.5)?;
+            let el = elastic_constants(&sample, &law, &spec, -1e-4)?;
+            println!(
+                "| {ratio} | {:.0} | {:.0} | {:.4} | {:.1e} | {:.0} s |",
+                el.e,
+                el.e_grip,
+                el.nu,
+                el.loaded.unbalanced,
+                start.elapsed().as_secs_f64()
+            );
+        }
+        return Ok(());
+    }
     let start = Instant::now();
-    let unbreakable = ContactLaw::new(KN, KS, 1e9, 1e10, KNP, 0.5)?;
+    let unbreakable = ContactLaw::new(kn, ks, 1e9, 1e10, knp, 0.5)?;
     let elastic = elastic_constants(&sample, &unbreakable, &spec, -1e-4)?;
     println!(
         "elastic (unbreakable bonds, ε = −1e-4, at rest R = {:.1e}): E = {:.0} MPa (window), \
@@ -90,62 +143,75 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         elastic.nu,
         start.elapsed().as_secs_f64()
     );
+    for &nb in &strengths {
+        let law = ContactLaw::new(kn, ks, nb, 10.0 * nb, knp, 0.5)?;
+        let rest = settle(&sample, &law, &spec)?;
+        println!(
+            "settled, n_b = {nb} N/mm (δ_0 = {:.3e} mm): {} of {bonds} bonds softening (κ > δ_0), \
+             largest κ/δ_0 = {:.3}, {} broken, R = {:.1e}",
+            law.softening_onset(),
+            rest.softening,
+            rest.peak_kappa / law.softening_onset(),
+            rest.broken,
+            rest.unbalanced
+        );
+    }
+    if tests == "none" {
+        return Ok(());
+    }
+    let compression = LabSpec {
+        strain_per_step: env_number("RATE", 2e-7)?,
+        max_strain: 0.03,
+        ..spec.clone()
+    };
+    let tension = LabSpec {
+        strain_per_step: env_number("TRATE", 2e-8)?,
+        max_strain: 3e-3,
+        ..spec.clone()
+    };
     println!(
-        "| n_b (N/mm) | s_b (N/mm) | E (MPa) | ν | UCS (MPa) | σ_t (MPa) | ε at UCS | ε at σ_t | \
-         bonds broken at UCS / σ_t | grips top/bottom at UCS | Love/grips at UCS | time |"
+        "| n_b (N/mm) | s_b (N/mm) | test | strength (MPa) | ε_yy at peak | bonds broken at peak | \
+         grips top/bottom at peak | Love/grips at peak | time |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let halve = std::env::var("HALVE").is_ok();
     for (k, &nb) in strengths.iter().enumerate() {
-        let law = ContactLaw::new(KN, KS, nb, 10.0 * nb, KNP, 0.5)?;
-        let start = Instant::now();
-        let compression = LabSpec {
-            strain_per_step: 2e-7,
-            max_strain: 0.03,
-            ..spec.clone()
-        };
-        let tension = LabSpec {
-            strain_per_step: 2e-8,
-            max_strain: 3e-3,
-            ..spec.clone()
-        };
-        let ucs = uniaxial_compression(&sample, &law, &compression)?;
-        let ten = direct_tension(&sample, &law, &tension)?;
-        let (e, nu) = ucs.elastic();
-        let p = ucs.points[ucs.peak];
-        let t = ten.points[ten.peak];
-        println!(
-            "| {nb} | {} | {e:.0} | {nu:.3} | {:.2}{} | {:.3}{} | {:.2e} | {:.2e} | {} / {} | {:.4} | {:.4} | {:.0} s |",
-            10.0 * nb,
-            -ucs.strength(),
-            if ucs.past_peak { "" } else { " (no peak)" },
-            ten.strength(),
-            if ten.past_peak { "" } else { " (no peak)" },
-            -p.strain[1][1],
-            t.strain[1][1],
-            p.broken,
-            t.broken,
-            p.grip_stress[0] / p.grip_stress[1],
-            p.love_stress[1][1] / p.grip(),
-            start.elapsed().as_secs_f64()
-        );
+        let law = ContactLaw::new(kn, ks, nb, 10.0 * nb, knp, 0.5)?;
+        let mut rates = vec![1.0];
         if halve && k + 1 == strengths.len() {
-            let slow = |s: &LabSpec| LabSpec {
-                strain_per_step: 0.5 * s.strain_per_step,
-                record_every: 2 * s.record_every,
-                ..s.clone()
-            };
-            let ucs2 = uniaxial_compression(&sample, &law, &slow(&compression))?;
-            let ten2 = direct_tension(&sample, &law, &slow(&tension))?;
-            println!(
-                "halved rate, n_b = {nb}: UCS {:.3} → {:.3} MPa ({:+.2} %), σ_t {:.4} → {:.4} MPa ({:+.2} %)",
-                -ucs.strength(),
-                -ucs2.strength(),
-                100.0 * (ucs2.strength() / ucs.strength() - 1.0),
-                ten.strength(),
-                ten2.strength(),
-                100.0 * (ten2.strength() / ten.strength() - 1.0)
-            );
+            rates.push(0.5);
+        }
+        for &f in &rates {
+            for (name, base) in [("u", &compression), ("t", &tension)] {
+                if !tests.contains(name) {
+                    continue;
+                }
+                let s = LabSpec {
+                    strain_per_step: f * base.strain_per_step,
+                    record_every: (base.record_every as f64 / f) as usize,
+                    ..base.clone()
+                };
+                let start = Instant::now();
+                let c = if name == "u" {
+                    uniaxial_compression(&sample, &law, &s)?
+                } else {
+                    direct_tension(&sample, &law, &s)?
+                };
+                let p = c.points[c.peak];
+                println!(
+                    "| {nb} | {} | {} at {:.1e}/step | {:.3}{} | {:.3e} | {} | {:.4} | {:.4} | {:.0} s |",
+                    10.0 * nb,
+                    if name == "u" { "UCS" } else { "σ_t" },
+                    s.strain_per_step,
+                    c.strength().abs(),
+                    if c.past_peak { "" } else { " (no peak)" },
+                    p.strain[1][1].abs(),
+                    p.broken,
+                    p.grip_stress[0] / p.grip_stress[1],
+                    p.love_stress[1][1] / p.grip(),
+                    start.elapsed().as_secs_f64()
+                );
+            }
         }
     }
     Ok(())

@@ -4,7 +4,8 @@
 //!   orientation) and, in tension along a contact direction, the stress at which the first
 //!   bond of the bulk reaches its strength; on a random packing from genesis E is positive and
 //!   the sample is in equilibrium when measured (both grip reactions and Love's stress of the
-//!   specimen agree within 1 %); bad input is an error.
+//!   specimen agree within 1 %), and doubling K_n and K_s doubles E and keeps ν; bad input is
+//!   an error.
 //!
 //! SETUP
 //!   Disks of radius 0.35 mm (the scaled CN5-1), ρ = 2.65e-9 t/mm³, K_n = 1e4 MPa,
@@ -190,6 +191,19 @@ fn a_random_packing_has_a_positive_modulus_and_is_measured_at_rest() {
         l.love_stress[1][1],
         l.grip()
     );
+    // The law is homogeneous of degree one in (K_n, K_s) for unbreakable bonds: on the same
+    // sample, K_n and K_s doubled (K_s/K_n fixed) double E and leave ν (the calibration's
+    // "E ∝ K_n at a fixed K_s/K_n, ν set by K_s/K_n").
+    let stiff = ContactLaw::new(2.0 * KN, 2.0 * KS, 1e9, 1e9, 100.0, 0.5).unwrap();
+    let d = elastic_constants(&sample, &stiff, &spec, -1e-4).unwrap();
+    println!("doubled K: E = {:.1} MPa, ν = {:.4}", d.e, d.nu);
+    assert!(
+        (d.e / (2.0 * c.e) - 1.0).abs() < 1e-3,
+        "{} vs 2 × {}",
+        d.e,
+        c.e
+    );
+    assert!((d.nu - c.nu).abs() < 1e-3, "ν {} vs {}", d.nu, c.nu);
 }
 
 #[test]

@@ -14,9 +14,11 @@
 //!
 //! REFERENCES
 //!   Closed forms of the plan (src/run/particles/plan.rs): δ_c = n_b/K_n + n_b/K_np
-//!   (= 4.5/1e4 + 4.5/50 = 9.045e-2 mm for the scaled scene), Δt = f √(m/(6 K_n)) with
-//!   m = ρ π r_min² (the smallest disk with 6 contacts; the rotational bound √(I/(6 K_s r²))
-//!   = √(m/(12 K_s)) is larger for K_s = K_n/4). README "Exit codes".
+//!   (= 4.3/10 950 + 4.3/54.75 = 7.89e-2 mm for the scaled scene), Δt = f min(√(m/(6 K_n)),
+//!   √(I/(6 K_s r²))) with m = ρ π r_min², I = m r_min²/2 (the smallest disk with 6 contacts;
+//!   the rotational bound √(m/(12 K_s)) is the smaller one for K_s > K_n/2, the translational
+//!   one for the scenes' K_s = 0.434 K_n). The bond gap tolerance at most ½ δ_0 = ½ n_b/K_n
+//!   (src/bpm/genesis.rs). README "Exit codes".
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -25,6 +27,12 @@ mod common;
 use common::scratch::scratch_dir;
 
 const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
+
+/// The shipped scenes' calibrated law (MPa, N/mm), as `scenes/cn5-1-bpm*.toml` state it.
+const KN: f64 = 10_950.0;
+const KS: f64 = 4_750.0;
+const NB_SCALED: f64 = 4.3;
+const NB_SEED: f64 = 0.92;
 
 fn fpz(cwd: &Path, args: &[&str]) -> Output {
     Command::new(FPZ)
@@ -155,6 +163,13 @@ fn out_of_range_values_name_their_key() {
         ),
         ("nb", r#"nb = "0.5 N/mm""#, "nb = 0", "particles.law.nb"),
         (
+            // Above ½ δ_0 = ½ n_b/K_n = ½ × 0.5/1e4 = 2.5e-5 mm.
+            "gap_tolerance",
+            "cell_particles = 150",
+            "cell_particles = 150\ngap_tolerance = \"3e-5 mm\"",
+            "particles.genesis.gap_tolerance",
+        ),
+        (
             "friction",
             "friction = 0.5",
             "friction = -1",
@@ -226,10 +241,10 @@ fn number_after(text: &str, key: &str) -> f64 {
 fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_step() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let pi = std::f64::consts::PI;
-    // (scene, r_min in mm, n_b in N/mm as the scene states it)
-    for (scene, r_min, nb) in [
-        ("scenes/cn5-1-bpm.toml", 0.3, 4.5),
-        ("scenes/cn5-1-bpm-seed.toml", 0.068, 0.96),
+    // (scene, r_min in mm, n_b in N/mm, K_n and K_s in MPa, as the scene states them)
+    for (scene, r_min, nb, kn, ks) in [
+        ("scenes/cn5-1-bpm.toml", 0.3, NB_SCALED, KN, KS),
+        ("scenes/cn5-1-bpm-seed.toml", 0.068, NB_SEED, KN, KS),
     ] {
         let o = fpz(root, &["check", scene]);
         let out = String::from_utf8_lossy(&o.stdout);
@@ -239,15 +254,17 @@ fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_ste
             String::from_utf8_lossy(&o.stderr)
         );
         assert!(out.contains("valid particle scene"), "{out}");
-        // δ_c = n_b/K_n + n_b/K_np with K_n = 1e4 MPa, K_np = 50 MPa.
+        // δ_c = n_b/K_n + n_b/K_np with K_np = K_n/200.
         let delta_c = number_after(&out, "δ_c = ");
         assert!(
-            (delta_c / (nb / 1e4 + nb / 50.0) - 1.0).abs() < 1e-4,
+            (delta_c / (nb / kn + 200.0 * nb / kn) - 1.0).abs() < 1e-4,
             "{scene}: {out}"
         );
-        // Δt = 0.5 √(ρ π r_min² / (6 K_n)), ρ = 2.65e-9 t/mm³.
+        // Δt = 0.5 min(√(m/(6 K_n)), √(I/(6 K_s r²))) with m = ρ π r_min², I = m r_min²/2,
+        // ρ = 2.65e-9 t/mm³.
         let dt = number_after(&out, "Δt ≈ ");
-        let expected = 0.5 * (2.65e-9 * pi * r_min * r_min / 6e4_f64).sqrt();
+        let m = 2.65e-9 * pi * r_min * r_min;
+        let expected = 0.5 * (m / (6.0 * kn)).sqrt().min((m / (12.0 * ks)).sqrt());
         assert!(
             (dt / expected - 1.0).abs() < 1e-3,
             "{scene}: {dt} vs {expected}"

@@ -150,6 +150,30 @@ impl CellSpec {
     }
 }
 
+/// The largest bond gap tolerance g_b, as a fraction of δ_0 = n_b/K_n, that genesis accepts.
+///
+/// A pair bonded at a gap g starts at the opening g, i.e. with the tension K_n g = (g/δ_0) n_b;
+/// releasing the genesis pressure adds a tension of the order of the packing's contact forces
+/// (p d̄/√3 ≈ 0.1 n_b for the scenes' 0.92 MPa), so a bond installed at g ≥ δ_0 softens at once
+/// and one at g near δ_0 softens when the sample settles. Half of δ_0 leaves n_b/2 for the
+/// release (measured on the packed lab sample: no bond softens at settling, docs/BPM.md).
+pub const MAX_GAP_FRACTION: f64 = 0.5;
+
+/// The bond gap tolerance g_b checked against the law's δ_0: g_b ≤ `MAX_GAP_FRACTION` δ_0.
+pub fn check_gap_tolerance(gap_tolerance: f64, law: &ContactLaw) -> Result<()> {
+    let onset = law.softening_onset();
+    if gap_tolerance > MAX_GAP_FRACTION * onset {
+        return Err(Error::input(format!(
+            "the bond gap tolerance {gap_tolerance:.4e} mm exceeds {MAX_GAP_FRACTION} δ_0 = \
+             {:.4e} mm (δ_0 = n_b/K_n = {onset:.4e} mm): a bond installed at that gap starts at \
+             a tension of {:.2} n_b and softens when the genesis pressure is released",
+            MAX_GAP_FRACTION * onset,
+            gap_tolerance / onset
+        )));
+    }
+    Ok(())
+}
+
 /// Radii drawn uniformly from [r_min, r_max] (r_min when they are equal).
 pub fn draw_radii(count: usize, r_min: f64, r_max: f64, random: &mut SplitMix64) -> Vec<f64> {
     (0..count).map(|_| random.between(r_min, r_max)).collect()

@@ -24,7 +24,8 @@
 //! tolerance = 0.05               # |p − p_t| ≤ tolerance p_t
 //! cell_particles = 2000          # disks in the cell
 //! friction = 0.0                 # μ during packing (0: the densest random packing)
-//! gap_tolerance = "3e-4 mm"      # pairs with gap ≤ this are bonded (default 1e-3 r_min)
+//! gap_tolerance = "3e-4 mm"      # pairs with gap ≤ this are bonded (≤ ½ n_b/K_n;
+//!                                # default the smaller of 1e-3 r_min and ½ n_b/K_n)
 //! min_contacts = 2               # floaters (fewer contacts) are removed
 //!
 //! [particles.law]                # per unit thickness (docs/BPM.md): K in N/mm per mm of
@@ -347,10 +348,14 @@ impl ParticleScene {
             .map_or(0.1 * self.particles.r_min.0, |s| s.0)
     }
 
-    /// The bond gap tolerance g_b (mm).
+    /// The bond gap tolerance g_b (mm): by default 1e-3 r_min, at most ½ δ_0 = ½ n_b/K_n
+    /// (`bpm::genesis::check_gap_tolerance`).
     pub fn gap_tolerance(&self) -> f64 {
         let p = &self.particles;
-        p.genesis.gap_tolerance.map_or(1e-3 * p.r_min.0, |g| g.0)
+        let half_onset = crate::bpm::genesis::MAX_GAP_FRACTION * p.law.nb.0 / p.law.kn.0;
+        p.genesis
+            .gap_tolerance
+            .map_or((1e-3 * p.r_min.0).min(half_onset), |g| g.0)
     }
 
     /// Value checks, each naming the file and the key. The contact law's own checks (through

@@ -261,6 +261,10 @@ pub struct LabPoint {
     pub kinetic: f64,
     /// Bonds broken so far.
     pub broken: usize,
+    /// Intact bonds that are softening (κ > δ_0 = n_b/K_n).
+    pub softening: usize,
+    /// The largest κ of an intact bond (mm).
+    pub peak_kappa: f64,
 }
 
 impl LabPoint {
@@ -349,6 +353,12 @@ fn settled<'a>(
     rig.grip();
     let point = rig.measure();
     Ok((rig, point))
+}
+
+/// The sample settled free (the genesis stresses released) and held by its grips: the rest
+/// state every test starts from, with its count of softening bonds.
+pub fn settle(sample: &LabSample, law: &ContactLaw, spec: &LabSpec) -> Result<LabPoint> {
+    settled(sample, law, spec).map(|(_, point)| point)
 }
 
 /// E and ν in uniaxial stress: the grips moved by the nominal strain `strain` (≠ 0, small:

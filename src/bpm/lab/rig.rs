@@ -273,6 +273,17 @@ impl<'a> Rig<'a> {
             [g[0][0], 0.5 * (g[0][1] + g[1][0])],
             [0.5 * (g[0][1] + g[1][0]), g[1][1]],
         ];
+        let onset = self.law.softening_onset();
+        let softening = c
+            .history
+            .iter()
+            .filter(|h| h.bonded && h.kappa > onset)
+            .count();
+        let peak_kappa = c
+            .history
+            .iter()
+            .filter(|h| h.bonded)
+            .fold(0.0f64, |m, h| m.max(h.kappa));
         LabPoint {
             step: self.steps,
             strain,
@@ -282,6 +293,8 @@ impl<'a> Rig<'a> {
             unbalanced,
             kinetic: p.kinetic_energy(),
             broken: self.broken,
+            softening,
+            peak_kappa,
         }
     }
 }

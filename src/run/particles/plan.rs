@@ -67,6 +67,8 @@ pub fn plan(scene: &ParticleScene) -> Result<Plan> {
     let l = &p.law;
     let law = ContactLaw::new(l.kn.0, l.ks.0, l.nb.0, l.sb.0, l.knp.0, l.friction)
         .map_err(|e| Error::input(format!("{origin}: particles.law: {e}")))?;
+    crate::bpm::genesis::check_gap_tolerance(scene.gap_tolerance(), &law)
+        .map_err(|e| Error::input(format!("{origin}: particles.genesis.gap_tolerance: {e}")))?;
     let genesis_law = ContactLaw::new(l.kn.0, l.ks.0, l.nb.0, l.sb.0, l.knp.0, p.genesis.friction)
         .map_err(|e| Error::input(format!("{origin}: particles.genesis: {e}")))?;
     let g = p.beam.geometry();
