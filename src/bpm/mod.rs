@@ -48,6 +48,7 @@
 //! | F_n, F_s | `normal`, `shear` | contact forces (F_n > 0 tension) per unit thickness | N/mm |
 //! | μ | `friction` | Coulomb coefficient after bond failure | – |
 //! | δ_0 | `softening_onset` | opening where the normal bond starts to soften, n_b/K_n | mm |
+//! | g_b | `gap_tolerance` | pairs with a gap ≤ g_b are bonded at genesis; g_b ≤ ½ δ_0 (`MAX_GAP_FRACTION`) | mm |
 //! | x_c | `contact_point` | contact point, x_i + (r_i + ½ u_n) n | mm |
 //! | σ̄_p, A_p | `love_stress` | Love stress of a disk and its area π r²/(1 − porosity) | MPa, mm² |
 //! | α | `damping` | local non-viscous damping coefficient | – |
