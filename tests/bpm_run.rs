@@ -312,6 +312,31 @@ fn an_absurd_rate_is_refused_as_not_quasi_static() {
 }
 
 #[test]
+fn a_peak_reached_in_the_fast_stage_is_refused() {
+    // A fast stage whose switch never fires: the load rises, peaks and falls at 1 m/s of CMOD.
+    // That peak is not quasi-static (the check skips the fast stage), so the run may not end
+    // as completed with it.
+    let dir = scratch_dir("fast-peak");
+    let text = scene("50 mm/s", 30_000, 0).replace(
+        "max_steps",
+        "fast_rate = \"1 m/s\"\nswitch_load = \"1000 kN\"\nmax_steps",
+    );
+    let o = solve(&dir, &text, "out", false);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let s = summary(&dir.join("out"));
+    let status = s["status"].as_str().unwrap();
+    assert!(
+        status.starts_with("failed: the load peaked at") && status.contains("fast stage"),
+        "{status}"
+    );
+    // The rows show why: the load fell below stop_load_fraction (0.2) of the peak.
+    let c = rows(&read(&dir.join("out/curve.csv")));
+    let peak = c.iter().map(|r| r[1]).fold(0.0, f64::max);
+    assert!(c.last().unwrap()[1] < 0.2 * peak, "{peak} {:?}", c.last());
+}
+
+#[test]
 fn a_missing_or_foreign_checkpoint_is_an_input_error() {
     let dir = scratch_dir("foreign");
     let o = solve(&dir, &scene("50 mm/s", 200, 0), "none", true);

@@ -305,6 +305,8 @@ pub struct BeamTest {
 const INITIAL_GAIN: f64 = 0.5;
 /// The servo's first (open-loop) phase lasts this many time constants τ.
 const OPEN_LOOP_TIME_CONSTANTS: f64 = 2.0;
+/// The longest open-loop start, waiting for the CMOD to open, in time constants τ.
+const MAX_OPEN_LOOP_TIME_CONSTANTS: f64 = 10.0;
 /// The measured g is kept within these bounds.
 const GAIN_RANGE: [f64; 2] = [0.05, 5.0];
 /// Steps between two checks of the relaxation.
@@ -571,7 +573,7 @@ impl BeamTest {
             };
             // The schedule sees the step, then the pin's move c_n → c_{n+1}.
             self.observe_schedule(&state);
-            let v = self.pin_speed(cmod, state.pin_displacement);
+            let v = self.pin_speed(cmod, state.pin_displacement)?;
             state.pin_velocity = v;
             self.pin_previous = pin_c;
             self.bodies[2].centre[1] -= v * self.integrator.dt;
@@ -644,18 +646,32 @@ impl BeamTest {
     }
 
     /// The pin velocity for the next step from the control (CMOD c and pin travel δ at x_n).
-    fn pin_speed(&mut self, cmod: f64, travel: f64) -> f64 {
+    /// The open-loop start lasts until the CMOD has opened (a pin's first push closes the
+    /// notch mouth slightly until bending reaches it); a CMOD that has still not opened after
+    /// [`MAX_OPEN_LOOP_TIME_CONSTANTS`] τ is a numerical failure: with g ≤ 0 the servo would
+    /// drive the pin ever faster.
+    fn pin_speed(&mut self, cmod: f64, travel: f64) -> Result<f64> {
         let dt = self.integrator.dt;
         let rate = self.rate();
         if self.spec.control == BpmControl::PinVelocity {
-            return rate;
+            return Ok(rate);
         }
         if self.control.servo.is_none() {
-            if self.time + dt < OPEN_LOOP_TIME_CONSTANTS * self.servo_time {
-                return self.open_loop_speed();
+            let open_loop = self.time + dt < OPEN_LOOP_TIME_CONSTANTS * self.servo_time;
+            let longest = self.time + dt < MAX_OPEN_LOOP_TIME_CONSTANTS * self.servo_time;
+            if open_loop || (cmod <= 0.0 && longest) {
+                return Ok(self.open_loop_speed());
+            }
+            if cmod <= 0.0 {
+                return Err(Error::Numerical(format!(
+                    "the CMOD servo cannot start at t = {:.3e} s: the CMOD is {cmod:.3e} mm after \
+                     {travel:.3e} mm of pin travel (the notch mouth did not open as the pin \
+                     went down)",
+                    self.time
+                )));
             }
             // The servo takes over with g = c/δ_pin measured over the first phase.
-            let gain = if travel > 0.0 && cmod > 0.0 {
+            let gain = if travel > 0.0 {
                 (cmod / travel).clamp(GAIN_RANGE[0], GAIN_RANGE[1])
             } else {
                 INITIAL_GAIN
@@ -667,7 +683,7 @@ impl BeamTest {
         self.control.target += rate * dt;
         let error = self.control.target - cmod;
         let servo = self.control.servo.as_mut().expect("set above");
-        servo.pin_velocity(error, dt)
+        Ok(servo.pin_velocity(error, dt))
     }
 
     pub fn particles(&self) -> &Particles {

@@ -12,9 +12,12 @@
 //! the sum of the support reactions within `analysis.max_force_imbalance`, the kinetic over
 //! the stored energy within `analysis.max_kinetic_ratio`). A row that fails it, or an unstable
 //! step, stops the run as a numerical failure (`status` "failed: …", exit code 1); the last
-//! good row, its checkpoint and its tables are kept. The fast stage of a rate schedule
+//! good row, its checkpoint and its tables are kept. The peak row itself is checked when the
+//! load has fallen below [`summary::NEAR_PEAK`] of it (a peak before any bond breaks, as
+//! the seed's ductile bonds give, is then checked too). The fast stage of a rate schedule
 //! (`analysis.fast_rate`, before its switch) is not checked: it is not claimed quasi-static,
-//! and the switch comes before the peak; `schedule.csv` lists the stages and their steps.
+//! so a peak reached in it is no result — a run whose load falls from a peak there is a
+//! numerical failure; `schedule.csv` lists the stages and their steps.
 //!
 //! **Stop rules** (checked after every row): the load below `stop_load_fraction` of the peak
 //! after the peak (a row after the peak row, with bonds broken), `max_cmod`, `max_steps`
@@ -277,14 +280,19 @@ fn sample(step: usize, previous: Option<&Sample>, s: &BeamState, crack: CrackSta
     }
 }
 
+/// Whether the load has fallen below `stop_load_fraction` of the peak after it, with bonds
+/// broken.
+fn fell_from_peak(scene: &ParticleScene, last: &Sample, peak: &Sample) -> bool {
+    let broken = last.bonds_broken[0] + last.bonds_broken[1];
+    last.step > peak.step
+        && broken > 0
+        && last.load.abs() < scene.analysis.stop_load_fraction * peak.load.abs()
+}
+
 /// Why the run stops after `last`, if it does.
 fn stop_reason(scene: &ParticleScene, last: &Sample, peak: &Sample) -> Option<String> {
     let a = &scene.analysis;
-    let broken = last.bonds_broken[0] + last.bonds_broken[1];
-    if last.step > peak.step
-        && broken > 0
-        && last.load.abs() < a.stop_load_fraction * peak.load.abs()
-    {
+    if fell_from_peak(scene, last, peak) {
         return Some(format!(
             "the load fell below {} of the peak after the peak",
             a.stop_load_fraction
@@ -301,13 +309,48 @@ fn stop_reason(scene: &ParticleScene, last: &Sample, peak: &Sample) -> Option<St
     None
 }
 
-/// Whether the quasi-static check applies to `state`: near the peak — once a bond has broken
-/// (the ductile bonds break only well past the elastic range; softening alone is no sign, a
-/// bond installed with a gap above n_b/K_n starts softened), at a load of at least
-/// [`NEAR_PEAK`] of the peak so far.
+/// Whether the quasi-static check applies to `state` as it is recorded: near the peak — once
+/// a bond has broken (bonds soften early under the bodies, where the contact is a point),
+/// at a load of at least [`NEAR_PEAK`] of the peak so far.
 fn near_peak(state: &BeamState, peak: &Sample) -> bool {
     let broken = state.bonds_broken.iter().sum::<usize>() > 0;
     broken && state.load > 0.0 && state.load >= NEAR_PEAK * peak.load
+}
+
+/// The quasi-static check of the peak row once the load has fallen below [`NEAR_PEAK`] of
+/// it: the peak is then known, whether or not a bond had broken by it.
+fn confirmed_peak_check(last: &Sample, peak: &Sample, limits: &QuasiStaticLimits) -> Result<()> {
+    if last.step <= peak.step || last.load >= NEAR_PEAK * peak.load {
+        return Ok(());
+    }
+    let state = BeamState {
+        step: peak.integrator_step as u64,
+        load: peak.load,
+        reactions: peak.reactions,
+        kinetic: peak.kinetic,
+        stored: peak.stored,
+        ..BeamState::default()
+    };
+    check_quasi_static(&state, limits)
+}
+
+/// Whether the peak row was reached in the fast stage of the rate schedule (before its
+/// switch, or at the step of it).
+fn peak_in_fast_stage(test: &BeamTest, peak: &Sample) -> bool {
+    test.spec().schedule.fast.is_some()
+        && (test.schedule_state().switched[0]).is_none_or(|s| peak.integrator_step as u64 <= s)
+}
+
+/// The failure of a run whose load has fallen from a peak of the fast stage: that peak is
+/// not quasi-static, and not a result.
+fn fast_stage_peak(test: &BeamTest, last: &Sample, peak: &Sample) -> String {
+    let rate = test.spec().schedule.fast.map_or(f64::NAN, |f| f.rate);
+    format!(
+        "the load peaked at {:.1} N (step {}) in the fast stage of the rate schedule \
+         ({rate} mm/s, before its switch) and is {:.1} N at the end: that peak is not \
+         quasi-static; lower analysis.fast_rate or the switch threshold",
+        peak.load, peak.integrator_step, last.load
+    )
 }
 
 /// The loading loop, the summary and the report.
@@ -357,7 +400,16 @@ fn execute(
     let first_step = last.integrator_step;
     let mut stage = test.schedule_state().stage;
     let status: std::result::Result<String, String> = loop {
+        let fast_peak = peak_in_fast_stage(&test, &peak);
+        if !fast_peak {
+            if let Err(e) = confirmed_peak_check(&last, &peak, &limits) {
+                break Err(format!("at the peak: {e}"));
+            }
+        }
         if let Some(why) = stop_reason(scene, &last, &peak) {
+            if fast_peak && fell_from_peak(scene, &last, &peak) {
+                break Err(fast_stage_peak(&test, &last, &peak));
+            }
             break Ok(why);
         }
         let chunk =
