@@ -135,6 +135,56 @@ fn held_at_rest_the_pin_force_equals_the_support_reactions() {
     );
 }
 
+/// Seated bodies (each free in x, moved each step by Δc_x = β F_x/(k N)): at rest on the
+/// packed beam's ragged faces no body and not the anchor disk carries a horizontal force. A
+/// frictionless body pressed against a disk off its axis takes an inclined force; with the
+/// bodies held in x that horizontal part reached 0.8 P on packed beams (docs/BPM.md), so the
+/// 1e-3 P asserted fails without the seating. The anchor's force is summed from its contacts'
+/// force vectors and the bodies' forces on it, independently of the bodies' own forces.
+#[test]
+fn seated_bodies_and_the_anchor_carry_no_horizontal_force_at_rest() {
+    let mut test =
+        BeamTest::new(specimen(), law(50.0), loading(BpmControl::PinVelocity, 1.0)).unwrap();
+    let start: Vec<f64> = test.bodies().iter().map(|b| b.centre[0]).collect();
+    test.advance(8_000).unwrap();
+    test.set_rate(0.0).unwrap();
+    let mut rest = test.advance(2_000).unwrap();
+    for _ in 0..40 {
+        if rest.unbalanced_force_ratio <= 1e-6 {
+            break;
+        }
+        rest = test.advance(1_000).unwrap();
+    }
+    assert!(rest.unbalanced_force_ratio <= 1e-5, "not at rest: {rest:?}");
+    let p = rest.load;
+    assert!(p > 0.0, "{rest:?}");
+    for (k, f) in rest.body_horizontal.iter().enumerate() {
+        assert!(f.abs() <= 1e-3 * p, "body {k}: F_x = {f} N at P = {p} N");
+    }
+    assert!(rest.horizontal_ratio() <= 1e-3, "{rest:?}");
+    assert!(
+        rest.anchor_force.abs() <= 1e-3 * p,
+        "anchor: {} N at P = {p} N",
+        rest.anchor_force
+    );
+    let sum = rest.reactions[0] + rest.reactions[1];
+    assert!((p - sum).abs() <= 1e-3 * p, "pin {p} N against {sum} N");
+    // The bodies did seat: at least one moved off its starting x.
+    let moved = test
+        .bodies()
+        .iter()
+        .zip(&start)
+        .map(|(b, x)| (b.centre[0] - x).abs())
+        .fold(0.0f64, f64::max);
+    assert!(moved > 0.0, "no body moved");
+    assert!(
+        rest.energy_error().abs() <= 1e-4 * rest.external_work,
+        "energy: W = {}, error {}",
+        rest.external_work,
+        rest.energy_error()
+    );
+}
+
 #[test]
 fn the_energy_balances_through_bond_breakage() {
     let mut spec = loading(BpmControl::PinVelocity, 20.0);

@@ -7,11 +7,13 @@
 //! Three rigid cylinders ([`Cylinder`], frictionless penalty contact of stiffness K_n): the
 //! supports of radius R_s centred at x = ±S/2 below the beam, the pin of radius R_p at x = 0
 //! above it, each placed so that it just touches the relaxed beam (no initial overlap). The
-//! supports are fixed; the pin moves vertically with the control's velocity. As the FE beam's
-//! pin–roller pair (u_x = 0 at the left support), the disk that touches the left support
-//! holds its horizontal velocity at zero: frictionless bodies alone would leave the beam's
-//! horizontal translation free, and the pin's first contact with a single disk, never
-//! exactly above its centre, pushes sideways. Load and
+//! supports are fixed in y; the pin moves vertically with the control's velocity. All three
+//! seat themselves in x ([`Cylinder::seating_move`]: an over-damped update that drives each
+//! body's horizontal force to zero), so that a ragged face's inclined contacts put no
+//! horizontal couple on the beam. As the FE beam's pin–roller pair (u_x = 0 at the left
+//! support), the disk that touches the left support (the anchor) holds its horizontal
+//! velocity at zero: frictionless bodies alone would leave the beam's horizontal translation
+//! free; with seated bodies it carries no force at rest. Load and
 //! reactions are the bodies' contact forces: P = −B Σ_p F_{p,y}(pin),
 //! R_k = B Σ_p F_{p,y}(support k) (N). No particle is clamped: the beam may rotate on the
 //! supports, the crack may open at the bottom face, as on the rollers of the experiment.
@@ -68,7 +70,10 @@
 //!   rule, the same rule by which the leapfrog's K_n (product form) takes up the work of the
 //!   forces on the particles, so that the ledger is exact for a quadratic penalty (a one-sided
 //!   rule, U_pin(x_n, c_n) − U_pin(x_n, c_{n−1}), leaves ½ k (v Δt)² per step and contact —
-//!   measured, it grows as v² × steps); the supports do not move;
+//!   measured, it grows as v² × steps), summed over the three bodies (the seating moves in x
+//!   take work out of the beam: G_x Δc_x = −β F_x²/(k N) ≤ 0);
+//! * `body_horizontal` F_x = B Σ_p (−F_{p,x}) on each body (N), `anchor_force` the horizontal
+//!   force that holds the anchor, −B ΣF_x on it (N), after the last step of an `advance`;
 //! * balance: W = K + U + D_softening + D_friction + W_damping up to the leapfrog's error
 //!   (all counted from the start of loading);
 //! * `bonds_broken` [tensile, shear] so far, `bonds_softening` (bonded, κ > δ_0, counted at
@@ -83,7 +88,7 @@ use super::neighbours::{gap, ContactList};
 use super::particles::Particles;
 use super::servo::CmodServo;
 use super::specimen::Specimen;
-use super::supports::{touching_height, Cylinder};
+use super::supports::{seated_place, touching_height, Cylinder};
 use crate::error::{Error, Result};
 use std::io::{Read, Write};
 
@@ -175,6 +180,10 @@ pub struct BeamState {
     /// Bonds with κ > δ_0.
     pub bonds_softening: usize,
     pub unbalanced_force_ratio: f64,
+    /// F_x on the left support, the right support and the pin (N).
+    pub body_horizontal: [f64; 3],
+    /// The horizontal force holding the anchor disk (N).
+    pub anchor_force: f64,
 }
 
 impl BeamState {
@@ -182,6 +191,15 @@ impl BeamState {
     pub fn force_imbalance(&self) -> f64 {
         let sum = self.reactions[0] + self.reactions[1];
         (self.load - sum).abs() / self.load.abs()
+    }
+
+    /// max_b |F_x,b| / |P| over the bodies (∞ without load).
+    pub fn horizontal_ratio(&self) -> f64 {
+        let most = self
+            .body_horizontal
+            .iter()
+            .fold(0.0f64, |m, f| m.max(f.abs()));
+        most / self.load.abs()
     }
 
     /// K / U.
@@ -276,9 +294,12 @@ pub struct BeamTest {
     /// Left support, right support, pin.
     bodies: [Cylinder; 3],
     pin_start: [f64; 2],
-    /// The pin's centre and G = Σ_p F_p(pin) at the previous force evaluation (external work).
-    pin_previous: [f64; 2],
-    pin_force_previous: [f64; 2],
+    /// Each body's centre and G = Σ_p F_p(body) at the previous force evaluation (external
+    /// work).
+    body_previous: [[f64; 2]; 3],
+    body_force_previous: [[f64; 2]; 3],
+    /// The disk held in x at the left support.
+    anchor: usize,
     gauges: Gauges,
     reference: Vec<[f64; 2]>,
     /// τ (s).
@@ -410,10 +431,18 @@ impl BeamTest {
             })
         };
         let (rs, rp) = (spec.support_radius, spec.pin_radius);
+        // Each body in the valley within 4 r_max nearest its nominal x (seated: touching two
+        // disks), else at its nominal x.
+        let range = 4.0 * particles.max_radius();
+        let seat = |x: f64, r: f64, above: bool| match seated_place(&particles, x, r, above, range)
+        {
+            Some(c) => Ok(c),
+            None => place(x, r, above).map(|y| [x, y]),
+        };
         let mut bodies = [
-            Cylinder::new([-s2, place(-s2, rs, false)?], rs, kb),
-            Cylinder::new([s2, place(s2, rs, false)?], rs, kb),
-            Cylinder::new([0.0, place(0.0, rp, true)?], rp, kb),
+            Cylinder::new(seat(-s2, rs, false)?, rs, kb),
+            Cylinder::new(seat(s2, rs, false)?, rs, kb),
+            Cylinder::new(seat(0.0, rp, true)?, rp, kb),
         ];
         bodies
             .iter_mut()
@@ -440,10 +469,11 @@ impl BeamTest {
             contacts,
             law,
             integrator,
-            bodies,
             pin_start,
-            pin_previous: pin_start,
-            pin_force_previous: [0.0; 2],
+            body_previous: bodies.each_ref().map(|b| b.centre),
+            body_force_previous: [[0.0; 2]; 3],
+            anchor,
+            bodies,
             gauges,
             servo_time,
             control: Control {
@@ -488,6 +518,8 @@ impl BeamTest {
     pub fn advance(&mut self, steps: usize) -> Result<BeamState> {
         let b = self.particles.thickness;
         let mut state = self.last;
+        // The bodies' horizontal force on the anchor in the last step (N/mm).
+        let mut anchor_external = 0.0;
         for _ in 0..steps {
             // Bodies at (x_n, c_n).
             for body in &mut self.bodies {
@@ -498,13 +530,15 @@ impl BeamTest {
                 .iter()
                 .map(|c| c.action(&self.particles))
                 .collect();
-            // W += ½ (G_n + G_{n−1})·(c_n − c_{n−1}), G = −(force on the pin).
-            let pin = &self.bodies[2];
-            let g = [-actions[2].on_body[0], -actions[2].on_body[1]];
-            self.ledger.external += 0.5
-                * ((g[0] + self.pin_force_previous[0]) * (pin.centre[0] - self.pin_previous[0])
-                    + (g[1] + self.pin_force_previous[1]) * (pin.centre[1] - self.pin_previous[1]));
-            self.pin_force_previous = g;
+            // W += Σ_bodies ½ (G_n + G_{n−1})·(c_n − c_{n−1}), G = −(force on the body).
+            for (k, (body, action)) in self.bodies.iter().zip(&actions).enumerate() {
+                let g = [-action.on_body[0], -action.on_body[1]];
+                let (c, g_prev) = (self.body_previous[k], self.body_force_previous[k]);
+                self.ledger.external += 0.5
+                    * ((g[0] + g_prev[0]) * (body.centre[0] - c[0])
+                        + (g[1] + g_prev[1]) * (body.centre[1] - c[1]));
+                self.body_force_previous[k] = g;
+            }
             let mut external: Vec<(usize, [f64; 2])> = actions
                 .iter()
                 .flat_map(|a| a.forces.iter().copied())
@@ -571,15 +605,25 @@ impl BeamTest {
                 bonds_broken: self.ledger.broken,
                 bonds_softening: 0,
                 unbalanced_force_ratio: report.unbalanced_ratio(self.particles.len()),
+                body_horizontal: [0, 1, 2].map(|k| b * actions[k].on_body[0]),
+                anchor_force: 0.0,
             };
             // The pin's move c_n → c_{n+1}.
             let v = self.pin_speed(cmod, state.pin_displacement);
             state.pin_velocity = v;
-            self.pin_previous = pin_c;
+            // The bodies' moves c_n → c_{n+1}: seating in x, the pin's travel in y.
+            self.body_previous = self.bodies.each_ref().map(|b| b.centre);
+            for (body, action) in self.bodies.iter_mut().zip(&actions) {
+                body.centre[0] += body.seating_move(action);
+            }
             self.bodies[2].centre[1] -= v * self.integrator.dt;
+            anchor_external = external
+                .binary_search_by_key(&self.anchor, |(p, _)| *p)
+                .map_or(0.0, |k| external[k].1[0]);
             self.time += self.integrator.dt;
         }
         if steps > 0 {
+            state.anchor_force = -b * (self.anchor_contact_force() + anchor_external);
             let onset = self.law.peak_opening();
             state.bonds_softening = self
                 .contacts
@@ -594,24 +638,57 @@ impl BeamTest {
         Ok(state)
     }
 
-    /// Hold the rotation of the disks the bodies touch (`external`, ascending), release the
-    /// others; the rotational energy ½ I ω² of a disk caught spinning is counted as friction.
+    /// Σ F_x of the contacts on the anchor disk in the last step (N/mm per unit thickness).
+    fn anchor_contact_force(&self) -> f64 {
+        let a = self.anchor as u32;
+        self.contacts
+            .pairs
+            .iter()
+            .zip(self.integrator.contact_force_vectors())
+            .map(|([i, j], f)| {
+                if *i == a {
+                    f[0]
+                } else if *j == a {
+                    -f[0]
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    /// Hold the rotation of the disks the bodies touch (`external`, ascending); release a held
+    /// disk once its gap to every body exceeds half the skin (a hysteresis: a disk at a
+    /// seated body's edge that touches and leaves it every few steps stays held, instead of
+    /// being released to spin up and caught again); the rotational energy ½ I ω² of a disk
+    /// caught spinning is counted as friction.
     fn lock_rotations(&mut self, external: &[(usize, [f64; 2])]) {
+        let release = 0.5 * self.contacts.skin();
         let p = &mut self.particles;
+        let mut held = Vec::with_capacity(self.locked.len() + external.len());
         for &q in &self.locked {
-            if external.binary_search_by_key(&q, |(k, _)| *k).is_err() {
+            let touched = external.binary_search_by_key(&q, |(k, _)| *k).is_ok();
+            let gap = self
+                .bodies
+                .iter()
+                .map(|b| b.gap_to(p, q))
+                .fold(f64::INFINITY, f64::min);
+            if touched || gap <= release {
+                held.push(q);
+            } else {
                 p.fixed[q][2] = false;
             }
         }
-        self.locked.clear();
         for &(q, _) in external {
             if !p.fixed[q][2] {
                 self.ledger.friction += 0.5 * p.inertia[q] * p.omega[q] * p.omega[q];
                 p.omega[q] = 0.0;
                 p.fixed[q][2] = true;
+                held.push(q);
             }
-            self.locked.push(q);
         }
+        held.sort_unstable();
+        self.locked = held;
     }
 
     /// Change the nominal rate (mm/s of pin or CMOD); 0 holds the pin (pin-velocity control)
@@ -674,6 +751,11 @@ impl BeamTest {
         &self.bodies
     }
 
+    /// The disk held in x at the left support.
+    pub fn anchor(&self) -> usize {
+        self.anchor
+    }
+
     /// Δt (s).
     pub fn time_step(&self) -> f64 {
         self.integrator.dt
@@ -722,7 +804,7 @@ impl BeamTest {
 }
 
 /// The version tag of the checkpoint encoding.
-const CHECKPOINT_TAG: &str = "fpz-bpm-beam-test-1";
+const CHECKPOINT_TAG: &str = "fpz-bpm-beam-test-2";
 /// Largest sequence length a checkpoint may declare.
 const LIMIT: usize = 1 << 32;
 
@@ -796,7 +878,10 @@ impl BeamTest {
             e.indices(candidates)?;
             e.u64(builds)?;
         }
-        e.points(&[self.pin_start, self.pin_previous, self.pin_force_previous])?;
+        e.points(&[self.pin_start])?;
+        e.points(&self.body_previous)?;
+        e.points(&self.body_force_previous)?;
+        e.u64(self.anchor as u64)?;
         e.tag("gauges")?;
         for g in self.gauges.mouths.iter().chain(&self.gauges.neutral_axis) {
             e.indices(g)?;
@@ -969,9 +1054,15 @@ impl BeamTest {
                 c[0], radius, stiffness, candidates, c[1], builds,
             ));
         }
-        let pins = d.points(3)?;
-        if pins.len() != 3 {
-            return Err(d.error("the pin's start and previous centres are missing"));
+        let pin_start = d.points(1)?;
+        let body_previous = d.points(3)?;
+        let body_force_previous = d.points(3)?;
+        if pin_start.len() != 1 || body_previous.len() != 3 || body_force_previous.len() != 3 {
+            return Err(d.error("the pin's start and the bodies' previous centres are missing"));
+        }
+        let anchor = d.u64()?;
+        if anchor >= n as u64 {
+            return Err(d.error(&format!("the anchor {anchor} for {n} particles")));
         }
         d.tag("gauges")?;
         let mut groups = Vec::with_capacity(5);
@@ -1047,9 +1138,10 @@ impl BeamTest {
             spec,
             integrator,
             bodies,
-            pin_start: pins[0],
-            pin_previous: pins[1],
-            pin_force_previous: pins[2],
+            pin_start: pin_start[0],
+            body_previous: body_previous.try_into().expect("three read"),
+            body_force_previous: body_force_previous.try_into().expect("three read"),
+            anchor: anchor as usize,
             gauges,
             reference,
             servo_time,
@@ -1079,7 +1171,7 @@ fn write_state<W: Write>(e: &mut Encoder<'_, W>, s: &BeamState) -> Result<()> {
 }
 
 /// The floating-point fields of a state in a fixed order.
-fn state_floats(s: &BeamState) -> [f64; 16] {
+fn state_floats(s: &BeamState) -> [f64; 20] {
     [
         s.time,
         s.pin_displacement,
@@ -1097,12 +1189,16 @@ fn state_floats(s: &BeamState) -> [f64; 16] {
         s.external_work,
         s.unbalanced_force_ratio,
         0.0,
+        s.body_horizontal[0],
+        s.body_horizontal[1],
+        s.body_horizontal[2],
+        s.anchor_force,
     ]
 }
 
 fn read_state<R: Read>(d: &mut Decoder<'_, R>) -> Result<BeamState> {
     let step = d.u64()?;
-    let mut f = [0.0; 16];
+    let mut f = [0.0; 20];
     for v in &mut f {
         *v = d.f64()?;
     }
@@ -1122,6 +1218,8 @@ fn read_state<R: Read>(d: &mut Decoder<'_, R>) -> Result<BeamState> {
         damping_work: f[12],
         external_work: f[13],
         unbalanced_force_ratio: f[14],
+        body_horizontal: [f[16], f[17], f[18]],
+        anchor_force: f[19],
         bonds_broken: [d.u64()? as usize, d.u64()? as usize],
         bonds_softening: d.u64()? as usize,
     })

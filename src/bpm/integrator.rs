@@ -223,6 +223,12 @@ impl Integrator {
         self.forces.iter().map(|f| f.normal_shear)
     }
 
+    /// F = F_n n + F_s t of every contact in the last step: the force on its first particle
+    /// (the second takes −F), N/mm, in the order of the contact list.
+    pub fn contact_force_vectors(&self) -> impl ExactSizeIterator<Item = [f64; 2]> + '_ {
+        self.forces.iter().map(|f| f.force)
+    }
+
     /// The bonds that broke in the last step: (contact index, mode), ascending index.
     pub fn failures(&self) -> impl Iterator<Item = (usize, Failure)> + '_ {
         self.failures.iter().copied()

@@ -14,9 +14,32 @@
 //!
 //! Moving a cylinder from c to c′ with the particles held does the work
 //! U(x, c′) − U(x, c) on the particles (the external work of a prescribed body motion).
+//!
+//! # Seating
+//!
+//! A body free to move in x (frictionless, no inertia) carries no horizontal force at rest: on
+//! a ragged face it slides into the valley between the disks it presses. Each step its centre
+//! moves by the over-damped update
+//!
+//!   Δc_x = β F_x / (k N),  F_x = the particles' horizontal force on it, N = its contacts,
+//!
+//! β = [`SEATING_GAIN`]. Why it cannot overshoot: with the particles held,
+//! ∂F_x/∂c_x = −H_xx, H_xx = Σ_p k (n_x² − (δ/d)(1 − n_x²)) (d = |x_p − c|), and δ/d ≪ 1,
+//! so |H_xx| ≤ k N: the move is at most β of the Newton step F_x/H_xx, and F_x after it is
+//! F_x (1 − β H_xx/(k N)) with the same sign (a gradient step of U(c_x) with step β/L, L = k N a
+//! bound of its curvature). The beam's compliance, in series, only lowers the stiffness the
+//! body meets, so the move is a smaller fraction still. A contact that engages during the move
+//! changes its overlap by at most |Δc_x| |n_x| ≤ β δ_max, a fraction of the overlaps already
+//! there. On top of a single disk H_xx < 0 (the top is unstable) and the body slides off, as
+//! a frictionless roller does. The rate is β H_xx/(k N) per step: in a valley between two disks
+//! of radius r under a body of radius R, n_x ≈ ±r/(R + r): for R = 2 mm,
+//! r = 0.35 mm, β = ½ (n_x² = 0.022), 1 % per step: seated within a few hundred steps.
 
 use super::neighbours::ContactList;
 use super::particles::Particles;
+
+/// β of the seating update (0 < β ≤ 1: no overshoot).
+pub const SEATING_GAIN: f64 = 0.5;
 
 /// A rigid cylinder with its candidate particles.
 #[derive(Clone, Debug, PartialEq)]
@@ -81,6 +104,11 @@ impl Cylinder {
         self.collected_builds = contacts.builds();
     }
 
+    /// Gap |x_p − c| − R − r_p (mm) of particle p to this cylinder.
+    pub fn gap_to(&self, particles: &Particles, p: usize) -> f64 {
+        self.gap(particles, p, self.centre)
+    }
+
     /// Gap |x_p − c| − R − r_p (mm) of particle p to a cylinder centred at c.
     fn gap(&self, particles: &Particles, p: usize, c: [f64; 2]) -> f64 {
         let x = particles.x[p];
@@ -105,6 +133,16 @@ impl Cylinder {
             }
         }
         action
+    }
+
+    /// The seating move Δc_x = β F_x / (k N) for `action` (this body's action at its centre;
+    /// 0 without contact), see the module documentation.
+    pub fn seating_move(&self, action: &CylinderAction) -> f64 {
+        let contacts = action.forces.len();
+        if contacts == 0 {
+            return 0.0;
+        }
+        SEATING_GAIN * action.on_body[0] / (self.stiffness * contacts as f64)
     }
 
     /// Σ ½ k δ² with the cylinder centred at `centre` (the particles where they are).
@@ -174,4 +212,96 @@ pub fn touching_height(particles: &Particles, x_c: f64, radius: f64, above: bool
     } else {
         heights.fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
     }
+}
+
+/// The seated place of a body of radius R near x = x_0 on a ragged face, touching it from
+/// above (`above`, the pin) or from below (a support): the kink of the touching height h(x)
+/// ([`touching_height`]) within ±`range` of x_0 nearest to it that is a valley for the body
+/// (a local minimum of h above, a maximum below), where the body touches two particles and a
+/// frictionless body is in stable equilibrium in x (on top of a single particle it is not: it
+/// slides off). Each particle p gives a branch h_p(x) = y_p ± √((R + r_p)² − (x − x_p)²) that
+/// falls (above) or rises (below) away from x_p, so h's valleys are the crossings of two
+/// branches, found on a grid of spacing range/1000 and placed exactly at the intersection of
+/// the circles of radii R + r_p and R + r_q about the two centres. `None` without a valley.
+pub fn seated_place(
+    particles: &Particles,
+    x_0: f64,
+    radius: f64,
+    above: bool,
+    range: f64,
+) -> Option<[f64; 2]> {
+    let sign = if above { 1.0 } else { -1.0 };
+    let near: Vec<usize> = (0..particles.len())
+        .filter(|&p| (particles.x[p][0] - x_0).abs() < radius + particles.radius[p] + range)
+        .collect();
+    // The active particle at x and its branch's height: the largest branch above, the
+    // smallest below.
+    let active = |x: f64| {
+        near.iter()
+            .filter_map(|&p| {
+                let reach = radius + particles.radius[p];
+                let dx = x - particles.x[p][0];
+                (dx.abs() < reach).then(|| {
+                    (
+                        p,
+                        particles.x[p][1] + sign * (reach * reach - dx * dx).sqrt(),
+                    )
+                })
+            })
+            .max_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)).then(b.0.cmp(&a.0)))
+    };
+    const SAMPLES: usize = 1000;
+    let h = range / SAMPLES as f64;
+    let grid: Vec<Option<(usize, f64)>> = (0..=2 * SAMPLES)
+        .map(|k| active(x_0 - range + k as f64 * h))
+        .collect();
+    // Valleys: the active particle changes between neighbouring samples and the envelope
+    // rises on both sides (above) / falls on both sides (below) of the change.
+    let mut best: Option<[f64; 2]> = None;
+    for k in 1..2 * SAMPLES - 1 {
+        let (Some((p, hp)), Some((q, hq))) = (grid[k], grid[k + 1]) else {
+            continue;
+        };
+        let (Some((_, before)), Some((_, after))) = (grid[k - 1], grid[k + 2]) else {
+            continue;
+        };
+        if p == q || sign * (before - hp) < 0.0 || sign * (after - hq) < 0.0 {
+            continue;
+        }
+        let (xa, xb) = (x_0 - range + k as f64 * h, x_0 - range + (k + 1) as f64 * h);
+        let ([pa, pb], [ra, rb]) = (
+            [particles.x[p], particles.x[q]],
+            [radius + particles.radius[p], radius + particles.radius[q]],
+        );
+        let exact = crossings(pa, ra, pb, rb).into_iter().flatten().find(|c| {
+            c[0] >= xa && c[0] <= xb && sign * (c[1] - pa[1]) >= 0.0 && sign * (c[1] - pb[1]) >= 0.0
+        });
+        let Some(c) = exact else { continue };
+        // No particle overlaps the body there.
+        match touching_height(particles, c[0], radius, above) {
+            Some(t) if (t - c[1]).abs() <= 1e-9 * radius => {}
+            _ => continue,
+        }
+        if best.is_none_or(|b| (c[0] - x_0).abs() < (b[0] - x_0).abs()) {
+            best = Some(c);
+        }
+    }
+    best
+}
+
+/// The intersections of the circles about a (radius ρ_a) and b (ρ_b), if they cross.
+fn crossings(a: [f64; 2], rho_a: f64, b: [f64; 2], rho_b: f64) -> [Option<[f64; 2]>; 2] {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let d = e[0].hypot(e[1]);
+    if d == 0.0 || d >= rho_a + rho_b || d <= (rho_a - rho_b).abs() {
+        return [None, None];
+    }
+    let along = (rho_a * rho_a - rho_b * rho_b + d * d) / (2.0 * d);
+    let off = (rho_a * rho_a - along * along).max(0.0).sqrt();
+    let m = [a[0] + along * e[0] / d, a[1] + along * e[1] / d];
+    let t = [-e[1] / d, e[0] / d];
+    [
+        Some([m[0] + off * t[0], m[1] + off * t[1]]),
+        Some([m[0] - off * t[0], m[1] - off * t[1]]),
+    ]
 }
