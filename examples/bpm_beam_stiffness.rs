@@ -15,6 +15,10 @@
 //!   and along x (the same rectangle filled from the cell transposed): the anisotropy of the
 //!   one cell that every tile of the beam copies.
 //! - `packed`: the packed beam against FE with the constants measured along x and along y.
+//! - `faces`: the packed beam's material near its faces and its notch, without loading: the
+//!   solid fraction φ(y) in strips of 0.4 mm against the tiled material's φ_m, the second
+//!   moment of φ(y)/φ_m about its centroid against H³/12 (a bending stiffness with E ∝ φ), and
+//!   the notch as cut: the lowest disk bottom above it and the flanks' innermost disk edges.
 //! - `drift`: the packed beam with the pin held still from the relaxed reference (no load
 //!   applied): the gauges' drift over the steps of a loading run, with the relaxation
 //!   tolerance RELAX (default 1e-5, the beam examples' value).
@@ -73,6 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         "packed" => packed_beam(&args),
         "drift" => drift(&args),
+        "faces" => faces(&args),
         other => Err(format!("unknown mode {other:?} (hex, lab, packed)").into()),
     }
 }
@@ -174,13 +179,14 @@ fn loading(span: f64, height: f64, relax_tolerance: f64) -> LoadingSpec {
     }
 }
 
-/// Load by the pin, hold, damp to rest.
+/// Load by the pin, hold, damp to rest; the state at rest and the bodies' seated x (left
+/// support, right support, pin).
 fn load_to_rest(
     specimen: Specimen,
     span: f64,
     height: f64,
     relax_tolerance: f64,
-) -> Result<BeamState, Box<dyn std::error::Error>> {
+) -> Result<(BeamState, [f64; 3]), Box<dyn std::error::Error>> {
     let bonds = specimen
         .contacts
         .history
@@ -229,7 +235,15 @@ fn load_to_rest(
             -b * a.on_body[1]
         );
     }
-    Ok(rest)
+    let centres = test.bodies().each_ref().map(|b| b.centre[0]);
+    println!(
+        "  seated span {:.4} mm (nominal {span}), max |F_x|/P = {:.2e}, anchor force {:.3e} N ({:.2e} P)",
+        centres[1] - centres[0],
+        rest.horizontal_ratio(),
+        rest.anchor_force,
+        rest.anchor_force / rest.load
+    );
+    Ok((rest, centres))
 }
 
 /// FE slopes (load–CMOD, load–δ_NA, load–load-node) of the beam, plane stress or strain.
@@ -237,6 +251,27 @@ fn fe(
     length: f64,
     height: f64,
     span: f64,
+    e: f64,
+    nu: f64,
+    plane: &str,
+) -> Result<[f64; 3], Box<dyn std::error::Error>> {
+    fe_notch(
+        length,
+        height,
+        span,
+        [NOTCH_DEPTH, NOTCH_WIDTH],
+        e,
+        nu,
+        plane,
+    )
+}
+
+/// [`fe`] with the notch's depth and width.
+fn fe_notch(
+    length: f64,
+    height: f64,
+    span: f64,
+    [notch_depth, notch_width]: [f64; 2],
     e: f64,
     nu: f64,
     plane: &str,
@@ -251,8 +286,8 @@ thickness = {THICKNESS:?}
 height = {height:?}
 span = {span:?}
 length = {length:?}
-notch_length = {NOTCH_DEPTH:?}
-notch_width = {NOTCH_WIDTH:?}
+notch_length = {notch_depth:?}
+notch_width = {notch_width:?}
 h_min = 0.25
 h_max = 2.0
 growth = 1.1
@@ -296,12 +331,17 @@ control = "load"
     ])
 }
 
-fn table(rest: &BeamState, rows: &[(String, [f64; 3])]) {
-    let bpm = [
+/// P/CMOD, P/δ_NA, P/δ_pin (N/mm).
+fn slopes(rest: &BeamState) -> [f64; 3] {
+    [
         rest.load / rest.cmod,
         rest.load / rest.deflection,
         rest.load / rest.pin_displacement,
-    ];
+    ]
+}
+
+fn table(rest: &BeamState, rows: &[(String, [f64; 3])]) {
+    let bpm = slopes(rest);
     for (label, fe) in rows {
         println!("FE {label}:");
         for (k, name) in ["load–CMOD", "load–δ_NA", "load–pin travel"]
@@ -335,6 +375,25 @@ fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         .filter(|x| !(x[0].abs() < 0.5 * NOTCH_WIDTH + r && x[1] < NOTCH_DEPTH + r))
         .collect();
     let n = centres.len();
+    // The notch as cut from the lattice: its ceiling (the lowest disk bottom with |x| < w/2)
+    // and flanks (the innermost disk edges below the nominal depth).
+    let ceiling = centres
+        .iter()
+        .filter(|x| x[0].abs() < 0.5 * NOTCH_WIDTH)
+        .map(|x| x[1] - r)
+        .fold(f64::INFINITY, f64::min);
+    let flank = |side: f64| {
+        centres
+            .iter()
+            .filter(|x| side * x[0] > 0.0 && x[1] < NOTCH_DEPTH)
+            .map(|x| side * x[0] - r)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let cut = [ceiling, flank(-1.0) + flank(1.0)];
+    println!(
+        "notch as cut: depth {:.4} mm, width {:.4} mm (nominal {NOTCH_DEPTH} × {NOTCH_WIDTH})",
+        cut[0], cut[1]
+    );
     let particles = Particles::new(centres, vec![r; n], DENSITY, THICKNESS)?;
     let mut contacts = ContactList::new(&particles, 0.03);
     let bonds = contacts.bond_within(&particles, 1e-9 * r);
@@ -359,12 +418,51 @@ fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     // Unstressed at the start: the unbalanced-force ratio is round-off over round-off, so the
     // initial relaxation is skipped (tolerance 1).
-    let rest = load_to_rest(specimen, span, h, 1.0)?;
+    let (rest, centres) = load_to_rest(specimen, span, h, 1.0)?;
+    let seated = centres[1] - centres[0];
+    let stress = fe_notch(l, h, seated, cut, e, nu, "stress")?;
+    let nominal = fe(l, h, seated, e, nu, "stress")?;
     let rows = vec![
-        ("plane stress".to_string(), fe(l, h, span, e, nu, "stress")?),
-        ("plane strain".to_string(), fe(l, h, span, e, nu, "strain")?),
+        (
+            format!("plane stress, seated span {seated:.4}, notch as cut"),
+            stress,
+        ),
+        (
+            format!("plane stress, seated span {seated:.4}, nominal notch"),
+            nominal,
+        ),
+        (
+            format!("plane strain, seated span {seated:.4}"),
+            fe(l, h, seated, e, nu, "strain")?,
+        ),
     ];
     table(&rest, &rows);
+    // One line of JSON for validation/bpm-beam-fe.
+    let bpm = slopes(&rest);
+    println!(
+        "JSON {{\"disks\": {n}, \"bonds\": {bonds}, \"radius_mm\": {r}, \"E_MPa\": {e}, \"nu\": {nu}, \
+         \"span_nominal_mm\": {span}, \"span_seated_mm\": {seated}, \"pin_x_mm\": {}, \
+         \"load_N\": {}, \"reactions_N\": {}, \"unbalanced_ratio\": {}, \"horizontal_ratio\": {}, \
+         \"anchor_to_load\": {}, \"notch_cut_mm\": [{}, {}], \"bpm_slopes\": [{}, {}, {}], \
+         \"fe_slopes\": [{}, {}, {}], \"fe_nominal_notch_slopes\": [{}, {}, {}]}}",
+        centres[2],
+        rest.load,
+        rest.reactions[0] + rest.reactions[1],
+        rest.unbalanced_force_ratio,
+        rest.horizontal_ratio(),
+        rest.anchor_force / rest.load,
+        cut[0],
+        cut[1],
+        bpm[0],
+        bpm[1],
+        bpm[2],
+        stress[0],
+        stress[1],
+        stress[2],
+        nominal[0],
+        nominal[1],
+        nominal[2]
+    );
     Ok(())
 }
 
@@ -387,16 +485,17 @@ fn packed_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         },
     )?;
     println!("packed beam: {} disks", specimen.report.particles);
-    let rest = load_to_rest(specimen, span, height, 1e-5)?;
+    let (rest, centres) = load_to_rest(specimen, span, height, 1e-5)?;
+    let seated = centres[1] - centres[0];
     let mut rows = Vec::new();
     for (label, c) in [("y", y), ("x", x)] {
         rows.push((
-            format!("E_{label} window {:.0}", c[0]),
-            fe(length, height, span, c[0], c[2], "stress")?,
+            format!("E_{label} window {:.0}, seated span {seated:.4}", c[0]),
+            fe(length, height, seated, c[0], c[2], "stress")?,
         ));
         rows.push((
-            format!("E_{label} grips {:.0}", c[1]),
-            fe(length, height, span, c[1], c[2], "stress")?,
+            format!("E_{label} grips {:.0}, seated span {seated:.4}", c[1]),
+            fe(length, height, seated, c[1], c[2], "stress")?,
         ));
     }
     table(&rest, &rows);
@@ -431,5 +530,89 @@ fn drift(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             s.step, s.load, s.cmod, s.deflection, s.pin_displacement, s.unbalanced_force_ratio
         );
     }
+    Ok(())
+}
+
+/// The face layers and the notch of the packed beam (no loading).
+fn faces(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let arg = |k: usize, d: f64| args.get(k).copied().unwrap_or(d);
+    let (length, height, span) = (arg(0, 48.0), arg(1, 24.0), arg(2, 44.0));
+    let cell = cell(arg(3, 500.0) as usize)?;
+    let specimen = fill_beam(
+        &cell,
+        &BeamSpec {
+            length,
+            height,
+            notch_width: NOTCH_WIDTH,
+            notch_depth: NOTCH_DEPTH,
+            gap_tolerance: 3e-4,
+            min_contacts: 2,
+            density: DENSITY,
+            thickness: THICKNESS,
+        },
+    )?;
+    let p = &specimen.particles;
+    let phi_m = specimen.solid_fraction;
+    // φ(y) over |x| ∈ [w/2 + 1, S/2] (beside the notch, inside the span): each disk's area
+    // split over the strips by its centre (strips of 0.4 mm ≈ a disk's radius).
+    let strip = 0.4;
+    let strips = (height / strip).ceil() as usize;
+    let mut area = vec![0.0; strips];
+    let (x_in, x_out) = (0.5 * NOTCH_WIDTH + 1.0, 0.5 * span);
+    for (x, r) in p.x.iter().zip(&p.radius) {
+        if x[0].abs() >= x_in && x[0].abs() <= x_out && x[1] >= 0.0 && x[1] < height {
+            area[(x[1] / strip) as usize] += std::f64::consts::PI * r * r;
+        }
+    }
+    let band = 2.0 * (x_out - x_in);
+    let phi: Vec<f64> = area.iter().map(|a| a / (band * strip)).collect();
+    let show = |k: usize| format!("{:.3}", phi[k] / phi_m);
+    println!(
+        "{} disks; φ_m = {phi_m:.4}; φ/φ_m from the bottom: {} … top: {}",
+        p.len(),
+        (0..4).map(show).collect::<Vec<_>>().join(" "),
+        (strips - 4..strips).map(show).collect::<Vec<_>>().join(" ")
+    );
+    // Second moment of the relative stiffness φ/φ_m about its centroid (per unit width).
+    let y = |k: usize| (k as f64 + 0.5) * strip;
+    let w: Vec<f64> = phi.iter().map(|f| f / phi_m).collect();
+    let total: f64 = w.iter().sum::<f64>() * strip;
+    let centroid = (0..strips).map(|k| w[k] * y(k)).sum::<f64>() * strip / total;
+    let second = (0..strips)
+        .map(|k| w[k] * ((y(k) - centroid).powi(2) + strip * strip / 12.0))
+        .sum::<f64>()
+        * strip;
+    let nominal = height.powi(3) / 12.0;
+    println!(
+        "E ∝ φ: area {:.4} of H, centroid {centroid:.3} mm (H/2 = {}), second moment {:.4} of H³/12",
+        total / height,
+        0.5 * height,
+        second / nominal
+    );
+    // The notch as cut: the ceiling (lowest disk bottom with |x| < w/2) and the flanks.
+    let ceiling =
+        p.x.iter()
+            .zip(&p.radius)
+            .filter(|(x, _)| x[0].abs() < 0.5 * NOTCH_WIDTH)
+            .map(|(x, r)| x[1] - r)
+            .fold(f64::INFINITY, f64::min);
+    let flank = |side: f64| {
+        p.x.iter()
+            .zip(&p.radius)
+            .filter(|(x, _)| side * x[0] > 0.0 && x[1] < NOTCH_DEPTH)
+            .map(|(x, r)| side * x[0] - r)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let bottom =
+        p.x.iter()
+            .zip(&p.radius)
+            .map(|(x, r)| x[1] - r)
+            .fold(f64::INFINITY, f64::min);
+    println!(
+        "notch as cut: ceiling at y = {ceiling:.3} mm (nominal {NOTCH_DEPTH}), flanks at x = −{:.3} / {:.3} mm (nominal ∓{}), lowest disk bottom {bottom:.3} mm",
+        flank(-1.0),
+        flank(1.0),
+        0.5 * NOTCH_WIDTH
+    );
     Ok(())
 }

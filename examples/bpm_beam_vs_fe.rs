@@ -3,12 +3,15 @@
 //! cell): load–CMOD and load–deflection (neutral axis) slopes, and the load–pin-travel slope.
 //!
 //! ```sh
-//! cargo run --release --example bpm_beam_vs_fe -- [LENGTH HEIGHT SPAN CELL]
+//! cargo run --release --example bpm_beam_vs_fe -- [LENGTH HEIGHT SPAN CELL SEED]
 //! ```
 //! Defaults: a 48 × 24 mm beam, span 44 mm, notch 2 × 3.44 mm, B = 30.9 mm, a 500-disk cell
-//! (radii 0.3–0.4 mm, p = 10 MPa); elastic bonds (n_b = 50 N/mm). The BPM beam is loaded by the
-//! pin at 0.5 mm/s, then held and damped to rest; the slopes are secants from the relaxed,
-//! unloaded reference.
+//! (radii 0.3–0.4 mm, p = 10 MPa, seed 14); elastic bonds (n_b = 50 N/mm). The BPM beam is
+//! loaded by the pin at 0.5 mm/s, then held and damped to rest; the slopes are secants from
+//! the relaxed, unloaded reference. The bodies seat themselves in x (each in the valley of the
+//! ragged face nearest its nominal place, then free in x): the FE beam takes the seated span
+//! c_x(right support) − c_x(left support); the FE beam at the nominal span is printed too.
+//! The last line, `ROW ...`, holds the numbers of one seed for a table.
 
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
@@ -30,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             count: arg(3, 500.0) as usize,
             r_min: 0.3,
             r_max: 0.4,
-            seed: 14,
+            seed: arg(4, 14.0) as u64,
             pressure: 10.0,
             tolerance: 0.05,
             density: 2.65e-9,
@@ -109,11 +112,112 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rest.pin_displacement,
         rest.unbalanced_force_ratio
     );
+    let centres = test.bodies().each_ref().map(|b| b.centre[0]);
+    let seated_span = centres[1] - centres[0];
+    // δ_NA between the seated supports: ū_y the mean over the 7 disks nearest each point at
+    // y = H/2 (as the gauges, which take the nominal ±S/2: a support seated Δ off them puts a
+    // rotation θ Δ ≈ 3 δ Δ/S into δ_NA).
+    let mean_uy = |x: f64| {
+        let (p, r) = (test.particles(), test.reference_positions());
+        let mut near: Vec<usize> = (0..p.len()).collect();
+        let d = |q: usize| (r[q][0] - x).hypot(r[q][1] - 0.5 * height);
+        near.sort_by(|&a, &b| d(a).total_cmp(&d(b)));
+        near[..7].iter().map(|&q| p.x[q][1] - r[q][1]).sum::<f64>() / 7.0
+    };
+    let deflection_seated = 0.5 * (mean_uy(centres[0]) + mean_uy(centres[1])) - mean_uy(0.0);
+    // The moment at the notch (x = 0) per unit load, supports at x_L, x_R, pin at x_P:
+    // (x_R − x_P)(−x_L)/S for x_P ≥ 0, (x_P − x_L) x_R/S for x_P < 0; the FE beam's S′/4. The
+    // CMOD is the notch's opening under that moment: the ratio corrected by m_BPM/(S′/4).
+    let (xl, xr, xp) = (centres[0], centres[1], centres[2]);
+    let moment = if xp >= 0.0 {
+        (xr - xp) * (-xl) / seated_span
+    } else {
+        (xp - xl) * xr / seated_span
+    };
+    let moment_factor = moment / (0.25 * seated_span);
+    println!(
+        "δ_NA between the seated supports {deflection_seated:.4e} mm (gauges {:.4e}); moment at the notch / (S′/4) = {moment_factor:.4}",
+        rest.deflection
+    );
+    println!(
+        "bodies seated at x = {:.4} / {:.4} / {:.4} mm (supports, pin): span {seated_span:.4} mm; \
+         max |F_x|/P = {:.2e}, anchor force {:.3e} N ({:.2e} P)",
+        centres[0],
+        centres[1],
+        centres[2],
+        rest.horizontal_ratio(),
+        rest.anchor_force,
+        rest.anchor_force / rest.load
+    );
     // FE of the same geometry, E and ν (plane stress per unit thickness × B: E of the lab is
     // per unit thickness, the FE takes it with thickness B).
     let p = 1000.0;
     let mut rows = Vec::new();
-    for (label, e) in [("window E", lab.e), ("grip E", lab.e_grip)] {
+    // The beam as filled: the lowest disk bottom y_b and the highest disk top y_t (the faces),
+    // the notch's ceiling (the lowest disk bottom with |x| < w/2) and flanks (the innermost
+    // disk edges below the nominal depth); the FE beam of that height, notch depth and width.
+    let (xs, rs) = (test.reference_positions(), &test.particles().radius);
+    let fold = |f: &dyn Fn(usize) -> Option<f64>, max: bool| {
+        (0..xs.len()).filter_map(f).fold(
+            if max {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            },
+            |m, v| if max { m.max(v) } else { m.min(v) },
+        )
+    };
+    let y_b = fold(&|q| Some(xs[q][1] - rs[q]), false);
+    let y_t = fold(&|q| Some(xs[q][1] + rs[q]), true);
+    let ceiling = fold(
+        &|q| (xs[q][0].abs() < 0.5 * notch_width).then(|| xs[q][1] - rs[q]),
+        false,
+    );
+    let flank = |side: f64| {
+        fold(
+            &|q| (side * xs[q][0] > 0.0 && xs[q][1] < notch_depth).then(|| side * xs[q][0] - rs[q]),
+            false,
+        )
+    };
+    let (h_eff, a_eff, w_eff) = (y_t - y_b, ceiling - y_b, flank(-1.0) + flank(1.0));
+    println!(
+        "as filled: faces at y = {y_b:.3} / {y_t:.3} mm (H_eff = {h_eff:.3}), notch depth {a_eff:.3} (nominal {notch_depth}), width {w_eff:.3} (nominal {notch_width})"
+    );
+    let mut fe_effective = None;
+    for (label, e, span, height, notch_depth, notch_width) in [
+        (
+            "window E",
+            lab.e,
+            seated_span,
+            height,
+            notch_depth,
+            notch_width,
+        ),
+        (
+            "grip E",
+            lab.e_grip,
+            seated_span,
+            height,
+            notch_depth,
+            notch_width,
+        ),
+        (
+            "window E, nominal span",
+            lab.e,
+            span,
+            height,
+            notch_depth,
+            notch_width,
+        ),
+        (
+            "window E, as filled",
+            lab.e,
+            seated_span,
+            h_eff,
+            a_eff,
+            w_eff,
+        ),
+    ] {
         let text = format!(
             r#"
 title = "BPM beam against FE"
@@ -164,7 +268,11 @@ control = "load"
         let defl = s["deflection_na_mm"].as_f64().unwrap_or(f64::NAN);
         let pin = s["deflection_mm"].as_f64().unwrap_or(f64::NAN);
         let _ = std::fs::remove_dir_all(&out);
-        rows.push((label, e, p / cmod, p / defl, p / pin));
+        if label.ends_with("as filled") {
+            fe_effective = Some([p / cmod, p / defl]);
+        } else {
+            rows.push((label, e, p / cmod, p / defl, p / pin));
+        }
     }
     println!(
         "| slope (N/mm) | BPM | FE ({}) | ratio | FE ({}) | ratio |",
@@ -176,19 +284,73 @@ control = "load"
         rest.load / rest.deflection,
         rest.load / rest.pin_displacement,
     ];
+    let fe = |r: &(&str, f64, f64, f64, f64), k: usize| [r.2, r.3, r.4][k];
+    let effective = fe_effective.map(|f| {
+        [
+            rest.load / rest.cmod / f[0],
+            rest.load / deflection_seated / f[1],
+        ]
+    });
     for (k, name) in ["load–CMOD", "load–δ_NA", "load–pin travel"]
         .iter()
         .enumerate()
     {
-        let fe = |r: &(&str, f64, f64, f64, f64)| [r.2, r.3, r.4][k];
         println!(
             "| {name} | {:.4e} | {:.4e} | {:.4} | {:.4e} | {:.4} |",
             bpm[k],
-            fe(&rows[0]),
-            bpm[k] / fe(&rows[0]),
-            fe(&rows[1]),
-            bpm[k] / fe(&rows[1])
+            fe(&rows[0], k),
+            bpm[k] / fe(&rows[0], k),
+            fe(&rows[1], k),
+            bpm[k] / fe(&rows[1], k)
         );
     }
+    println!(
+        "nominal span {span} mm, window E: BPM/FE load–CMOD {:.4}, load–δ_NA {:.4}",
+        bpm[0] / fe(&rows[2], 0),
+        bpm[1] / fe(&rows[2], 1)
+    );
+    let corrected = [
+        bpm[0] * moment_factor / fe(&rows[0], 0),
+        rest.load / deflection_seated / fe(&rows[0], 1),
+        bpm[0] * moment_factor / fe(&rows[1], 0),
+        rest.load / deflection_seated / fe(&rows[1], 1),
+    ];
+    println!(
+        "seated geometry (CMOD × moment factor, δ_NA between the seated supports): window E: \
+         load–CMOD {:.4}, load–δ_NA {:.4}; grip E: {:.4}, {:.4}",
+        corrected[0], corrected[1], corrected[2], corrected[3]
+    );
+    if let Some([c, d]) = effective {
+        println!(
+            "FE of the beam as filled (H_eff, notch as cut, seated span), window E: load–CMOD {c:.4}, load–δ_NA {d:.4}"
+        );
+    }
+    let effective = effective.unwrap_or([f64::NAN; 2]);
+    println!(
+        "EFF seed {} h_eff {h_eff:.3} a_eff {a_eff:.3} w_eff {w_eff:.3} cmod_eff {:.4} dna_eff {:.4}",
+        arg(4, 14.0),
+        effective[0],
+        effective[1]
+    );
+    println!(
+        "ROW seed {} disks {n} E {:.1} Egrip {:.1} nu {:.4} span {seated_span:.4} left {xl:.4} \
+         pin_x {xp:.4} Fx/P {:.2e} anchor/P {:.2e} cmod_w {:.4} dna_w {:.4} cmod_g {:.4} dna_g {:.4} \
+         pin_w {:.4} m {moment_factor:.4} cmod_w_c {:.4} dna_w_c {:.4} cmod_g_c {:.4} dna_g_c {:.4}",
+        arg(4, 14.0),
+        lab.e,
+        lab.e_grip,
+        lab.nu,
+        rest.horizontal_ratio(),
+        rest.anchor_force / rest.load,
+        bpm[0] / fe(&rows[0], 0),
+        bpm[1] / fe(&rows[0], 1),
+        bpm[0] / fe(&rows[1], 0),
+        bpm[1] / fe(&rows[1], 1),
+        bpm[2] / fe(&rows[0], 2),
+        corrected[0],
+        corrected[1],
+        corrected[2],
+        corrected[3]
+    );
     Ok(())
 }

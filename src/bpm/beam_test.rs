@@ -329,6 +329,10 @@ const GAIN_RANGE: [f64; 2] = [0.05, 5.0];
 /// loading above this fraction of the external work (bonds softened at genesis dissipate as
 /// soon as they open further, so "a bond dissipates" would end it at once), or a breakage.
 const DAMAGE_ONSET: f64 = 1e-3;
+/// The largest |n_x| of a seat's contact normals before a wider search (a valley between two
+/// face disks of radius r under a body of radius R has |n_x| ≈ r/(R + r), 0.15 for R = 2 mm,
+/// r = 0.35 mm; twice that is a hole in the face layer).
+const STEEP_SEAT: f64 = 0.3;
 /// Steps between two checks of the relaxation.
 const RELAX_CHUNK: usize = 100;
 
@@ -431,13 +435,25 @@ impl BeamTest {
             })
         };
         let (rs, rp) = (spec.support_radius, spec.pin_radius);
-        // Each body in the valley within 4 r_max nearest its nominal x (seated: touching two
-        // disks), else at its nominal x.
-        let range = 4.0 * particles.max_radius();
-        let seat = |x: f64, r: f64, above: bool| match seated_place(&particles, x, r, above, range)
-        {
-            Some(c) => Ok(c),
-            None => place(x, r, above).map(|y| [x, y]),
+        // Each body in the nearest valley within ±2 r_max (a disk's diameter) of its nominal x
+        // whose normals have |n_x| ≤ STEEP_SEAT (seated: touching two disks), else the
+        // flattest; for a support, where the face layer has a hole there
+        // (every valley with max |n_x| > STEEP_SEAT), within ±4, then ±8 r_max (the pin stays
+        // within ±2 r_max of the notch); else at its nominal x.
+        let seat = |x: f64, r: f64, above: bool| {
+            let mut found = None;
+            let reaches: &[f64] = if above { &[2.0] } else { &[2.0, 4.0, 8.0] };
+            for &reach in reaches {
+                let range = reach * particles.max_radius();
+                found = seated_place(&particles, x, r, above, range, STEEP_SEAT).or(found);
+                if found.is_some_and(|(_, slope)| slope <= STEEP_SEAT) {
+                    break;
+                }
+            }
+            match found {
+                Some((c, _)) => Ok(c),
+                None => place(x, r, above).map(|y| [x, y]),
+            }
         };
         let mut bodies = [
             Cylinder::new(seat(-s2, rs, false)?, rs, kb),

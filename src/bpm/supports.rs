@@ -215,21 +215,28 @@ pub fn touching_height(particles: &Particles, x_c: f64, radius: f64, above: bool
 }
 
 /// The seated place of a body of radius R near x = x_0 on a ragged face, touching it from
-/// above (`above`, the pin) or from below (a support): the kink of the touching height h(x)
-/// ([`touching_height`]) within ±`range` of x_0 nearest to it that is a valley for the body
-/// (a local minimum of h above, a maximum below), where the body touches two particles and a
+/// above (`above`, the pin) or from below (a support): of the kinks of the touching height
+/// h(x) ([`touching_height`]) within ±`range` of x_0 that are valleys for the body (a local
+/// minimum of h above, a maximum below), where the body touches two particles and a
 /// frictionless body is in stable equilibrium in x (on top of a single particle it is not: it
-/// slides off). Each particle p gives a branch h_p(x) = y_p ± √((R + r_p)² − (x − x_p)²) that
+/// slides off), the nearest of those whose contact normals have max |n_x| ≤ `steep`, else the
+/// flattest (the least max |n_x|). A steep valley
+/// (a disk missing from the face layer, or a beam's corner under a support that overhangs
+/// it) turns most of the load into horizontal force on its two disks, and a compliant corner
+/// disk lets the body sink into it (measured: a support 1.6 mm from a beam's end seated
+/// against the corner disk carried 0.1 N vertical with 0.1 N horizontal and slid on). Each particle p gives a branch h_p(x) = y_p ± √((R + r_p)² − (x − x_p)²) that
 /// falls (above) or rises (below) away from x_p, so h's valleys are the crossings of two
 /// branches, found on a grid of spacing range/1000 and placed exactly at the intersection of
-/// the circles of radii R + r_p and R + r_q about the two centres. `None` without a valley.
+/// the circles of radii R + r_p and R + r_q about the two centres. The centre and its max |n_x|;
+/// `None` without a valley.
 pub fn seated_place(
     particles: &Particles,
     x_0: f64,
     radius: f64,
     above: bool,
     range: f64,
-) -> Option<[f64; 2]> {
+    steep: f64,
+) -> Option<([f64; 2], f64)> {
     let sign = if above { 1.0 } else { -1.0 };
     let near: Vec<usize> = (0..particles.len())
         .filter(|&p| (particles.x[p][0] - x_0).abs() < radius + particles.radius[p] + range)
@@ -257,7 +264,7 @@ pub fn seated_place(
         .collect();
     // Valleys: the active particle changes between neighbouring samples and the envelope
     // rises on both sides (above) / falls on both sides (below) of the change.
-    let mut best: Option<[f64; 2]> = None;
+    let mut best: Option<([f64; 2], f64)> = None;
     for k in 1..2 * SAMPLES - 1 {
         let (Some((p, hp)), Some((q, hq))) = (grid[k], grid[k + 1]) else {
             continue;
@@ -274,7 +281,11 @@ pub fn seated_place(
             [radius + particles.radius[p], radius + particles.radius[q]],
         );
         let exact = crossings(pa, ra, pb, rb).into_iter().flatten().find(|c| {
-            c[0] >= xa && c[0] <= xb && sign * (c[1] - pa[1]) >= 0.0 && sign * (c[1] - pb[1]) >= 0.0
+            // Within the grid cell, one spacing of slack for a crossing on a node.
+            c[0] >= xa - h
+                && c[0] <= xb + h
+                && sign * (c[1] - pa[1]) >= 0.0
+                && sign * (c[1] - pb[1]) >= 0.0
         });
         let Some(c) = exact else { continue };
         // No particle overlaps the body there.
@@ -282,8 +293,23 @@ pub fn seated_place(
             Some(t) if (t - c[1]).abs() <= 1e-9 * radius => {}
             _ => continue,
         }
-        if best.is_none_or(|b| (c[0] - x_0).abs() < (b[0] - x_0).abs()) {
-            best = Some(c);
+        let slope = [pa, pb]
+            .iter()
+            .zip([ra, rb])
+            .map(|(x, rho)| ((x[0] - c[0]) / rho).abs())
+            .fold(0.0f64, f64::max);
+        // Acceptable (≤ steep) and nearer, or flatter while none is acceptable.
+        let better =
+            best.is_none_or(
+                |(b, s): ([f64; 2], f64)| match (slope <= steep, s <= steep) {
+                    (true, true) => (c[0] - x_0).abs() < (b[0] - x_0).abs(),
+                    (true, false) => true,
+                    (false, true) => false,
+                    (false, false) => slope < s,
+                },
+            );
+        if better {
+            best = Some((c, slope));
         }
     }
     best
