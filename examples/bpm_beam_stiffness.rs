@@ -23,19 +23,18 @@
 //!   applied): the gauges' drift over the steps of a loading run, with the relaxation
 //!   tolerance RELAX (default 1e-5, the beam examples' value).
 //!
-//! Measured (48 × 24 mm, span 44 mm, BPM/FE slope ratios, plane stress, window E):
+//! Measured (48 × 24 mm, span 44 mm, BPM/FE slope ratios, plane stress, window E), the bodies
+//! seated (each in a valley of its face, then free in x; FE at the seated span):
 //!
-//! | beam | load–CMOD | load–δ_NA | pin/support horizontal forces |
+//! | beam | load–CMOD | load–δ_NA | max \|F_x\|/P at rest |
 //! |---|---|---|---|
-//! | hexagonal r = 0.35 mm (2 628 disks) | 0.832 | 0.937 | none (flat faces) |
-//! | hexagonal r = 0.2 mm (8 151 disks) | 0.988 | 1.033 | none |
-//! | packed, 500-disk cell, seed 14, bodies R = 2 mm | 2.23 | 1.65 | pin F_x = −15.8 N at P = 19.5 N; reactions 18.2 / 1.3 N |
-//! | the same, bodies R = 8 mm | 0.96 | 0.97 | |
-//! | packed, seed 15, R = 2 mm | 0.48 | 0.61 | pin F_x = 2.6 N at P = 15.6 N; reactions 6.4 / 9.1 N |
+//! | hexagonal r = 0.35 mm (2 628 disks), FE with the notch as cut | 0.926 | 0.982 | 7e-8 |
+//! | hexagonal r = 0.2 mm (8 151 disks), FE with the notch as cut | 0.936 | 0.987 | 2e-7 |
+//! | packed, 500-disk cells, seeds 14–20 (`bpm_beam_vs_fe`) | 0.67–0.87 (3.5 for seed 20) | 0.73–0.90 | ≤ 2.4e-5 |
 //!
-//! The packed beam's slopes are set by where the pin and supports touch its ragged faces: a
-//! disk off a body's axis takes an inclined frictionless force, the horizontal part is carried
-//! by the disk held in x at the left support, and that couple opens or closes the notch.
+//! Before the seating the bodies took inclined frictionless forces on the ragged faces (the
+//! pin's F_x up to 0.8 P, carried by the disk held in x at the left support: packed beams at
+//! 0.48–2.23 in CMOD, and the lattice's pin at x = 0 on a single disk, n_x = 0.08).
 //!
 //! Defaults: a 48 × 24 mm beam, span 44 mm, notch 2 × 3.44 mm, B = 30.9 mm; disks 0.35 mm
 //! (hex) or a 500-disk cell of radii 0.3–0.4 mm at 10 MPa (seed 14, or `FPZ_CELL_SEED`);

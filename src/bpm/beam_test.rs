@@ -8,9 +8,11 @@
 //! supports of radius R_s centred at x = ±S/2 below the beam, the pin of radius R_p at x = 0
 //! above it, each placed so that it just touches the relaxed beam (no initial overlap). The
 //! supports are fixed in y; the pin moves vertically with the control's velocity. All three
-//! seat themselves in x ([`Cylinder::seating_move`]: an over-damped update that drives each
-//! body's horizontal force to zero), so that a ragged face's inclined contacts put no
-//! horizontal couple on the beam. As the FE beam's pin–roller pair (u_x = 0 at the left
+//! seat themselves in x: each starts in a valley of the face near its nominal x, touching two
+//! disks ([`seated_place`]; on top of a single disk a frictionless body is unstable in x), and
+//! moves each step by an over-damped update that drives its horizontal force to zero
+//! ([`Cylinder::seating_move`]), so that a ragged face's inclined contacts put no horizontal
+//! couple on the beam. As the FE beam's pin–roller pair (u_x = 0 at the left
 //! support), the disk that touches the left support (the anchor) holds its horizontal
 //! velocity at zero: frictionless bodies alone would leave the beam's horizontal translation
 //! free; with seated bodies it carries no force at rest. Load and

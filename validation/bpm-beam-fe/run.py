@@ -9,7 +9,9 @@ mesh at the seated span). Reference: the FE slopes with E = 2√3 k_n (k_n + k_s
 lattice's discreteness, r/H = 1/120), the pin-travel slope (information: it includes the
 indentation under the bodies) and the bodies' horizontal forces at rest.
 
-Usage: run.py OUT [--quick]   (--quick keeps the committed results.json: the run takes minutes)
+Usage: run.py OUT [--quick] [--from STDOUT]
+  --quick keeps the committed results.json (the run takes minutes on 2 cores);
+  --from reads the example's output saved earlier instead of running it.
 """
 import json
 import subprocess
@@ -30,19 +32,24 @@ def main():
         return 0
     out.mkdir(parents=True, exist_ok=True)
     start = time.time()
-    cmd = ["cargo", "run", "--quiet", "--release", "--example", "bpm_beam_stiffness", "--",
-           "hex", "48", "24", "44", "0.2"]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    (out / "stdout.txt").write_text(proc.stdout + proc.stderr)
-    wall = time.time() - start
-    line = next((l for l in proc.stdout.splitlines() if l.startswith("JSON ")), None)
-    if proc.returncode != 0 or line is None:
-        res = {"rows": [], "error": f"bpm_beam_stiffness failed (exit {proc.returncode}): {proc.stderr[-400:]}"}
+    if "--from" in sys.argv:
+        text = Path(sys.argv[sys.argv.index("--from") + 1]).read_text()
+        returncode, stderr, wall = 0, "", None
+    else:
+        cmd = ["cargo", "run", "--quiet", "--release", "--example", "bpm_beam_stiffness", "--",
+               "hex", "48", "24", "44", "0.2"]
+        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+        (out / "stdout.txt").write_text(proc.stdout + proc.stderr)
+        text, returncode, stderr, wall = proc.stdout, proc.returncode, proc.stderr, time.time() - start
+    line = next((l for l in text.splitlines() if l.startswith("JSON ")), None)
+    if returncode != 0 or line is None:
+        res = {"rows": [], "error": f"bpm_beam_stiffness failed (exit {returncode}): {stderr[-400:]}"}
         (HERE / "results.json").write_text(json.dumps(res, indent=1) + "\n")
         return 1
     d = json.loads(line[5:])
     note = (f"{d['disks']} disks, E = {d['E_MPa']:.1f} MPa, ν = {d['nu']:.4f} (closed form); "
-            f"seated span {d['span_seated_mm']:.4f} mm, pin at x = {d['pin_x_mm']:.4f} mm")
+            f"seated span {d['span_seated_mm']:.4f} mm, pin at x = {d['pin_x_mm']:.4f} mm; FE with the "
+            f"notch as cut, {d['notch_cut_mm'][0]:.4f} × {d['notch_cut_mm'][1]:.4f} mm")
     rows = []
 
     def row(quantity, ref, fpz, tol, extra=""):
@@ -56,11 +63,15 @@ def main():
     row("load–CMOD slope P/CMOD (N/mm): BPM against FE", fe[0], bpm[0], TOL)
     row("load–δ_NA slope P/δ_NA (N/mm): BPM against FE", fe[1], bpm[1], TOL)
     row("load–pin-travel slope (information: includes the indentation under the bodies)", fe[2], bpm[2], None)
+    nom = d["fe_nominal_notch_slopes"]
+    row("load–CMOD slope against FE with the nominal notch 3.44 × 2 mm (information)", nom[0], bpm[0], None)
+    row("load–δ_NA slope against FE with the nominal notch (information)", nom[1], bpm[1], None)
     rows.append({"case": CASE, "quantity": "max |F_x|/P of the seated bodies at rest (limit 1e-3)",
                  "unit": "", "reference": 0.0, "fpz": d["horizontal_ratio"], "rel_diff": None,
                  "tolerance": None, "status": "pass" if d["horizontal_ratio"] <= 1e-3 else "FAIL",
                  "note": f"anchor force {d['anchor_to_load']:.2e} P, unbalanced ratio {d['unbalanced_ratio']:.1e}, "
-                         f"P = {d['load_N']:.4g} N, ΣR = {d['reactions_N']:.4g} N, wall {wall:.0f} s"})
+                         f"P = {d['load_N']:.4g} N, ΣR = {d['reactions_N']:.4g} N"
+                         + ("" if wall is None else f", wall {wall:.0f} s")})
     (HERE / "results.json").write_text(json.dumps({"rows": rows}, indent=1) + "\n")
     failed = [r for r in rows if r["status"] == "FAIL"]
     for r in rows:
