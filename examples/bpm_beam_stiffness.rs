@@ -26,11 +26,16 @@
 //! Measured (48 × 24 mm, span 44 mm, BPM/FE slope ratios, plane stress, window E), the bodies
 //! seated (each in a valley of its face, then free in x; FE at the seated span):
 //!
-//! | beam | load–CMOD | load–δ_NA | max \|F_x\|/P at rest |
-//! |---|---|---|---|
-//! | hexagonal r = 0.35 mm (2 628 disks), FE with the notch as cut | 0.926 | 0.982 | 7e-8 |
-//! | hexagonal r = 0.2 mm (8 151 disks), FE with the notch as cut | 0.936 | 0.987 | 2e-7 |
-//! | packed, 500-disk cells, seeds 14–20 (`bpm_beam_vs_fe`) | 0.67–0.87 (3.5 for seed 20) | 0.73–0.90 | ≤ 2.4e-5 |
+//! | beam | load–CMOD (gauge) | load–mouth opening | load–δ_NA | max \|F_x\|/P at rest |
+//! |---|---|---|---|---|
+//! | hexagonal r = 0.35 mm (2 628 disks), FE with the notch as cut | 0.926 | 0.997 | 0.982 | 7e-8 |
+//! | hexagonal r = 0.2 mm (8 151 disks), FE with the notch as cut | 0.936 | 0.994 | 0.987 | 2e-7 |
+//! | hexagonal r = 0.15 mm (14 516 disks), FE with the notch as cut | 0.941 | | 0.991 | 6e-8 |
+//! | packed, 500-disk cells, seeds 14–20 (`bpm_beam_vs_fe`) | 0.67–0.87 (3.5 for seed 20) | | 0.73–0.90 | ≤ 2.4e-5 |
+//!
+//! The mouth opening: u_x of the innermost disk of the bottom layer on each side of the notch,
+//! right − left, where the FE reads its CMOD (the mouth's corner nodes); the gauge fits u_x over
+//! the disks 0–6 r_max beside each flank, where the bottom fibre's strain adds opening.
 //!
 //! Before the seating the bodies took inclined frictionless forces on the ragged faces (the
 //! pin's F_x up to 0.8 P, carried by the disk held in x at the left support: packed beams at
@@ -185,7 +190,7 @@ fn load_to_rest(
     span: f64,
     height: f64,
     relax_tolerance: f64,
-) -> Result<(BeamState, [f64; 3]), Box<dyn std::error::Error>> {
+) -> Result<(BeamState, [f64; 3], f64), Box<dyn std::error::Error>> {
     let bonds = specimen
         .contacts
         .history
@@ -235,6 +240,32 @@ fn load_to_rest(
         );
     }
     let centres = test.bodies().each_ref().map(|b| b.centre[0]);
+    // The mouth's opening read at the flanks' faces: u_x of the innermost disk of the bottom
+    // layer (bottoms within r_max of the lowest) on each side of the notch, right − left: the
+    // FE's CMOD is read at the mouth's corner nodes, the gauge fits u_x over 0–6 r_max beside
+    // each flank.
+    let (xs, rs) = (test.reference_positions(), &test.particles().radius);
+    let lowest = (0..xs.len())
+        .map(|q| xs[q][1] - rs[q])
+        .fold(f64::INFINITY, f64::min);
+    let r_max = test.particles().max_radius();
+    let innermost = |side: f64| {
+        (0..xs.len())
+            .filter(|&q| side * xs[q][0] > 0.0 && xs[q][1] - rs[q] < lowest + r_max)
+            .min_by(|&a, &b| (side * xs[a][0]).total_cmp(&(side * xs[b][0])))
+    };
+    let mut mouth = f64::NAN;
+    if let (Some(l), Some(r)) = (innermost(-1.0), innermost(1.0)) {
+        let u = |q: usize| test.particles().x[q][0] - xs[q][0];
+        mouth = u(r) - u(l);
+        println!(
+            "  mouth opening between the innermost bottom disks (x = {:.3} / {:.3} mm): {mouth:.4e} mm (gauge CMOD {:.4e} mm, ratio {:.4})",
+            xs[l][0],
+            xs[r][0],
+            rest.cmod,
+            rest.cmod / mouth
+        );
+    }
     println!(
         "  seated span {:.4} mm (nominal {span}), max |F_x|/P = {:.2e}, anchor force {:.3e} N ({:.2e} P)",
         centres[1] - centres[0],
@@ -242,7 +273,7 @@ fn load_to_rest(
         rest.anchor_force,
         rest.anchor_force / rest.load
     );
-    Ok((rest, centres))
+    Ok((rest, centres, mouth))
 }
 
 /// FE slopes (load–CMOD, load–δ_NA, load–load-node) of the beam, plane stress or strain.
@@ -417,7 +448,7 @@ fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     // Unstressed at the start: the unbalanced-force ratio is round-off over round-off, so the
     // initial relaxation is skipped (tolerance 1).
-    let (rest, centres) = load_to_rest(specimen, span, h, 1.0)?;
+    let (rest, centres, mouth) = load_to_rest(specimen, span, h, 1.0)?;
     let seated = centres[1] - centres[0];
     let stress = fe_notch(l, h, seated, cut, e, nu, "stress")?;
     let nominal = fe(l, h, seated, e, nu, "stress")?;
@@ -442,7 +473,8 @@ fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "JSON {{\"disks\": {n}, \"bonds\": {bonds}, \"radius_mm\": {r}, \"E_MPa\": {e}, \"nu\": {nu}, \
          \"span_nominal_mm\": {span}, \"span_seated_mm\": {seated}, \"pin_x_mm\": {}, \
          \"load_N\": {}, \"reactions_N\": {}, \"unbalanced_ratio\": {}, \"horizontal_ratio\": {}, \
-         \"anchor_to_load\": {}, \"notch_cut_mm\": [{}, {}], \"bpm_slopes\": [{}, {}, {}], \
+         \"anchor_to_load\": {}, \"notch_cut_mm\": [{}, {}], \"bpm_mouth_slope\": {}, \
+         \"bpm_slopes\": [{}, {}, {}], \
          \"fe_slopes\": [{}, {}, {}], \"fe_nominal_notch_slopes\": [{}, {}, {}]}}",
         centres[2],
         rest.load,
@@ -452,6 +484,7 @@ fn hex_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         rest.anchor_force / rest.load,
         cut[0],
         cut[1],
+        rest.load / mouth,
         bpm[0],
         bpm[1],
         bpm[2],
@@ -484,7 +517,7 @@ fn packed_beam(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         },
     )?;
     println!("packed beam: {} disks", specimen.report.particles);
-    let (rest, centres) = load_to_rest(specimen, span, height, 1e-5)?;
+    let (rest, centres, _) = load_to_rest(specimen, span, height, 1e-5)?;
     let seated = centres[1] - centres[0];
     let mut rows = Vec::new();
     for (label, c) in [("y", y), ("x", x)] {

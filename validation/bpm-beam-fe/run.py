@@ -6,7 +6,8 @@ fpz side: `cargo run --release --example bpm_beam_stiffness -- hex 48 24 44 0.2`
 loaded by the pin, the bodies seated, held and damped to rest; the FE beam on fpz's generated
 mesh at the seated span). Reference: the FE slopes with E = 2√3 k_n (k_n + k_s)/(3k_n + k_s),
 ν = (k_n − k_s)/(3k_n + k_s). Rows: load–CMOD and load–δ_NA slopes (tolerance 3.5 %: the
-lattice's discreteness, r/H = 1/120), the pin-travel slope (information: it includes the
+lattice's discreteness, r/H = 1/120; the CMOD read as the FE reads it, at the mouth: u_x of the
+innermost bottom disks, right − left; the gauge's band fit as information), the pin-travel slope (information: it includes the
 indentation under the bodies) and the bodies' horizontal forces at rest.
 
 Usage: run.py OUT [--quick] [--from STDOUT]
@@ -60,7 +61,10 @@ def main():
                      "note": (note + extra) if not rows else extra or None})
 
     bpm, fe = d["bpm_slopes"], d["fe_slopes"]
-    row("load–CMOD slope P/CMOD (N/mm): BPM against FE", fe[0], bpm[0], TOL)
+    row("load–CMOD slope P/CMOD (N/mm): BPM mouth opening (innermost bottom disks) against FE (CMOD at the mouth's corner nodes)",
+        fe[0], d["bpm_mouth_slope"], TOL)
+    row("load–CMOD slope with the BPM's CMOD gauge (information: a line fit of u_x over the disks 0–6 r_max beside "
+        "each flank, which reads a larger opening than the mouth's corners)", fe[0], bpm[0], None)
     row("load–δ_NA slope P/δ_NA (N/mm): BPM against FE", fe[1], bpm[1], TOL)
     row("load–pin-travel slope (information: includes the indentation under the bodies)", fe[2], bpm[2], None)
     nom = d["fe_nominal_notch_slopes"]
