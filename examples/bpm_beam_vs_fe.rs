@@ -11,7 +11,11 @@
 //! the relaxed, unloaded reference. The bodies seat themselves in x (each in the valley of the
 //! ragged face nearest its nominal place, then free in x): the FE beam takes the seated span
 //! c_x(right support) − c_x(left support); the FE beam at the nominal span is printed too.
-//! The last line, `ROW ...`, holds the numbers of one seed for a table.
+//! Also printed: the CMOD ratio corrected by the moment at the notch of the seated bodies
+//! against the FE's P S′/4, δ_NA between the seated supports, the mouth opening (u_x of the
+//! innermost bottom disks, where the FE reads its CMOD) and the FE of the beam as filled (its
+//! faces at the lowest disk bottom and highest top, the notch as cut). The lines `EFF ...` and
+//! `ROW ...` hold the numbers of one seed for a table (docs/BPM.md, "Loading").
 
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
@@ -180,6 +184,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )
     };
     let (h_eff, a_eff, w_eff) = (y_t - y_b, ceiling - y_b, flank(-1.0) + flank(1.0));
+    // The mouth's opening where the FE reads its CMOD: u_x of the innermost disk of the bottom
+    // layer (bottoms within r_max of the lowest) on each side of the notch, right − left.
+    let r_max = test.particles().max_radius();
+    let innermost = |side: f64| {
+        (0..xs.len())
+            .filter(|&q| side * xs[q][0] > 0.0 && xs[q][1] - rs[q] < y_b + r_max)
+            .min_by(|&a, &b| (side * xs[a][0]).total_cmp(&(side * xs[b][0])))
+    };
+    let mouth = match (innermost(-1.0), innermost(1.0)) {
+        (Some(l), Some(r)) => {
+            let u = |q: usize| test.particles().x[q][0] - xs[q][0];
+            u(r) - u(l)
+        }
+        _ => f64::NAN,
+    };
+    println!(
+        "mouth opening between the innermost bottom disks {mouth:.4e} mm (gauge CMOD {:.4e} mm)",
+        rest.cmod
+    );
     println!(
         "as filled: faces at y = {y_b:.3} / {y_t:.3} mm (H_eff = {h_eff:.3}), notch depth {a_eff:.3} (nominal {notch_depth}), width {w_eff:.3} (nominal {notch_width})"
     );
@@ -327,10 +350,13 @@ control = "load"
     }
     let effective = effective.unwrap_or([f64::NAN; 2]);
     println!(
-        "EFF seed {} h_eff {h_eff:.3} a_eff {a_eff:.3} w_eff {w_eff:.3} cmod_eff {:.4} dna_eff {:.4}",
+        "EFF seed {} h_eff {h_eff:.3} a_eff {a_eff:.3} w_eff {w_eff:.3} cmod_eff {:.4} dna_eff {:.4} \
+         mouth_w_c {:.4} mouth_eff {:.4}",
         arg(4, 14.0),
         effective[0],
-        effective[1]
+        effective[1],
+        rest.load / mouth * moment_factor / fe(&rows[0], 0),
+        effective[0] * rest.cmod / mouth
     );
     println!(
         "ROW seed {} disks {n} E {:.1} Egrip {:.1} nu {:.4} span {seated_span:.4} left {xl:.4} \
