@@ -12,9 +12,9 @@
 //! the sum of the support reactions within `analysis.max_force_imbalance`, the kinetic over
 //! the stored energy within `analysis.max_kinetic_ratio`). A row that fails it, or an unstable
 //! step, stops the run as a numerical failure (`status` "failed: …", exit code 1); the last
-//! good row, its checkpoint and its tables are kept. The peak row itself is checked when the
-//! load has fallen below [`summary::NEAR_PEAK`] of it (a peak before any bond breaks, as
-//! the seed's ductile bonds give, is then checked too). The fast stage of a rate schedule
+//! good row, its checkpoint and its tables are kept. When the load has fallen from the peak
+//! for good (the stop rule below), the peak row itself is checked too (a peak before any bond
+//! breaks, as the seed's ductile bonds give, is then checked as well). The fast stage of a rate schedule
 //! (`analysis.fast_rate`, before its switch) is not checked: it is not claimed quasi-static,
 //! so a peak reached in it is no result — a run whose load falls from a peak there is a
 //! numerical failure; `schedule.csv` lists the stages and their steps.
@@ -317,12 +317,9 @@ fn near_peak(state: &BeamState, peak: &Sample) -> bool {
     broken && state.load > 0.0 && state.load >= NEAR_PEAK * peak.load
 }
 
-/// The quasi-static check of the peak row once the load has fallen below [`NEAR_PEAK`] of
-/// it: the peak is then known, whether or not a bond had broken by it.
-fn confirmed_peak_check(last: &Sample, peak: &Sample, limits: &QuasiStaticLimits) -> Result<()> {
-    if last.step <= peak.step || last.load >= NEAR_PEAK * peak.load {
-        return Ok(());
-    }
+/// The quasi-static check of the peak row, once the load has fallen from it for good (the
+/// peak may come before any bond breaks, as the seed's ductile bonds give).
+fn peak_check(peak: &Sample, limits: &QuasiStaticLimits) -> Result<()> {
     let state = BeamState {
         step: peak.integrator_step as u64,
         load: peak.load,
@@ -400,15 +397,15 @@ fn execute(
     let first_step = last.integrator_step;
     let mut stage = test.schedule_state().stage;
     let status: std::result::Result<String, String> = loop {
-        let fast_peak = peak_in_fast_stage(&test, &peak);
-        if !fast_peak {
-            if let Err(e) = confirmed_peak_check(&last, &peak, &limits) {
-                break Err(format!("at the peak: {e}"));
-            }
-        }
         if let Some(why) = stop_reason(scene, &last, &peak) {
-            if fast_peak && fell_from_peak(scene, &last, &peak) {
-                break Err(fast_stage_peak(&test, &last, &peak));
+            // The load has fallen from the peak for good: the peak row must be a result.
+            if fell_from_peak(scene, &last, &peak) {
+                if peak_in_fast_stage(&test, &peak) {
+                    break Err(fast_stage_peak(&test, &last, &peak));
+                }
+                if let Err(e) = peak_check(&peak, &limits) {
+                    break Err(format!("at the peak: {e}"));
+                }
             }
             break Ok(why);
         }
