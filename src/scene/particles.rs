@@ -266,7 +266,9 @@ pub struct ParticleAnalysisSpec {
     /// Density scaling of the masses (≥ 1; Δt grows by its square root).
     #[serde(default = "one")]
     pub mass_scale: f64,
-    /// The CMOD servo's time constant in wave transits of the span.
+    /// The CMOD servo's time constant in wave transits of the span (20: 4 and 10 oscillated
+    /// on a 24 × 12 mm beam, and 4 kept the scaled CN5-1's pin force swinging by ±4 %
+    /// around the reactions at the bending period; docs/BPM.md, "Control").
     #[serde(default = "servo_transits")]
     pub servo_transits: f64,
     /// Before loading, the specimen relaxes to this unbalanced-force ratio, in at most
@@ -322,7 +324,7 @@ fn one() -> f64 {
     1.0
 }
 fn servo_transits() -> f64 {
-    4.0
+    20.0
 }
 fn relax_tolerance() -> f64 {
     1e-3
