@@ -864,48 +864,10 @@ impl BeamTest {
     pub fn write_checkpoint(&self, w: &mut impl Write) -> Result<()> {
         let mut e = Encoder::new(w);
         e.tag(CHECKPOINT_TAG)?;
-        e.tag("spec")?;
-        let s = &self.spec;
-        for v in [
-            s.span,
-            s.height,
-            s.notch_width,
-            s.pin_radius,
-            s.support_radius,
-            s.rate,
-            s.time_step_factor,
-            s.damping,
-            s.mass_scale,
-            s.skin,
-            s.servo_transits,
-            s.relax_tolerance,
-            s.notch_depth,
-        ] {
-            e.f64(v)?;
-        }
-        e.bool(s.body_stiffness.is_some())?;
-        e.f64(s.body_stiffness.unwrap_or(0.0))?;
-        e.u64(match s.control {
-            BpmControl::PinVelocity => 0,
-            BpmControl::Cmod => 1,
-        })?;
-        e.u64(s.relax_steps as u64)?;
-        s.schedule.write(&mut e)?;
+        write_spec(&mut e, &self.spec)?;
         e.tag("law")?;
         e.f64s(&self.law.parameters())?;
-        e.tag("particles")?;
-        let p = &self.particles;
-        e.points(&p.x)?;
-        e.points(&p.v)?;
-        e.f64s(&p.theta)?;
-        e.f64s(&p.omega)?;
-        e.f64s(&p.radius)?;
-        e.f64s(&p.mass)?;
-        e.f64s(&p.inertia)?;
-        for f in &p.fixed {
-            f.iter().try_for_each(|b| e.bool(*b))?;
-        }
-        e.f64(p.thickness)?;
+        write_particles(&mut e, &self.particles)?;
         e.tag("contacts")?;
         let c = &self.contacts;
         e.u64(c.pairs.len() as u64)?;
@@ -990,82 +952,15 @@ impl BeamTest {
     pub fn read_checkpoint(r: &mut impl Read) -> Result<Self> {
         let mut d = Decoder::new(r);
         d.tag(CHECKPOINT_TAG)?;
-        d.tag("spec")?;
-        let mut f = [0.0; 13];
-        for v in &mut f {
-            *v = d.f64()?;
-        }
-        let has_stiffness = d.bool()?;
-        let stiffness = d.f64()?;
-        let control = match d.u64()? {
-            0 => BpmControl::PinVelocity,
-            1 => BpmControl::Cmod,
-            v => return Err(d.error(&format!("control {v}"))),
-        };
-        let spec = LoadingSpec {
-            span: f[0],
-            height: f[1],
-            notch_width: f[2],
-            notch_depth: f[12],
-            pin_radius: f[3],
-            support_radius: f[4],
-            body_stiffness: has_stiffness.then_some(stiffness),
-            control,
-            rate: f[5],
-            time_step_factor: f[6],
-            damping: f[7],
-            mass_scale: f[8],
-            skin: f[9],
-            servo_transits: f[10],
-            relax_tolerance: f[11],
-            relax_steps: d.u64()? as usize,
-            schedule: RateSchedule::read(&mut d)?,
-        };
-        spec.check()?;
+        let spec = read_spec(&mut d)?;
         d.tag("law")?;
         let q = d.f64s(6)?;
         if q.len() != 6 {
             return Err(d.error("the law needs 6 parameters"));
         }
         let law = ContactLaw::new(q[0], q[1], q[2], q[3], q[4], q[5]).map_err(|m| d.error(&m))?;
-        d.tag("particles")?;
-        let x = d.points(LIMIT)?;
-        let n = x.len();
-        let v = d.points(LIMIT)?;
-        let theta = d.f64s(LIMIT)?;
-        let omega = d.f64s(LIMIT)?;
-        let radius = d.f64s(LIMIT)?;
-        let mass = d.f64s(LIMIT)?;
-        let inertia = d.f64s(LIMIT)?;
-        if [
-            v.len(),
-            theta.len(),
-            omega.len(),
-            radius.len(),
-            mass.len(),
-            inertia.len(),
-        ]
-        .iter()
-        .any(|&k| k != n)
-        {
-            return Err(d.error("the particle arrays differ in length"));
-        }
-        let mut fixed = Vec::with_capacity(n);
-        for _ in 0..n {
-            fixed.push([d.bool()?, d.bool()?, d.bool()?]);
-        }
-        let thickness = d.f64()?;
-        let particles = Particles {
-            x,
-            v,
-            theta,
-            omega,
-            radius,
-            mass,
-            inertia,
-            fixed,
-            thickness,
-        };
+        let particles = read_particles(&mut d)?;
+        let n = particles.len();
         d.tag("contacts")?;
         let m = d.len(LIMIT)?;
         let mut pairs = Vec::with_capacity(m);
@@ -1208,6 +1103,131 @@ impl BeamTest {
             breakages,
         })
     }
+}
+
+/// The loading's parameters, in the checkpoint's `spec` section.
+fn write_spec<W: Write>(e: &mut Encoder<'_, W>, s: &LoadingSpec) -> Result<()> {
+    e.tag("spec")?;
+    for v in [
+        s.span,
+        s.height,
+        s.notch_width,
+        s.pin_radius,
+        s.support_radius,
+        s.rate,
+        s.time_step_factor,
+        s.damping,
+        s.mass_scale,
+        s.skin,
+        s.servo_transits,
+        s.relax_tolerance,
+        s.notch_depth,
+    ] {
+        e.f64(v)?;
+    }
+    e.bool(s.body_stiffness.is_some())?;
+    e.f64(s.body_stiffness.unwrap_or(0.0))?;
+    e.u64(match s.control {
+        BpmControl::PinVelocity => 0,
+        BpmControl::Cmod => 1,
+    })?;
+    e.u64(s.relax_steps as u64)?;
+    s.schedule.write(e)?;
+    Ok(())
+}
+
+fn read_spec<R: Read>(d: &mut Decoder<'_, R>) -> Result<LoadingSpec> {
+    d.tag("spec")?;
+    let mut f = [0.0; 13];
+    for v in &mut f {
+        *v = d.f64()?;
+    }
+    let has_stiffness = d.bool()?;
+    let stiffness = d.f64()?;
+    let control = match d.u64()? {
+        0 => BpmControl::PinVelocity,
+        1 => BpmControl::Cmod,
+        v => return Err(d.error(&format!("control {v}"))),
+    };
+    let spec = LoadingSpec {
+        span: f[0],
+        height: f[1],
+        notch_width: f[2],
+        notch_depth: f[12],
+        pin_radius: f[3],
+        support_radius: f[4],
+        body_stiffness: has_stiffness.then_some(stiffness),
+        control,
+        rate: f[5],
+        time_step_factor: f[6],
+        damping: f[7],
+        mass_scale: f[8],
+        skin: f[9],
+        servo_transits: f[10],
+        relax_tolerance: f[11],
+        relax_steps: d.u64()? as usize,
+        schedule: RateSchedule::read(d)?,
+    };
+    spec.check()?;
+    Ok(spec)
+}
+
+/// The disks' arrays, in the checkpoint's `particles` section.
+fn write_particles<W: Write>(e: &mut Encoder<'_, W>, p: &Particles) -> Result<()> {
+    e.tag("particles")?;
+    e.points(&p.x)?;
+    e.points(&p.v)?;
+    e.f64s(&p.theta)?;
+    e.f64s(&p.omega)?;
+    e.f64s(&p.radius)?;
+    e.f64s(&p.mass)?;
+    e.f64s(&p.inertia)?;
+    for f in &p.fixed {
+        f.iter().try_for_each(|b| e.bool(*b))?;
+    }
+    e.f64(p.thickness)?;
+    Ok(())
+}
+
+fn read_particles<R: Read>(d: &mut Decoder<'_, R>) -> Result<Particles> {
+    d.tag("particles")?;
+    let x = d.points(LIMIT)?;
+    let n = x.len();
+    let v = d.points(LIMIT)?;
+    let theta = d.f64s(LIMIT)?;
+    let omega = d.f64s(LIMIT)?;
+    let radius = d.f64s(LIMIT)?;
+    let mass = d.f64s(LIMIT)?;
+    let inertia = d.f64s(LIMIT)?;
+    if [
+        v.len(),
+        theta.len(),
+        omega.len(),
+        radius.len(),
+        mass.len(),
+        inertia.len(),
+    ]
+    .iter()
+    .any(|&k| k != n)
+    {
+        return Err(d.error("the particle arrays differ in length"));
+    }
+    let mut fixed = Vec::with_capacity(n);
+    for _ in 0..n {
+        fixed.push([d.bool()?, d.bool()?, d.bool()?]);
+    }
+    let thickness = d.f64()?;
+    Ok(Particles {
+        x,
+        v,
+        theta,
+        omega,
+        radius,
+        mass,
+        inertia,
+        fixed,
+        thickness,
+    })
 }
 
 fn write_state<W: Write>(e: &mut Encoder<'_, W>, s: &BeamState) -> Result<()> {
