@@ -45,6 +45,10 @@
 //! (hex) or a 500-disk cell of radii 0.3–0.4 mm at 10 MPa (seed 14, or `FPZ_CELL_SEED`);
 //! elastic bonds (n_b = 50 N/mm).
 
+#[path = "common/fe_beam.rs"]
+mod fe_beam;
+
+use fe_beam::FeBeam;
 use fpz::bpm::beam_test::{BeamState, BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
@@ -54,7 +58,6 @@ use fpz::bpm::neighbours::ContactList;
 use fpz::bpm::particles::Particles;
 use fpz::bpm::schedule::RateSchedule;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, GenesisReport, RectangleSpec, Specimen};
-use fpz::scene::Scene;
 
 const THICKNESS: f64 = 30.9;
 const NOTCH_WIDTH: f64 = 2.0;
@@ -307,59 +310,15 @@ fn fe_notch(
     nu: f64,
     plane: &str,
 ) -> Result<[f64; 3], Box<dyn std::error::Error>> {
-    let p = 1000.0;
-    let text = format!(
-        r#"
-title = "BPM beam against FE"
-thickness = {THICKNESS:?}
-
-[mesh.beam]
-height = {height:?}
-span = {span:?}
-length = {length:?}
-notch_length = {notch_depth:?}
-notch_width = {notch_width:?}
-h_min = 0.25
-h_max = 2.0
-growth = 1.1
-kind = "q4"
-
-[[material]]
-group = "bulk"
-E = {e:?}
-nu = {nu:?}
-plane = "{plane}"
-formulation = "qm6"
-
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-
-[[support]]
-group = "support_right"
-y = 0.0
-
-[[load]]
-group = "load"
-fy = {fy:?}
-
-[analysis]
-control = "load"
-"#,
-        fy = -p,
-    );
-    let out = std::env::temp_dir().join(format!("fpz-bpm-stiffness-{}", std::process::id()));
-    let scene = Scene::parse(&text, "bpm_beam_stiffness", std::path::Path::new("."))?;
-    let outcome = fpz::run::run(&scene, &out, 2)?;
-    let s = &outcome.summary;
-    let get = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    let _ = std::fs::remove_dir_all(&out);
-    Ok([
-        p / get("cmod_mm"),
-        p / get("deflection_na_mm"),
-        p / get("deflection_mm"),
-    ])
+    let beam = FeBeam {
+        length,
+        height,
+        span,
+        notch_depth,
+        notch_width,
+        thickness: THICKNESS,
+    };
+    fe_beam::slopes(&beam, e, nu, plane)
 }
 
 /// P/CMOD, P/δ_NA, P/δ_pin (N/mm).

@@ -17,13 +17,16 @@
 //! faces at the lowest disk bottom and highest top, the notch as cut). The lines `EFF ...` and
 //! `ROW ...` hold the numbers of one seed for a table (docs/BPM.md, "Loading").
 
+#[path = "common/fe_beam.rs"]
+mod fe_beam;
+
+use fe_beam::FeBeam;
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec};
 use fpz::bpm::lab::{elastic_constants, LabSample, LabSpec};
 use fpz::bpm::schedule::RateSchedule;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, RectangleSpec};
-use fpz::scene::Scene;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -156,7 +159,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     // FE of the same geometry, E and ν (plane stress per unit thickness × B: E of the lab is
     // per unit thickness, the FE takes it with thickness B).
-    let p = 1000.0;
     let mut rows = Vec::new();
     // The beam as filled: the lowest disk bottom y_b and the highest disk top y_t (the faces),
     // the notch's ceiling (the lowest disk bottom with |x| < w/2) and flanks (the innermost
@@ -242,60 +244,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             w_eff,
         ),
     ] {
-        let text = format!(
-            r#"
-title = "BPM beam against FE"
-thickness = {thickness:?}
-
-[mesh.beam]
-height = {height:?}
-span = {span:?}
-length = {length:?}
-notch_length = {notch_depth:?}
-notch_width = {notch_width:?}
-h_min = 0.25
-h_max = 2.0
-growth = 1.1
-kind = "q4"
-
-[[material]]
-group = "bulk"
-E = {e:?}
-nu = {nu:?}
-plane = "stress"
-formulation = "qm6"
-
-[[support]]
-group = "support_left"
-x = 0.0
-y = 0.0
-
-[[support]]
-group = "support_right"
-y = 0.0
-
-[[load]]
-group = "load"
-fy = {fy:?}
-
-[analysis]
-control = "load"
-"#,
-            nu = lab.nu,
-            fy = -p,
-        );
-        let out = std::env::temp_dir().join(format!("fpz-bpm-vs-fe-{}", std::process::id()));
-        let scene = Scene::parse(&text, "bpm_beam_vs_fe", std::path::Path::new("."))?;
-        let outcome = fpz::run::run(&scene, &out, 2)?;
-        let s = &outcome.summary;
-        let cmod = s["cmod_mm"].as_f64().unwrap_or(f64::NAN);
-        let defl = s["deflection_na_mm"].as_f64().unwrap_or(f64::NAN);
-        let pin = s["deflection_mm"].as_f64().unwrap_or(f64::NAN);
-        let _ = std::fs::remove_dir_all(&out);
+        let beam = FeBeam {
+            length,
+            height,
+            span,
+            notch_depth,
+            notch_width,
+            thickness,
+        };
+        let [cmod_slope, defl_slope, pin_slope] = fe_beam::slopes(&beam, e, lab.nu, "stress")?;
         if label.ends_with("as filled") {
-            fe_effective = Some([p / cmod, p / defl]);
+            fe_effective = Some([cmod_slope, defl_slope]);
         } else {
-            rows.push((label, e, p / cmod, p / defl, p / pin));
+            rows.push((label, e, cmod_slope, defl_slope, pin_slope));
         }
     }
     println!(

@@ -31,6 +31,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
+use common::particle_scene::small_particle_beam;
 use common::scratch::scratch_dir;
 
 const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
@@ -45,48 +46,7 @@ fn fpz(cwd: &Path, args: &[&str]) -> Output {
 
 /// The small scene of SETUP with the given rate, integrator-step limit and .vtu cadence.
 fn scene(rate: &str, max_steps: usize, vtk_every: usize) -> String {
-    format!(
-        r#"title = "small particle beam"
-thickness = "10 mm"
-
-[particles]
-r_min = "0.3 mm"
-r_max = "0.4 mm"
-seed = 7
-density = "2650 kg/m3"
-
-[particles.beam]
-length = "24 mm"
-height = "12 mm"
-span = "20 mm"
-notch_length = "3.44 mm"
-notch_width = "2 mm"
-pin_radius = "2 mm"
-support_radius = "2 mm"
-
-[particles.genesis]
-pressure = "10 MPa"
-cell_particles = 150
-min_contacts = 2
-
-[particles.law]
-kn = "10 GPa"
-ks = "2.5 GPa"
-nb = "0.5 N/mm"
-sb = "5 N/mm"
-knp = "0.05 GPa"
-friction = 0.5
-
-[analysis]
-control = "cmod"
-rate = "{rate}"
-max_steps = {max_steps}
-
-[output]
-record_every = 100
-vtk_every = {vtk_every}
-"#
-    )
+    small_particle_beam(rate, Some(max_steps), vtk_every)
 }
 
 fn read(p: &Path) -> String {
@@ -422,7 +382,7 @@ fn the_schedule_keys_are_checked_and_printed() {
         // A unit error names the file and the key's line.
         (
             "fast_rate = \"40 furlongs\"",
-            "scene.toml:36: \"40 furlongs\": unknown unit",
+            "scene.toml:35: \"40 furlongs\": unknown unit",
         ),
         ("elastic_rate_factor = 10", "elastic_rate_factor"),
     ] {

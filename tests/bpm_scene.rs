@@ -24,6 +24,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
+use common::particle_scene::small_particle_beam;
 use common::scratch::scratch_dir;
 
 const FPZ: &str = env!("CARGO_BIN_EXE_fpz");
@@ -43,49 +44,15 @@ fn fpz(cwd: &Path, args: &[&str]) -> Output {
 }
 
 /// A valid particle scene (no genesis runs in this file).
-const VALID: &str = r#"title = "small particle beam"
-thickness = "10 mm"
-
-[particles]
-r_min = "0.3 mm"
-r_max = "0.4 mm"
-seed = 7
-density = "2650 kg/m3"
-
-[particles.beam]
-length = "24 mm"
-height = "12 mm"
-span = "20 mm"
-notch_length = "3.44 mm"
-notch_width = "2 mm"
-pin_radius = "2 mm"
-support_radius = "2 mm"
-
-[particles.genesis]
-pressure = "10 MPa"
-cell_particles = 150
-
-[particles.law]
-kn = "10 GPa"
-ks = "2.5 GPa"
-nb = "0.5 N/mm"
-sb = "5 N/mm"
-knp = "0.05 GPa"
-friction = 0.5
-
-[analysis]
-control = "cmod"
-rate = "50 mm/s"
-
-[output]
-record_every = 100
-vtk_every = 2
-"#;
+fn valid() -> String {
+    small_particle_beam("50 mm/s", None, 2)
+}
 
 /// The scene with `from` replaced by `to` (which must occur once).
 fn edit(from: &str, to: &str) -> String {
-    assert_eq!(VALID.matches(from).count(), 1, "{from}");
-    VALID.replace(from, to)
+    let valid = valid();
+    assert_eq!(valid.matches(from).count(), 1, "{from}");
+    valid.replace(from, to)
 }
 
 /// Writes `text` as `dir/scene.toml`, runs `fpz check` and `fpz solve` on it and checks both
@@ -120,7 +87,7 @@ fn rejected(name: &str, text: &str) -> String {
 #[test]
 fn the_small_scene_is_valid() {
     let dir = scratch_dir("valid");
-    std::fs::write(dir.join("scene.toml"), VALID).unwrap();
+    std::fs::write(dir.join("scene.toml"), valid()).unwrap();
     let o = fpz(&dir, &["check", "scene.toml"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -219,7 +186,7 @@ fn a_missing_key_and_an_unknown_control_are_refused() {
 #[test]
 fn an_fe_command_refuses_a_particle_scene_by_name() {
     let dir = scratch_dir("calibrate");
-    std::fs::write(dir.join("scene.toml"), VALID).unwrap();
+    std::fs::write(dir.join("scene.toml"), valid()).unwrap();
     let o = fpz(&dir, &["calibrate", "scene.toml", "--target-peak", "1000"]);
     let m = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{m}");
