@@ -46,66 +46,9 @@ use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use fpz::error::Error;
 use std::sync::OnceLock;
 
-const THICKNESS: f64 = 30.9;
+mod common;
 
-fn cell() -> &'static PackedCell {
-    static CELL: OnceLock<PackedCell> = OnceLock::new();
-    CELL.get_or_init(|| {
-        let spec = CellSpec {
-            count: 300,
-            r_min: 0.3,
-            r_max: 0.4,
-            seed: 14,
-            pressure: 10.0,
-            tolerance: 0.05,
-            density: 2.65e-9,
-            max_steps: 1_000_000,
-        };
-        let law = ContactLaw::new(1e4, 2.5e3, 0.069, 0.69, 50.0, 0.0).unwrap();
-        pack_cell(&spec, &law).unwrap()
-    })
-}
-
-fn specimen() -> Specimen {
-    let spec = BeamSpec {
-        length: 24.0,
-        height: 12.0,
-        notch_width: 2.0,
-        notch_depth: 3.44,
-        gap_tolerance: 1e-3 * 0.3,
-        min_contacts: 2,
-        density: 2.65e-9,
-        thickness: THICKNESS,
-    };
-    fill_beam(cell(), &spec).unwrap()
-}
-
-/// The law with normal bond strength n_b (N/mm), s_b = 10 n_b.
-fn law(nb: f64) -> ContactLaw {
-    ContactLaw::new(1e4, 2.5e3, nb, 10.0 * nb, 50.0, 0.5).unwrap()
-}
-
-fn loading(control: BpmControl, rate: f64) -> LoadingSpec {
-    LoadingSpec {
-        span: 20.0,
-        height: 12.0,
-        notch_width: 2.0,
-        notch_depth: 3.44,
-        pin_radius: 2.0,
-        support_radius: 2.0,
-        body_stiffness: None,
-        control,
-        rate,
-        schedule: RateSchedule::default(),
-        time_step_factor: 0.5,
-        damping: 0.7,
-        mass_scale: 1.0,
-        skin: 0.03,
-        servo_transits: 20.0,
-        relax_tolerance: 1e-4,
-        relax_steps: 100_000,
-    }
-}
+use common::small_beam::{law, loading, specimen};
 
 #[test]
 fn held_at_rest_the_pin_force_equals_the_support_reactions() {

@@ -455,3 +455,80 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
         );
     }
 }
+
+/// The small scene with solver = "static": CMOD increments of 0.2 µm, `max_steps` of them.
+fn static_scene(max_steps: usize) -> String {
+    let text = scene("1 mm/s", max_steps, 5);
+    assert_eq!(text.matches("[analysis]\n").count(), 1);
+    text.replace(
+        "[analysis]\n",
+        "[analysis]\nsolver = \"static\"\nstep = \"0.2 um\"\n",
+    )
+}
+
+/// solver = "static": every row is an increment in equilibrium (no kinetic energy, the pin
+/// force equal to the support reactions within 1e-6, the equilibrium tolerance's measure
+/// tests/bpm_static.rs), the CMOD grows by the commanded increments, the summary names the
+/// method and counts the increments; stopped at 25 increments and resumed to 60 it gives the
+/// uninterrupted run's tables byte for byte.
+#[test]
+fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
+    let dir = scratch_dir("static");
+    let whole = solve(&dir, &static_scene(60), "whole", false);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let out = dir.join("whole");
+    let s = summary(&out);
+    assert_eq!(s["solver"]["method"], "static", "{s}");
+    assert_eq!(s["solver"]["static"]["increments"], 60, "{s}");
+    let table = read(&out.join("quasi_static.csv"));
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (load, sum, kinetic) = (col("load_N"), col("reaction_sum_N"), col("kinetic_J"));
+    for row in rows(&table).iter().skip(1) {
+        assert_eq!(row[kinetic], 0.0, "{row:?}");
+        assert!(
+            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs(),
+            "{row:?}"
+        );
+    }
+    let curve = rows(&read(&out.join("curve.csv")));
+    assert_eq!(curve.len(), 61);
+    assert!(
+        curve.windows(2).all(|w| w[1][2] > w[0][2]),
+        "the CMOD grows"
+    );
+    assert!(
+        (curve[60][2] - 60.0 * 2e-4).abs() <= 1e-9,
+        "{:?}",
+        curve[60]
+    );
+    let first = solve(&dir, &static_scene(25), "parts", false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let second = solve(&dir, &static_scene(60), "parts", true);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    for name in [
+        "curve.csv",
+        "crack_state.csv",
+        "quasi_static.csv",
+        "breakage.csv",
+        "fields.pvd",
+    ] {
+        assert_eq!(
+            read(&out.join(name)),
+            read(&dir.join("parts").join(name)),
+            "{name}"
+        );
+    }
+}

@@ -238,3 +238,46 @@ fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_ste
         );
     }
 }
+
+/// The static solver's keys: `step` is required with solver = "static" and belongs to it
+/// alone; the keys of the explicit dynamics are refused with it; a bad setting names its key.
+#[test]
+fn the_static_solver_keys_are_checked() {
+    let static_solver = r#"control = "cmod"
+solver = "static""#;
+    for (name, from, to, key) in [
+        (
+            "static_no_step",
+            r#"control = "cmod""#,
+            static_solver,
+            "analysis.step",
+        ),
+        (
+            "static_fast_rate",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nfast_rate = \"100 mm/s\"",
+            "analysis.fast_rate",
+        ),
+        (
+            "explicit_step",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nstep = \"1 um\"",
+            "analysis.step",
+        ),
+        (
+            "static_min_step",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nmin_step = \"2 um\"",
+            "min_step",
+        ),
+        (
+            "static_tolerance",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nequilibrium_tolerance = -1",
+            "tolerance",
+        ),
+    ] {
+        let m = rejected(name, &edit(from, to));
+        assert!(m.contains(key), "{name}: {m}");
+    }
+}

@@ -267,12 +267,12 @@ pub fn check_quasi_static(state: &BeamState, limits: &QuasiStaticLimits) -> Resu
 
 /// The running sums of the test (per unit thickness).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Ledger {
-    softening: f64,
-    friction: f64,
-    damping: f64,
-    external: f64,
-    broken: [usize; 2],
+pub(super) struct Ledger {
+    pub(super) softening: f64,
+    pub(super) friction: f64,
+    pub(super) damping: f64,
+    pub(super) external: f64,
+    pub(super) broken: [usize; 2],
 }
 
 /// The control's state.
@@ -291,37 +291,37 @@ struct Control {
 /// A three-point bending test of a particle beam.
 #[derive(Clone, Debug)]
 pub struct BeamTest {
-    particles: Particles,
-    contacts: ContactList,
-    law: ContactLaw,
-    spec: LoadingSpec,
-    integrator: Integrator,
+    pub(super) particles: Particles,
+    pub(super) contacts: ContactList,
+    pub(super) law: ContactLaw,
+    pub(super) spec: LoadingSpec,
+    pub(super) integrator: Integrator,
     /// Left support, right support, pin.
-    bodies: [Cylinder; 3],
-    pin_start: [f64; 2],
+    pub(super) bodies: [Cylinder; 3],
+    pub(super) pin_start: [f64; 2],
     /// Each body's centre and G = Σ_p F_p(body) at the previous force evaluation (external
     /// work).
-    body_previous: [[f64; 2]; 3],
-    body_force_previous: [[f64; 2]; 3],
+    pub(super) body_previous: [[f64; 2]; 3],
+    pub(super) body_force_previous: [[f64; 2]; 3],
     /// The disk held in x at the left support.
-    anchor: usize,
-    gauges: Gauges,
-    reference: Vec<[f64; 2]>,
+    pub(super) anchor: usize,
+    pub(super) gauges: Gauges,
+    pub(super) reference: Vec<[f64; 2]>,
     /// τ (s).
-    servo_time: f64,
+    pub(super) servo_time: f64,
     control: Control,
-    ledger: Ledger,
-    time: f64,
-    steps: u64,
+    pub(super) ledger: Ledger,
+    pub(super) time: f64,
+    pub(super) steps: u64,
     /// The steps of the relaxation before loading.
-    relax_steps: u64,
+    pub(super) relax_steps: u64,
     /// U_0 per unit thickness (N·mm/mm).
-    locked_in: f64,
+    pub(super) locked_in: f64,
     /// The disks whose rotation is held because a body touches them (ascending).
-    locked: Vec<usize>,
-    last: BeamState,
-    forces: Vec<[f64; 2]>,
-    breakages: Vec<Breakage>,
+    pub(super) locked: Vec<usize>,
+    pub(super) last: BeamState,
+    pub(super) forces: Vec<[f64; 2]>,
+    pub(super) breakages: Vec<Breakage>,
 }
 
 /// CMOD per pin travel assumed for the servo's first phase.
@@ -680,7 +680,7 @@ impl BeamTest {
     /// seated body's edge that touches and leaves it every few steps stays held, instead of
     /// being released to spin up and caught again); the rotational energy ½ I ω² of a disk
     /// caught spinning is counted as friction.
-    fn lock_rotations(&mut self, external: &[(usize, [f64; 2])]) {
+    pub(super) fn lock_rotations(&mut self, external: &[(usize, [f64; 2])]) {
         let release = 0.5 * self.contacts.skin();
         let p = &mut self.particles;
         let mut held = Vec::with_capacity(self.locked.len() + external.len());
@@ -1298,7 +1298,7 @@ fn read_state<R: Read>(d: &mut Decoder<'_, R>) -> Result<BeamState> {
 
 /// The contact point x_i + (r_i + u_n/2) n, n = (x_j − x_i)/|x_j − x_i| (mm), at the
 /// positions after the breaking step.
-fn contact_point(particles: &Particles, [i, j]: [u32; 2]) -> [f64; 2] {
+pub(super) fn contact_point(particles: &Particles, [i, j]: [u32; 2]) -> [f64; 2] {
     let (i, j) = (i as usize, j as usize);
     let (xi, xj) = (particles.x[i], particles.x[j]);
     let d = [xj[0] - xi[0], xj[1] - xi[1]];

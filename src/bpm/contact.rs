@@ -175,6 +175,71 @@ impl ContactLaw {
         }
     }
 
+    /// The consistent tangent ∂(F_n, F_s)/∂(u_n, u_s) of [`ContactLaw::eval`] at (u_n, u_s)
+    /// from `committed` (rows F_n, F_s; columns u_n, u_s), for an implicit step:
+    /// * bonded, in tension on the envelope (u_n ≥ κ_committed, u_n > δ_0): ∂F_n/∂u_n =
+    ///   σ′(u_n) = −K_np; unloading or below the strength: the secant s(κ) K_n; in
+    ///   compression K_n; ∂F_s/∂u_s = K_s;
+    /// * broken (also when this evaluation breaks the bond) and open: 0; closed: ∂F_n/∂u_n =
+    ///   K_n, sticking ∂F_s/∂u_s = K_s, sliding F_s = −μ K_n u_n sign F*, so
+    ///   ∂F_s/∂u_n = −μ K_n sign F* and ∂F_s/∂u_s = 0.
+    ///
+    /// At a kink (u_n = κ_committed, u_n = 0, |F*| = μ |F_n|) it is the loading side's.
+    pub fn tangent(&self, opening: f64, shear: f64, committed: &ContactHistory) -> [[f64; 2]; 2] {
+        let un = opening;
+        if committed.bonded {
+            let kappa = committed.kappa.max(un);
+            let envelope = self.bond.envelope();
+            let breaks =
+                envelope.is_traction_free(kappa) || (self.ks * shear).abs() >= self.shear_strength;
+            if !breaks {
+                let normal = if un < 0.0 {
+                    self.kn
+                } else if un >= committed.kappa && un > envelope.onset() {
+                    envelope.slope(un)
+                } else {
+                    self.bond.stiffness_fraction(kappa) * self.kn
+                };
+                return [[normal, 0.0], [0.0, self.ks]];
+            }
+            return self.broken_tangent(un, shear, 0.0);
+        }
+        self.broken_tangent(un, shear, committed.slip)
+    }
+
+    /// The secant stiffness of the robust iterations of an implicit step: as
+    /// [`ContactLaw::tangent`], except that a bonded contact loading its softening envelope
+    /// takes the secant s(κ) K_n, κ = max(κ_committed, u_n), instead of −K_np: positive, so
+    /// the matrix of the bonds stays positive definite through softening (a damage model's
+    /// secant iteration).
+    pub fn secant(&self, opening: f64, shear: f64, committed: &ContactHistory) -> [[f64; 2]; 2] {
+        let t = self.tangent(opening, shear, committed);
+        if committed.bonded && opening > 0.0 && t[0][0] < 0.0 {
+            let kappa = committed.kappa.max(opening);
+            return [
+                [self.bond.stiffness_fraction(kappa) * self.kn, 0.0],
+                [0.0, self.ks],
+            ];
+        }
+        t
+    }
+
+    /// The tangent of a broken contact with committed slip u_p (see [`ContactLaw::tangent`]).
+    fn broken_tangent(&self, un: f64, us: f64, slip: f64) -> [[f64; 2]; 2] {
+        if un >= 0.0 {
+            return [[0.0; 2]; 2];
+        }
+        let trial = self.ks * (us - slip);
+        if trial.abs() <= self.friction * self.kn * (-un) {
+            [[self.kn, 0.0], [0.0, self.ks]]
+        } else {
+            [
+                [self.kn, 0.0],
+                [-self.friction * self.kn * trial.signum(), 0.0],
+            ]
+        }
+    }
+
     #[inline(always)]
     fn bonded(&self, un: f64, us: f64, committed: &ContactHistory) -> ContactResponse {
         let kappa = committed.kappa.max(un);

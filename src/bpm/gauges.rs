@@ -85,6 +85,26 @@ impl Gauges {
         mouth(particles, reference, &self.mouths[1]) - mouth(particles, reference, &self.mouths[0])
     }
 
+    /// The CMOD as a linear function of the disks' u_x: CMOD = Σ_p w_p u_x,p over the two
+    /// flank groups, (p, w_p) ascending in p. For a group of n disks at heights y_p (the
+    /// reference), α = ū − β ȳ with β = Σ (y_p − ȳ) u_p / S_yy, S_yy = Σ (y_p − ȳ)², so
+    /// w_p = ±(1/n − ȳ (y_p − ȳ)/S_yy) (+ right flank, − left).
+    pub fn cmod_weights(&self, reference: &[[f64; 2]]) -> Vec<(usize, f64)> {
+        let mut weights = Vec::new();
+        for (group, sign) in self.mouths.iter().zip([-1.0, 1.0]) {
+            let n = group.len() as f64;
+            let ym = group.iter().map(|&p| reference[p][1]).sum::<f64>() / n;
+            let syy: f64 = group.iter().map(|&p| (reference[p][1] - ym).powi(2)).sum();
+            weights.extend(
+                group
+                    .iter()
+                    .map(|&p| (p, sign * (1.0 / n - ym * (reference[p][1] - ym) / syy))),
+            );
+        }
+        weights.sort_by_key(|&(p, _)| p);
+        weights
+    }
+
     /// δ_NA = ½ (ū_y(−S/2) + ū_y(S/2)) − ū_y(0) (mm, positive down).
     pub fn deflection(&self, particles: &Particles, reference: &[[f64; 2]]) -> f64 {
         let [l, m, r] = &self.neutral_axis;

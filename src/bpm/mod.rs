@@ -25,6 +25,10 @@
 //! * [`schedule`]: the loading's rate schedule: a latched switch from a fast rate to the
 //!   nominal one (tangent, dissipation or load trigger), and a post-peak rate.
 //! * [`servo`]: the PI servo that drives the pin so that the CMOD follows its commanded ramp.
+//! * [`static_lattice`]: the beam test as a static system: the unknowns, the tangent's
+//!   pattern, f_int(Δ) and K(Δ) of the contacts and bodies, linear in the increment.
+//! * [`static_step`]: the implicit quasi-static increment: Newton on f_int = λ q bordered by
+//!   the CMOD (or pin) control, with halving and growth of the increment.
 //! * [`beam_test`]: the three-point bending test: bodies, control, the state of each step
 //!   with its energies and quasi-static evidence, breakages, checkpoints.
 //! * [`checkpoint`]: the exact binary encoding of checkpoints.
@@ -83,4 +87,6 @@ pub mod random;
 pub mod schedule;
 pub mod servo;
 pub mod specimen;
+pub mod static_lattice;
+pub mod static_step;
 pub mod supports;

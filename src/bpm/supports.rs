@@ -104,6 +104,15 @@ impl Cylinder {
         self.collected_builds = contacts.builds();
     }
 
+    /// Collect the candidates with the margin m (mm), now: the particles whose gap is below m
+    /// (a static increment's bodies may slide along the face by more than a skin).
+    pub fn collect_within(&mut self, particles: &Particles, margin: f64) {
+        self.candidates = (0..particles.len())
+            .filter(|&p| self.gap(particles, p, self.centre) < margin)
+            .collect();
+        self.collected_at = self.centre;
+    }
+
     /// Gap |x_p − c| − R − r_p (mm) of particle p to this cylinder.
     pub fn gap_to(&self, particles: &Particles, p: usize) -> f64 {
         self.gap(particles, p, self.centre)

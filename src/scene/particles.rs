@@ -49,6 +49,16 @@
 //! stop_load_fraction = 0.2       # after the peak, stop below this fraction of it
 //! damping = 0.7                  # local non-viscous damping α
 //! time_step_factor = 0.5         # Δt = factor × Δt_crit
+//! solver = "static"              # "explicit" (default: central differences, the servo above)
+//!                                # or "static" (each increment in static equilibrium,
+//!                                # `bpm::static_step`; the keys of the explicit dynamics —
+//!                                # fast_rate, switch_*, post_peak_rate — do not apply, and
+//!                                # `rate` only sets the time column)
+//! step = "0.5 um"                # static: the increment of the controlled quantity
+//! min_step = "0.01 um"           # static: the smallest after halvings (default step/256)
+//! equilibrium_tolerance = 1e-8   # static: the largest unbalanced-force ratio
+//! max_iterations = 30            # static: Newton iterations per attempt
+//! max_breaks = 10                # static: bonds one increment may break before it is halved
 //!
 //! [output]
 //! record_every = 200             # integrator steps between rows of curve.csv
@@ -279,6 +289,20 @@ pub struct ParticleAnalysisSpec {
     pub relax_steps: usize,
     /// Verlet skin of the contact list (default 0.1 r_min).
     pub skin: Option<Length>,
+    /// The integration of the loading: explicit dynamics (default) or static equilibrium.
+    #[serde(default)]
+    pub solver: ParticleSolverKind,
+    /// Static: the increment of the controlled quantity (required), the smallest after
+    /// halvings (default step/256), the equilibrium tolerance, Newton's iterations per
+    /// attempt, the bonds one increment may break before it is halved.
+    pub step: Option<Length>,
+    pub min_step: Option<Length>,
+    #[serde(default = "equilibrium_tolerance")]
+    pub equilibrium_tolerance: f64,
+    #[serde(default = "max_iterations")]
+    pub max_iterations: usize,
+    #[serde(default = "max_breaks")]
+    pub max_breaks: usize,
     /// Quasi-static near the peak: |P − ΣR|/P at most this …
     #[serde(default = "quasi_static_limit")]
     pub max_force_imbalance: f64,
@@ -289,6 +313,29 @@ pub struct ParticleAnalysisSpec {
 
 fn cmod() -> ParticleControl {
     ParticleControl::Cmod
+}
+
+/// How a particle run integrates the loading.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParticleSolverKind {
+    /// Central differences with local damping (`bpm::integrator`), driven by the servo.
+    #[default]
+    Explicit,
+    /// Static equilibrium at each increment of the controlled quantity (`bpm::static_step`).
+    Static,
+}
+
+/// The static step's default equilibrium tolerance (an unbalanced-force ratio: with it the
+/// pin force and the support reactions agree within about 1e-6, tests/bpm_static.rs).
+fn equilibrium_tolerance() -> f64 {
+    1e-8
+}
+fn max_iterations() -> usize {
+    30
+}
+fn max_breaks() -> usize {
+    10
 }
 fn stop_fraction() -> f64 {
     0.2
@@ -486,6 +533,64 @@ impl ParticleScene {
         Ok(())
     }
 
+    /// The static step's settings: `None` for the explicit solver; an input error naming the
+    /// key for a missing `step` or a key of the explicit dynamics given to the static solver.
+    pub fn static_settings(&self) -> Result<Option<crate::bpm::static_step::StaticSettings>> {
+        let a = &self.analysis;
+        let origin = &self.origin;
+        if a.solver == ParticleSolverKind::Explicit {
+            for (key, given) in [
+                ("analysis.step", a.step.is_some()),
+                ("analysis.min_step", a.min_step.is_some()),
+            ] {
+                if given {
+                    return Err(Error::input(format!(
+                        "{origin}: {key} applies to solver = \"static\" (this scene's solver is explicit)"
+                    )));
+                }
+            }
+            return Ok(None);
+        }
+        for (key, given) in [
+            ("analysis.fast_rate", a.fast_rate.is_some()),
+            ("analysis.post_peak_rate", a.post_peak_rate.is_some()),
+            ("analysis.switch_tangent", a.switch_tangent.is_some()),
+            (
+                "analysis.switch_dissipation",
+                a.switch_dissipation.is_some(),
+            ),
+            ("analysis.switch_load", a.switch_load.is_some()),
+            (
+                "analysis.switch_dissipation_share",
+                a.switch_dissipation_share.is_some(),
+            ),
+        ] {
+            if given {
+                return Err(Error::input(format!(
+                    "{origin}: {key} is a key of the explicit dynamics; solver = \"static\" \
+                     steps in equilibrium (remove it, or use solver = \"explicit\")"
+                )));
+            }
+        }
+        let step = a.step.ok_or_else(|| {
+            Error::input(format!(
+                "{origin}: solver = \"static\" needs analysis.step (the increment of the \
+                 controlled quantity, e.g. step = \"0.5 um\")"
+            ))
+        })?;
+        let settings = crate::bpm::static_step::StaticSettings {
+            step: step.0,
+            min_step: a.min_step.map_or(step.0 / 256.0, |m| m.0),
+            max_iterations: a.max_iterations,
+            tolerance: a.equilibrium_tolerance,
+            max_breaks: a.max_breaks,
+        };
+        settings
+            .check()
+            .map_err(|e| Error::input(format!("{origin}: analysis: {e}")))?;
+        Ok(Some(settings))
+    }
+
     /// Value checks, each naming the file and the key. The contact law's own checks (through
     /// `bpm::contact::ContactLaw::new`) run when the run is planned.
     fn check(&self) -> Result<()> {
@@ -614,6 +719,7 @@ impl ParticleScene {
             ));
         }
         self.check_schedule()?;
+        self.static_settings()?;
         if a.relax_steps == 0 {
             return bad("analysis.relax_steps must be ≥ 1, got 0".into());
         }

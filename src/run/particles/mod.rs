@@ -51,6 +51,7 @@ use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
 use crate::bpm::genesis::pack_cell;
 use crate::bpm::schedule::Stage;
 use crate::bpm::specimen::{fill_beam, Specimen};
+use crate::bpm::static_step::StaticSolver;
 use crate::error::{Error, Result};
 use crate::output::particles_vtu::{self, BpmFields};
 use crate::post::crack_state::CrackState;
@@ -64,7 +65,7 @@ pub fn run(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOutco
     let t0 = Instant::now();
     let plan = plan(scene)?;
     let pool = thread_pool(threads)?;
-    let built = pool.install(|| Built::new(scene, &plan))?;
+    let built = pool.install(|| Built::new(scene, &plan, threads))?;
     let existed = out.exists();
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let result = pool.install(|| execute(scene, &plan, built, out, threads, t0, None));
@@ -82,10 +83,16 @@ pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOu
     let t0 = Instant::now();
     let plan = plan(scene)?;
     let ck = checkpoint::read(out, &fingerprint(scene))?;
-    let test = BeamTest::read_checkpoint(&mut ck.test.as_slice())
-        .map_err(|e| Error::input(format!("{}: {e}", checkpoint::path(out).display())))?;
+    let bad = |e: Error| Error::input(format!("{}: {e}", checkpoint::path(out).display()));
+    let mut bytes = ck.test.as_slice();
+    let test = BeamTest::read_checkpoint(&mut bytes).map_err(bad)?;
+    let mut solver = static_solver(scene, threads)?;
+    if let Some(s) = &mut solver {
+        s.read_state(&mut bytes).map_err(bad)?;
+    }
     let built = Built {
         test,
+        solver,
         genesis: ck.genesis,
         genesis_s: 0.0,
     };
@@ -113,16 +120,27 @@ fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
         .map_err(|e| Error::Numerical(format!("bpm: cannot start {threads} threads: {e}")))
 }
 
+/// The static solver of a scene with solver = "static".
+fn static_solver(scene: &ParticleScene, threads: usize) -> Result<Option<StaticSolver>> {
+    scene
+        .static_settings()?
+        .map(|s| StaticSolver::new(s, threads))
+        .transpose()
+}
+
 /// The specimen made by genesis and the bending test built on it.
 struct Built {
     test: BeamTest,
+    /// The static solver (solver = "static").
+    solver: Option<StaticSolver>,
     genesis: GenesisSummary,
     /// Seconds of genesis (0 for a resumed run: its test comes from the checkpoint).
     genesis_s: f64,
 }
 
 impl Built {
-    fn new(scene: &ParticleScene, plan: &Plan) -> Result<Built> {
+    fn new(scene: &ParticleScene, plan: &Plan, threads: usize) -> Result<Built> {
+        let solver = static_solver(scene, threads)?;
         let t = Instant::now();
         let cell = pack_cell(&plan.cell, &plan.genesis_law)?;
         let specimen = fill_beam(&cell, &plan.beam)?;
@@ -132,6 +150,7 @@ impl Built {
         let test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
         Ok(Built {
             test,
+            solver,
             genesis,
             genesis_s: t.elapsed().as_secs_f64(),
         })
@@ -207,6 +226,7 @@ fn loading_spec(scene: &ParticleScene, plan: &Plan) -> LoadingSpec {
 /// The live bending test as the recorder sees it.
 struct Live<'a> {
     test: &'a BeamTest,
+    solver: Option<&'a StaticSolver>,
     porosity: f64,
 }
 
@@ -227,6 +247,9 @@ impl Snapshot for Live<'_> {
     fn checkpoint(&self) -> Result<Vec<u8>> {
         let mut bytes = Vec::new();
         self.test.write_checkpoint(&mut bytes)?;
+        if let Some(s) = self.solver {
+            s.write_state(&mut bytes)?;
+        }
         Ok(bytes)
     }
 }
@@ -362,6 +385,7 @@ fn execute(
 ) -> Result<RunOutcome> {
     let Built {
         mut test,
+        mut solver,
         genesis,
         genesis_s,
     } = built;
@@ -388,6 +412,7 @@ fn execute(
             let row = sample(0, None, &state, crack);
             let live = Live {
                 test: &test,
+                solver: solver.as_ref(),
                 porosity,
             };
             recorder.record(row.clone(), &[], &live)?;
@@ -409,9 +434,14 @@ fn execute(
             }
             break Ok(why);
         }
-        let chunk =
-            (scene.output.record_every).min(scene.analysis.max_steps - last.integrator_step);
-        let state = match test.advance(chunk) {
+        // A row: `record_every` integrator steps, or one static increment.
+        let advanced = match &mut solver {
+            Some(s) => test.advance_static(s),
+            None => test.advance(
+                (scene.output.record_every).min(scene.analysis.max_steps - last.integrator_step),
+            ),
+        };
+        let state = match advanced {
             Ok(state) => state,
             Err(Error::Numerical(why)) => break Err(why),
             Err(e) => return Err(e),
@@ -445,6 +475,7 @@ fn execute(
         let row = sample(last.step + 1, Some(&last), &state, crack);
         let live = Live {
             test: &test,
+            solver: solver.as_ref(),
             porosity,
         };
         recorder.record(row.clone(), &breakages, &live)?;
@@ -456,6 +487,7 @@ fn execute(
     let loading_s = t_loading.elapsed().as_secs_f64();
     let live = Live {
         test: &test,
+        solver: solver.as_ref(),
         porosity,
     };
     let recording = recorder.finish(&live, status.is_ok())?;
@@ -470,6 +502,8 @@ fn execute(
         threads,
         time_step_s: test.time_step(),
         wall_s: t0.elapsed().as_secs_f64(),
+        method: scene.analysis.solver,
+        static_steps: solver.as_ref().map(|s| s.stats),
     };
     let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
     let summary = super::summary::write(out, &summary)?;

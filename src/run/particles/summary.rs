@@ -7,8 +7,10 @@
 use super::plan::Plan;
 use super::rows::Sample;
 use crate::bpm::specimen::GenesisReport;
+use crate::bpm::static_step::StaticStats;
 use crate::output::report::csv_columns;
 use crate::run::summary::{FinalSummary, PeakSummary};
+use crate::scene::particles::ParticleSolverKind;
 use crate::scene::particles::{ParticleControl, ParticleScene};
 use serde::Serialize;
 
@@ -208,4 +210,10 @@ pub struct ParticleSolver {
     #[serde(rename = "time_step_s")]
     pub time_step_s: f64,
     pub wall_s: f64,
+    /// "explicit" or "static".
+    pub method: ParticleSolverKind,
+    /// The static increments' costs (solver = "static"): increments, Newton iterations,
+    /// factorizations, halvings, symbolic analyses, seconds factoring and assembling.
+    #[serde(rename = "static", skip_serializing_if = "Option::is_none")]
+    pub static_steps: Option<StaticStats>,
 }

@@ -1,0 +1,581 @@
+//! The beam test as a static system, for the implicit quasi-static step (`static_step`): the
+//! unknowns (each disk's u_x, u_y, θ; each body's c_x, c_y), the sparsity pattern of the
+//! tangent, and the internal force f_int(Δ) with its tangent K(Δ) for an increment Δ from the
+//! committed state.
+//!
+//! # Kinematics: linear in the increment
+//!
+//! The frame of an increment is the committed configuration: for contact (i, j) its normal n
+//! (from i to j), tangent t = (−n_y, n_x) and opening u_n⁰ = |x_j − x_i| − r_i − r_j there,
+//! and its committed accumulated shear u_s⁰. With d = (Δu_i, Δθ_i, Δu_j, Δθ_j),
+//!
+//!   u_n = u_n⁰ + (Δu_j − Δu_i)·n,   u_s = u_s⁰ + (Δu_j − Δu_i)·t − (r_i Δθ_i + r_j Δθ_j),
+//!
+//! i.e. δ = δ⁰ + B d with B = [−n_x −n_y 0 n_x n_y 0; −t_x −t_y −r_i t_x t_y −r_j]: the
+//! explicit step's Δu_s = Δt [(v_j − v_i)·t − (ω_i r_i + ω_j r_j)] summed over the increment
+//! with n held. Rotations within an increment are of order CMOD/H ≈ 1e-3, so the terms
+//! dropped (n turning by them) are ≈ 1e-6 of a disk's size, far below δ_0. Then
+//!
+//!   f_int = Σ_c Bᵀ F(δ),   K = Σ_c Bᵀ D B,   D = ∂F/∂δ ([`ContactLaw::tangent`]).
+//!
+//! A body–disk contact is exact in the positions (a body slides along the face by a fraction of
+//! a disk, where the curvature of the contact counts): the overlap δ_b = R + r_p − |x_p − c|,
+//! n_b = (x_p − c)/|x_p − c|, the energy ½ k δ_b² while δ_b > 0, so f_int = k δ_b (−n_b, n_b)
+//! over (Δx_p, Δc) and K = [A −A; −A A], A = k n_b n_bᵀ − (k δ_b/|x_p − c|)(I − n_b n_bᵀ). A pair within [`NEAR_GAP`] of touching enters K (not
+//! f_int) already: a body that rests on the beam with zero overlap has stiffness in the first
+//! iteration, and a body pressed on one disk of a valley is held towards the other one (with
+//! the single contact alone its motion along the contact's tangent has no stiffness: the
+//! frictionless top of a disk). The converged state is exact: f_int has only the real forces.
+//!
+//! # Held motion
+//!
+//! A disk dof marked `fixed` (the anchor's u_x) and the supports' c_y are not unknowns. Every
+//! unknown has a spring of [`REGULARIZATION`] K_n (θ: times r̄²) to its committed value, so a
+//! disk that has lost all its contacts stays where it is (its force is ≈ 1e-12 of a contact's).
+
+use super::contact::{ContactLaw, ContactResponse};
+use super::neighbours::ContactList;
+use super::particles::Particles;
+use super::supports::Cylinder;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use rayon::prelude::*;
+
+/// The equation number of a held dof.
+pub const FIXED: usize = usize::MAX;
+/// A body–disk pair with a gap below this fraction of the mean radius is in the tangent.
+pub const NEAR_GAP: f64 = 0.05;
+/// The spring on every unknown, in units of K_n (θ: K_n r̄²).
+pub const REGULARIZATION: f64 = 1e-12;
+const NO_SLOT: u32 = u32::MAX;
+
+/// Which matrix [`StaticLattice::evaluate`] assembles with f_int.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Matrix {
+    /// K = ∂f_int/∂Δ (Newton).
+    Tangent,
+    /// The bonds softening on their envelope with their secant ([`ContactLaw::secant`]).
+    Secant,
+    /// K + η K_n I (θ: × r̄²): a pseudo-transient continuation's matrix (each iteration a
+    /// damped step of a pseudo-time, η → 0 as the residual falls).
+    Relaxed(f64),
+}
+
+/// How a body's coordinate moves in a static increment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BodyDof {
+    /// Held (a support's c_y).
+    Held,
+    /// An unknown of K (the pin's c_y).
+    Free,
+    /// An unknown of K, and after every Newton update set so that the body carries no force
+    /// along it ([`StaticLattice::seat`]): c_x.
+    Seated,
+}
+
+/// The unknowns and the sparsity pattern of one contact list and set of body candidates.
+pub struct StaticLattice {
+    /// eq[3p + k]: the equation of disk p's dof k (u_x, u_y, θ), or [`FIXED`].
+    pub eq: Vec<usize>,
+    /// body_eq[b][k]: the equation of body b's c_x, c_y, or [`FIXED`].
+    pub body_eq: [[usize; 2]; 3],
+    /// Whether body b's c_x is seated after every Newton update ([`StaticLattice::seat`]).
+    seated: [bool; 3],
+    /// The number of unknowns.
+    pub n: usize,
+    symbolic: SymbolicSparseColMat<usize>,
+    /// 36 value slots per contact (row-major 6 × 6 over d).
+    contact_slots: Vec<u32>,
+    /// (body, disk) pairs: every body's candidates.
+    pub body_pairs: Vec<(usize, usize)>,
+    /// 16 value slots per body pair (row-major 4 × 4 over (Δx_p, Δc)).
+    body_slots: Vec<u32>,
+    /// Whether each unknown is a rotation θ.
+    rotation: Vec<bool>,
+    /// The mean radius r̄ (mm).
+    mean_radius: f64,
+    /// The contact list's build count and pair count, and the rotation-held disks, this
+    /// pattern was made for.
+    made_for: (u64, usize),
+    held: Vec<usize>,
+}
+
+/// The frame of one increment (the committed configuration).
+pub struct Frame {
+    /// n and u_n⁰ of every contact.
+    pub normals: Vec<[f64; 2]>,
+    pub openings: Vec<f64>,
+    /// x_p − c and R + r_p of every body pair (committed).
+    pub body_offsets: Vec<[f64; 2]>,
+    pub body_reach: Vec<f64>,
+}
+
+/// f_int and K at one increment.
+pub struct Evaluation {
+    /// f_int over the unknowns (N/mm; θ: N·mm/mm).
+    pub f_int: Vec<f64>,
+    /// K in the pattern's value order.
+    pub values: Vec<f64>,
+    /// The law's response of every contact.
+    pub responses: Vec<ContactResponse>,
+    /// k max(δ_b, 0) of every body pair (N/mm), its overlap δ_b (mm) and normal n_b.
+    pub body_forces: Vec<f64>,
+    pub body_overlaps: Vec<f64>,
+    pub body_normals: Vec<[f64; 2]>,
+    /// Whether K is unsymmetric (a sliding contact).
+    pub unsymmetric: bool,
+}
+
+impl StaticLattice {
+    /// The unknowns of `particles` (their `fixed` flags) and of the bodies (`body_fixed`), and
+    /// the pattern of `contacts` and the bodies' candidates; `held` lists the rotation-held
+    /// disks (their flags are in `fixed`; the list tells [`StaticLattice::fits`] a change).
+    pub fn new(
+        particles: &Particles,
+        contacts: &ContactList,
+        bodies: &[Cylinder; 3],
+        body_dofs: [[BodyDof; 2]; 3],
+        held: &[usize],
+    ) -> Self {
+        let np = particles.len();
+        let mut eq = vec![FIXED; 3 * np];
+        let mut n = 0;
+        for p in 0..np {
+            for k in 0..3 {
+                if !particles.fixed[p][k] {
+                    eq[3 * p + k] = n;
+                    n += 1;
+                }
+            }
+        }
+        let mut body_eq = [[FIXED; 2]; 3];
+        let mut seated = [false; 3];
+        for (b, dofs) in body_dofs.iter().enumerate() {
+            for k in 0..2 {
+                if dofs[k] != BodyDof::Held {
+                    body_eq[b][k] = n;
+                    n += 1;
+                }
+            }
+            seated[b] = dofs[0] == BodyDof::Seated;
+        }
+        let body_pairs: Vec<(usize, usize)> = (0..3)
+            .flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)))
+            .collect();
+        // Node adjacency (disks 0..np, bodies np..np + 3), each list sorted and with itself.
+        let mut adjacency: Vec<Vec<u32>> = (0..np + 3).map(|a| vec![a as u32]).collect();
+        for &[i, j] in &contacts.pairs {
+            adjacency[i as usize].push(j);
+            adjacency[j as usize].push(i);
+        }
+        for &(b, p) in &body_pairs {
+            adjacency[p].push((np + b) as u32);
+            adjacency[np + b].push(p as u32);
+        }
+        adjacency.par_iter_mut().for_each(|list| {
+            list.sort_unstable();
+            list.dedup();
+        });
+        // The node's unknowns of K (held and seated dofs are not in it).
+        let node_eqs = |a: usize| -> Vec<usize> {
+            let all = if a < np {
+                eq[3 * a..3 * a + 3].to_vec()
+            } else {
+                body_eq[a - np].to_vec()
+            };
+            all.into_iter()
+                .map(|e| if e < n { e } else { FIXED })
+                .collect()
+        };
+        // Columns in equation order (node by node), so each column's rows come out sorted.
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for (a, list) in adjacency.iter().enumerate() {
+            for &e in &node_eqs(a) {
+                if e == FIXED {
+                    continue;
+                }
+                for &m in list {
+                    row_idx.extend(node_eqs(m as usize).into_iter().filter(|&r| r != FIXED));
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        drop(adjacency);
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let slot_of = |local: &[usize]| -> Vec<u32> {
+            let (cp, ri) = (symbolic.col_ptr(), symbolic.row_idx());
+            let mut slots = Vec::with_capacity(local.len() * local.len());
+            for &ei in local {
+                for &ej in local {
+                    if ei >= n || ej >= n {
+                        slots.push(NO_SLOT);
+                        continue;
+                    }
+                    let col = &ri[cp[ej]..cp[ej + 1]];
+                    let k = col
+                        .binary_search(&ei)
+                        .expect("the pattern holds every pair");
+                    slots.push((cp[ej] + k) as u32);
+                }
+            }
+            slots
+        };
+        let contact_slots: Vec<u32> = contacts
+            .pairs
+            .par_iter()
+            .flat_map_iter(|&[i, j]| {
+                let (i, j) = (i as usize, j as usize);
+                let local: Vec<usize> = (0..3)
+                    .map(|k| eq[3 * i + k])
+                    .chain((0..3).map(|k| eq[3 * j + k]))
+                    .collect();
+                slot_of(&local)
+            })
+            .collect();
+        let body_slots: Vec<u32> = body_pairs
+            .iter()
+            .flat_map(|&(b, p)| {
+                let local = [eq[3 * p], eq[3 * p + 1], body_eq[b][0], body_eq[b][1]];
+                slot_of(&local)
+            })
+            .collect();
+        let mean_radius = particles.radius.iter().sum::<f64>() / np.max(1) as f64;
+        let mut rotation = vec![false; n];
+        (0..np)
+            .filter(|&p| eq[3 * p + 2] != FIXED)
+            .for_each(|p| rotation[eq[3 * p + 2]] = true);
+        StaticLattice {
+            rotation,
+            eq,
+            body_eq,
+            n,
+            seated,
+            symbolic,
+            contact_slots,
+            body_pairs,
+            body_slots,
+            mean_radius,
+            made_for: (contacts.builds(), contacts.pairs.len()),
+            held: held.to_vec(),
+        }
+    }
+
+    /// Whether this pattern is still the one of `contacts`, `bodies` and the rotation-held
+    /// disks `held` (the contact list not rebuilt, the candidates and `held` unchanged).
+    pub fn fits(&self, contacts: &ContactList, bodies: &[Cylinder; 3], held: &[usize]) -> bool {
+        let pairs = (0..3).flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)));
+        self.made_for == (contacts.builds(), contacts.pairs.len())
+            && self.held == held
+            && pairs.eq(self.body_pairs.iter().copied())
+    }
+
+    /// The pattern's number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.symbolic.row_idx().len()
+    }
+
+    /// The symbolic pattern (for the symbolic factorization).
+    pub fn pattern(&self) -> faer::sparse::SymbolicSparseColMatRef<'_, usize> {
+        self.symbolic.as_ref()
+    }
+
+    /// K as a matrix.
+    pub fn matrix<'a>(&'a self, values: &'a [f64]) -> SparseColMatRef<'a, usize, f64> {
+        SparseColMatRef::new(self.symbolic.as_ref(), values)
+    }
+
+    /// The frame of the committed configuration.
+    pub fn frame(
+        &self,
+        particles: &Particles,
+        contacts: &ContactList,
+        bodies: &[Cylinder; 3],
+    ) -> Frame {
+        let (normals, openings): (Vec<[f64; 2]>, Vec<f64>) = contacts
+            .pairs
+            .par_iter()
+            .map(|&[i, j]| {
+                let (i, j) = (i as usize, j as usize);
+                let (xi, xj) = (particles.x[i], particles.x[j]);
+                let d = [xj[0] - xi[0], xj[1] - xi[1]];
+                let dist = d[0].hypot(d[1]);
+                let opening = dist - particles.radius[i] - particles.radius[j];
+                ([d[0] / dist, d[1] / dist], opening)
+            })
+            .unzip();
+        let (body_offsets, body_reach) = self
+            .body_pairs
+            .iter()
+            .map(|&(b, p)| {
+                let (x, c) = (particles.x[p], bodies[b].centre);
+                (
+                    [x[0] - c[0], x[1] - c[1]],
+                    bodies[b].radius + particles.radius[p],
+                )
+            })
+            .unzip();
+        Frame {
+            normals,
+            openings,
+            body_offsets,
+            body_reach,
+        }
+    }
+
+    /// Body pair k at the increment: the normal n_b (body → disk), the distance and the
+    /// overlap δ_b = R + r_p − |x_p − c|, exact in the positions.
+    fn body_contact(&self, frame: &Frame, k: usize, delta: &[f64]) -> ([f64; 2], f64, f64) {
+        let (b, p) = self.body_pairs[k];
+        let (dp, dc) = (self.disk_increment(delta, p), self.body_increment(delta, b));
+        let o = frame.body_offsets[k];
+        let d = [o[0] + dp[0] - dc[0], o[1] + dp[1] - dc[1]];
+        let dist = d[0].hypot(d[1]);
+        ([d[0] / dist, d[1] / dist], dist, frame.body_reach[k] - dist)
+    }
+
+    /// The increment of disk p's (u_x, u_y, θ) in `delta` (0 for a held dof, and for a dof
+    /// beyond `delta`'s length: a correction of K's unknowns only has no seated entries).
+    pub fn disk_increment(&self, delta: &[f64], p: usize) -> [f64; 3] {
+        [0, 1, 2].map(|k| self.value(delta, self.eq[3 * p + k]))
+    }
+
+    /// The increment of body b's (c_x, c_y) in `delta`.
+    pub fn body_increment(&self, delta: &[f64], b: usize) -> [f64; 2] {
+        [0, 1].map(|k| self.value(delta, self.body_eq[b][k]))
+    }
+
+    fn value(&self, delta: &[f64], e: usize) -> f64 {
+        delta.get(e).copied().unwrap_or(0.0)
+    }
+
+    /// Seat the seated bodies: set each one's c_x in `delta` so that its contacts' horizontal
+    /// forces cancel, h(c_x) = Σ_p max(δ_b, 0) n_x = 0 with the disks and c_y at `delta`: the
+    /// nearest sign change of h (a body on a disk's top is in an unstable equilibrium, still a
+    /// static one), bracketed within
+    /// ±2 r̄ of `around[b]` (its value before the Newton update: a body on a single disk has
+    /// no stiffness along the contact's tangent, and K's correction of its c_x can be
+    /// anything). An error when no root is there (the body slides off its seat).
+    pub fn seat(&self, frame: &Frame, delta: &mut [f64], around: [f64; 3]) -> Result<(), String> {
+        for (b, centre) in around.iter().enumerate() {
+            let e = self.body_eq[b][0];
+            if !self.seated[b] {
+                continue;
+            }
+            let pairs: Vec<usize> = (0..self.body_pairs.len())
+                .filter(|&k| self.body_pairs[k].0 == b)
+                .collect();
+            let mut trial = delta.to_vec();
+            let mut h = |cx: f64| -> f64 {
+                trial[e] = cx;
+                pairs
+                    .iter()
+                    .map(|&k| {
+                        let (n, _, overlap) = self.body_contact(frame, k, &trial);
+                        overlap.max(0.0) * n[0]
+                    })
+                    .sum()
+            };
+            let reach = 2.0 * self.mean_radius;
+            let h0 = h(*centre);
+            if h0 == 0.0 {
+                // No force along x (no contact, or balanced): seated where it is.
+                delta[e] = *centre;
+                continue;
+            }
+            // The nearest sign change of h, scanning outwards in steps of r̄/50 on both sides.
+            let step = 0.02 * self.mean_radius;
+            let opposite = |v: f64| v == 0.0 || v.signum() != h0.signum();
+            let mut bracket = None;
+            let mut k = 1.0;
+            while bracket.is_none() && k * step <= reach {
+                for side in [-1.0, 1.0] {
+                    let x = centre + side * k * step;
+                    if opposite(h(x)) {
+                        bracket = Some((x - side * step, x));
+                        break;
+                    }
+                }
+                k += 1.0;
+            }
+            let Some((mut lo, mut hi)) = bracket else {
+                return Err(format!(
+                    "body {b} finds no seat within {reach:.3} mm (its contacts push it one way \
+                     only: it slides off the beam's face)"
+                ));
+            };
+            // Bisection: h(lo) has h0's sign, h(hi) the other (or 0).
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if opposite(h(mid)) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            delta[e] = hi;
+        }
+        Ok(())
+    }
+
+    /// f_int and K (or the secant matrix) at the increment `delta` from the committed
+    /// `contacts` histories in `frame` (see the module documentation).
+    pub fn evaluate(
+        &self,
+        frame: &Frame,
+        particles: &Particles,
+        contacts: &ContactList,
+        law: &ContactLaw,
+        bodies: &[Cylinder; 3],
+        delta: &[f64],
+        matrix: Matrix,
+    ) -> Evaluation {
+        let radius = &particles.radius;
+        // Per contact: the response, B's two rows and D.
+        let per_contact: Vec<(ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2])> = contacts
+            .pairs
+            .par_iter()
+            .zip(&contacts.history)
+            .zip(&frame.normals)
+            .zip(&frame.openings)
+            .map(|((([i, j], h), n), u0)| {
+                let (i, j) = (*i as usize, *j as usize);
+                let t = [-n[1], n[0]];
+                let (ri, rj) = (radius[i], radius[j]);
+                let b = [
+                    [-n[0], -n[1], 0.0, n[0], n[1], 0.0],
+                    [-t[0], -t[1], -ri, t[0], t[1], -rj],
+                ];
+                let (di, dj) = (self.disk_increment(delta, i), self.disk_increment(delta, j));
+                let d = [di[0], di[1], di[2], dj[0], dj[1], dj[2]];
+                let dot = |row: &[f64; 6]| row.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>();
+                let (un, us) = (u0 + dot(&b[0]), h.shear + dot(&b[1]));
+                let d = match matrix {
+                    Matrix::Tangent | Matrix::Relaxed(_) => law.tangent(un, us, h),
+                    Matrix::Secant => law.secant(un, us, h),
+                };
+                (law.eval(un, us, h), b, d)
+            })
+            .collect();
+        let mut f_int = vec![0.0; self.n];
+        let mut values = vec![0.0; self.nnz()];
+        let mut unsymmetric = false;
+        for (c, ([i, j], (r, b, dm))) in contacts.pairs.iter().zip(&per_contact).enumerate() {
+            if r.normal == 0.0 && r.shear == 0.0 && *dm == [[0.0; 2]; 2] {
+                continue;
+            }
+            let local: [usize; 6] = {
+                let (i, j) = (*i as usize, *j as usize);
+                [
+                    self.eq[3 * i],
+                    self.eq[3 * i + 1],
+                    self.eq[3 * i + 2],
+                    self.eq[3 * j],
+                    self.eq[3 * j + 1],
+                    self.eq[3 * j + 2],
+                ]
+            };
+            for (a, &e) in local.iter().enumerate() {
+                if e != FIXED {
+                    // f_int = Bᵀ F.
+                    f_int[e] += b[0][a] * r.normal + b[1][a] * r.shear;
+                }
+            }
+            unsymmetric |= dm[0][1] != dm[1][0];
+            // K_c = Bᵀ D B.
+            let slots = &self.contact_slots[36 * c..36 * c + 36];
+            for a in 0..6 {
+                let db = [
+                    dm[0][0] * b[0][a] + dm[0][1] * b[1][a],
+                    dm[1][0] * b[0][a] + dm[1][1] * b[1][a],
+                ];
+                for row in 0..6 {
+                    let s = slots[6 * row + a];
+                    if s != NO_SLOT {
+                        values[s as usize] += b[0][row] * db[0] + b[1][row] * db[1];
+                    }
+                }
+            }
+        }
+        let near = NEAR_GAP * self.mean_radius;
+        let mut body_forces = Vec::with_capacity(self.body_pairs.len());
+        let mut body_overlaps = Vec::with_capacity(self.body_pairs.len());
+        let mut body_normals = Vec::with_capacity(self.body_pairs.len());
+        for (k, &(bi, p)) in self.body_pairs.iter().enumerate() {
+            let (n, dist, overlap) = self.body_contact(frame, k, delta);
+            let bvec = [-n[0], -n[1], n[0], n[1]];
+            let kb = bodies[bi].stiffness;
+            let force = kb * overlap.max(0.0);
+            body_forces.push(force);
+            body_overlaps.push(overlap);
+            body_normals.push(n);
+            if overlap <= -near {
+                continue;
+            }
+            // A = k n nᵀ − (k δ/d)(I − n nᵀ) (the second term only while touching), and the
+            // pair's 4 × 4 block [A −A; −A A] over (Δx_p, Δc).
+            let g = if overlap > 0.0 {
+                kb * overlap / dist
+            } else {
+                0.0
+            };
+            let a = [
+                [
+                    kb * n[0] * n[0] - g * (1.0 - n[0] * n[0]),
+                    kb * n[0] * n[1] + g * n[0] * n[1],
+                ],
+                [
+                    kb * n[1] * n[0] + g * n[1] * n[0],
+                    kb * n[1] * n[1] - g * (1.0 - n[1] * n[1]),
+                ],
+            ];
+            let local = [
+                self.eq[3 * p],
+                self.eq[3 * p + 1],
+                self.body_eq[bi][0],
+                self.body_eq[bi][1],
+            ];
+            for (a, &e) in local.iter().enumerate() {
+                if e != FIXED {
+                    f_int[e] += force * bvec[a];
+                }
+            }
+            let slots = &self.body_slots[16 * k..16 * k + 16];
+            for row in 0..4 {
+                for col in 0..4 {
+                    let s = slots[4 * row + col];
+                    if s != NO_SLOT {
+                        let sign = if (row < 2) == (col < 2) { 1.0 } else { -1.0 };
+                        values[s as usize] += sign * a[row % 2][col % 2];
+                    }
+                }
+            }
+        }
+        // The regularization: ε (Δ − 0) on every unknown, ε = REGULARIZATION K_n (θ: × r̄²).
+        let eps = REGULARIZATION * law.kn();
+        let (cp, ri) = (self.symbolic.col_ptr(), self.symbolic.row_idx());
+        let shift = match matrix {
+            Matrix::Relaxed(eta) => eta * law.kn(),
+            _ => 0.0,
+        };
+        let r2 = self.mean_radius * self.mean_radius;
+        for e in 0..self.n {
+            let scale = if self.rotation[e] { r2 } else { 1.0 };
+            f_int[e] += eps * scale * delta[e];
+            let col = &ri[cp[e]..cp[e + 1]];
+            let d = col
+                .binary_search(&e)
+                .expect("the diagonal is in the pattern");
+            values[cp[e] + d] += (eps + shift) * scale;
+        }
+        Evaluation {
+            f_int,
+            values,
+            responses: per_contact.into_iter().map(|(r, _, _)| r).collect(),
+            body_forces,
+            body_overlaps,
+            body_normals,
+            unsymmetric,
+        }
+    }
+}

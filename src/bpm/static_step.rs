@@ -1,0 +1,602 @@
+//! The implicit quasi-static step of a beam test: instead of integrating the motion, each
+//! increment finds the static equilibrium of the disks and the bodies at a prescribed
+//! increment s of the controlled quantity (CMOD, or the pin's travel), by Newton's method on
+//! the linearized lattice (`static_lattice`), bordered by the control:
+//!
+//!   f_int(Δ) = λ q,   cᵀΔ = s,
+//!
+//! q = −e_y of the pin (the load pushes it down), λ = P/B, and c the gradient of the
+//! controlled quantity (the CMOD gauge's weights, `Gauges::cmod_weights`, or −e_y of the pin).
+//! Each iteration solves K a = −R and K b = q (R = f_int − λ q), then
+//! δλ = (s − cᵀΔ − cᵀa)/(cᵀb) and Δ ← Δ + a + δλ b (Batoz & Dhatt 1979: displacement
+//! control of a nonlinear structure through a bordered system). K is the consistent tangent:
+//! softening bonds make it indefinite (LDLᵀ), sliding contacts unsymmetric (LU).
+//!
+//! **Converged** when the unbalanced-force ratio — the mean |R| of a disk (its θ part over r̄)
+//! over the mean |F| of a loaded contact, the explicit integrator's measure — is at most the
+//! tolerance. Every state of the law follows from the increment (a pure function of Δ and the
+//! committed history), so a converged increment is consistent with its bond states.
+//!
+//! **Safeguards.** A Newton correction that would move a disk or a body by more than
+//! [`TRUST`] r̄ is scaled down to that, an increment whose regularization springs carry
+//! [`MAX_REGULARIZATION`] of the load is refused (the beam would have lost a support; a loose
+//! disk moves at no cost), and after every update each body's c_x is seated exactly
+//! (`StaticLattice::seat`: a body on a single disk has no stiffness along the contact's
+//! tangent, so K cannot place it; a body may slide to the next valley of the face, up to 2 r̄,
+//! as a frictionless roller does).
+//!
+//! **Secant iterations.** When Newton does not converge (bonds on the softening branch
+//! switching between loading and unloading from one iteration to the next, as where the
+//! process zone localizes) or diverges (the ratio 1e3 × its start), the increment is solved
+//! again with the secant matrix ([`Matrix::Secant`]: each bond on its envelope with its
+//! secant s(κ) K_n, positive definite), up to [`SECANT_ITERATIONS`] × `max_iterations`
+//! iterations; then it is halved.
+//!
+//! **Step size.** An increment that does not converge, or that breaks more than `max_breaks`
+//! bonds, is repeated at half the size, down to `min_step`; after an increment that
+//! converged in at most [`EASY_ITERATIONS`] iterations the next one grows by 1.5, up to the
+//! nominal step. Below `min_step` the step fails as a numerical failure (the committed state
+//! stays the last converged one): under CMOD control a snap-back of the CMOD itself.
+//!
+//! **What a static state reports.** K = 0 and no damping; the pin force against the support
+//! reactions, and every body's horizontal force, agree to the tolerance (they are parts of
+//! R). W grows by the trapezoid ½ (P₀ + P₁) Δδ_pin (the supports do no work: fixed in y, free
+//! in x, so F_x = 0); U and D are the law's, so W − U − D measures the trapezoid's error.
+//! The disks a body touches have their rotation held, as in the explicit step
+//! (`BeamTest::lock_rotations`, decided at the start of each increment): with their rotation
+//! free the small beam of the tests carries 0.8 % less load at the same pin travel than the
+//! explicit beam at rest; held, the two agree within 0.2 % (tests/bpm_static.rs).
+
+use super::beam_test::{contact_point, BeamState, BeamTest, BpmControl, Breakage};
+use super::checkpoint::{Decoder, Encoder};
+use super::static_lattice::{
+    BodyDof, Evaluation, Frame, Matrix, StaticLattice, FIXED, REGULARIZATION,
+};
+use crate::error::{Error, Result};
+use crate::solver::dot;
+use crate::solver::linear::{SparseSolver, Structure};
+use std::io::{Read, Write};
+use std::time::Instant;
+
+/// An increment that converged in at most this many iterations lets the next one grow.
+pub const EASY_ITERATIONS: usize = 4;
+/// The growth factor of the increment after an easy one.
+const GROWTH: f64 = 1.5;
+/// A reused factorization is renewed after an iteration that reduced the unbalanced-force
+/// ratio by less than this factor.
+const REFACTOR: f64 = 0.1;
+/// The relaxed iterations may take this many times `max_iterations`.
+const SECANT_ITERATIONS: usize = 5;
+/// The pseudo-time shift η of the relaxed iterations at their start and its floor (× K_n).
+const RELAX_START: f64 = 1e-2;
+const RELAX_FLOOR: f64 = 1e-9;
+/// Newton is abandoned (for the secant iterations) once the unbalanced-force ratio exceeds
+/// this multiple of its value at the start of the increment.
+const DIVERGENCE: f64 = 1e3;
+/// The trust region of one Newton correction: the largest move of a disk or body, in r̄.
+const TRUST: f64 = 0.25;
+/// An increment whose regularization forces reach this fraction of the load is refused.
+const MAX_REGULARIZATION: f64 = 1e-3;
+
+/// The settings of the static steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StaticSettings {
+    /// The nominal increment of the controlled quantity (CMOD or pin travel, mm).
+    pub step: f64,
+    /// The smallest increment after halvings (mm).
+    pub min_step: f64,
+    /// Newton iterations per attempt.
+    pub max_iterations: usize,
+    /// The largest unbalanced-force ratio of a converged state.
+    pub tolerance: f64,
+    /// The most bonds one increment may break before it is halved (above `min_step`).
+    pub max_breaks: usize,
+}
+
+impl StaticSettings {
+    /// An input error naming the setting that is out of range.
+    pub fn check(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::input(format!("bpm static step: {m}")));
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return bad(format!("step must be > 0, got {}", self.step));
+        }
+        if !(self.min_step > 0.0 && self.min_step <= self.step) {
+            return bad(format!(
+                "min_step must be in (0, step = {}], got {}",
+                self.step, self.min_step
+            ));
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return bad(format!("tolerance must be > 0, got {}", self.tolerance));
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations must be ≥ 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// What the static steps cost so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StaticStats {
+    pub increments: u64,
+    pub iterations: u64,
+    pub factorizations: u64,
+    /// Increments repeated at half the size.
+    pub cutbacks: u64,
+    /// Symbolic analyses (a new pattern after the contact list or the bodies' candidates
+    /// changed).
+    pub patterns: u64,
+    /// Seconds in the numeric factorizations and solves, and in f_int and K.
+    pub factor_s: f64,
+    pub assemble_s: f64,
+}
+
+/// The static solver of a beam test: settings, the increment to try next, the pattern and
+/// its symbolic factorization (reused while the contact list stays the same).
+pub struct StaticSolver {
+    pub settings: StaticSettings,
+    /// The increment tried next (mm).
+    pub next_step: f64,
+    pub stats: StaticStats,
+    threads: usize,
+    system: Option<(StaticLattice, SparseSolver)>,
+}
+
+/// A converged increment, not yet committed.
+struct Trial {
+    delta: Vec<f64>,
+    lambda: f64,
+    evaluation: Evaluation,
+    frame: Frame,
+    iterations: usize,
+    unbalanced: f64,
+    breaks: usize,
+}
+
+impl StaticSolver {
+    /// A solver with these settings (checked), its linear solves on `threads` threads.
+    pub fn new(settings: StaticSettings, threads: usize) -> Result<Self> {
+        settings.check()?;
+        Ok(StaticSolver {
+            settings,
+            next_step: settings.step,
+            stats: StaticStats::default(),
+            threads,
+            system: None,
+        })
+    }
+}
+
+const STATE_TAG: &str = "fpz-bpm-static-1";
+
+impl StaticSolver {
+    /// Write what a resume needs: the next increment and the costs so far (the pattern and
+    /// its factorization are rebuilt: the same contact list gives the same ones).
+    pub fn write_state(&self, w: &mut impl Write) -> Result<()> {
+        let mut e = Encoder::new(w);
+        e.tag(STATE_TAG)?;
+        e.f64(self.next_step)?;
+        let st = &self.stats;
+        for v in [
+            st.increments,
+            st.iterations,
+            st.factorizations,
+            st.cutbacks,
+            st.patterns,
+        ] {
+            e.u64(v)?;
+        }
+        e.f64(st.factor_s)?;
+        e.f64(st.assemble_s)
+    }
+
+    /// Read what [`StaticSolver::write_state`] wrote.
+    pub fn read_state(&mut self, r: &mut impl Read) -> Result<()> {
+        let mut d = Decoder::new(r);
+        d.tag(STATE_TAG)?;
+        self.next_step = d.f64()?;
+        let st = &mut self.stats;
+        for v in [
+            &mut st.increments,
+            &mut st.iterations,
+            &mut st.factorizations,
+            &mut st.cutbacks,
+            &mut st.patterns,
+        ] {
+            *v = d.u64()?;
+        }
+        st.factor_s = d.f64()?;
+        st.assemble_s = d.f64()?;
+        Ok(())
+    }
+}
+
+impl BeamTest {
+    /// One converged static increment (halved as needed, see the module documentation); the
+    /// state after it.
+    pub fn advance_static(&mut self, solver: &mut StaticSolver) -> Result<BeamState> {
+        if self.contacts.needs_rebuild(&self.particles) {
+            self.contacts.rebuild(&self.particles);
+        }
+        // Candidates within a disk's radius: a body seats by sliding along the face.
+        let margin = self.particles.max_radius();
+        for body in &mut self.bodies {
+            body.collect_within(&self.particles, margin);
+        }
+        // Hold the rotation of the disks the bodies touch, as the explicit step does.
+        let mut touched: Vec<(usize, [f64; 2])> = (self.bodies.iter())
+            .flat_map(|c| c.action(&self.particles).forces)
+            .collect();
+        touched.sort_by_key(|(p, _)| *p);
+        touched.dedup_by_key(|(p, _)| *p);
+        self.lock_rotations(&touched);
+        let fits = (solver.system.as_ref())
+            .is_some_and(|(lattice, _)| lattice.fits(&self.contacts, &self.bodies, &self.locked));
+        if !fits {
+            // Supports: c_y held; the pin's c_y an unknown; every c_x seated.
+            let held = [
+                [BodyDof::Seated, BodyDof::Held],
+                [BodyDof::Seated, BodyDof::Held],
+                [BodyDof::Seated, BodyDof::Free],
+            ];
+            let lattice = StaticLattice::new(
+                &self.particles,
+                &self.contacts,
+                &self.bodies,
+                held,
+                &self.locked,
+            );
+            let linear = SparseSolver::new(lattice.pattern(), solver.threads)?;
+            solver.system = Some((lattice, linear));
+            solver.stats.patterns += 1;
+        }
+        let settings = solver.settings;
+        loop {
+            let s = solver.next_step;
+            let mut attempt = self.static_attempt(solver, s, Matrix::Tangent);
+            if matches!(attempt, Err(Error::Numerical(_))) {
+                // Newton failed (a disk snapping through as its bonds soften, bonds switching
+                // between loading and unloading): pseudo-transient continuation.
+                attempt = self.static_attempt(solver, s, Matrix::Relaxed(RELAX_START));
+            }
+            let accepted = match &attempt {
+                Ok(t) => t.breaks <= settings.max_breaks || s <= settings.min_step,
+                Err(Error::Numerical(_)) => false,
+                Err(_) => return attempt.map(|_| self.last),
+            };
+            if accepted {
+                let trial = attempt.expect("accepted");
+                let easy = trial.iterations <= EASY_ITERATIONS;
+                let state = self.commit_static(solver, s, trial);
+                if easy {
+                    solver.next_step = (GROWTH * s).min(settings.step);
+                }
+                solver.stats.increments += 1;
+                return Ok(state);
+            }
+            if s <= settings.min_step {
+                let why = attempt.err().map_or_else(String::new, |e| e.to_string());
+                return Err(Error::Numerical(format!(
+                    "bpm static step: no equilibrium at the smallest increment ({:e} mm) from \
+                     CMOD {:.6} mm, load {:.2} N: {why}",
+                    s, self.last.cmod, self.last.load
+                )));
+            }
+            solver.next_step = (0.5 * s).max(settings.min_step);
+            solver.stats.cutbacks += 1;
+        }
+    }
+
+    /// Newton's iterations for the increment `s`, from the committed state.
+    fn static_attempt(&self, solver: &mut StaticSolver, s: f64, matrix: Matrix) -> Result<Trial> {
+        let settings = solver.settings;
+        let (lattice, linear) = solver.system.as_mut().expect("the system is built");
+        let n = lattice.n;
+        let frame = lattice.frame(&self.particles, &self.contacts, &self.bodies);
+        let seat = |delta: &mut [f64], around: [f64; 3]| {
+            lattice
+                .seat(&frame, delta, around)
+                .map_err(Error::Numerical)
+        };
+        let body_x = |delta: &[f64]| [0, 1, 2].map(|b| lattice.body_increment(delta, b)[0]);
+        let pin_y = lattice.body_eq[2][1];
+        let mut q = vec![0.0; n];
+        q[pin_y] = -1.0;
+        let mut c = vec![0.0; n];
+        match self.spec.control {
+            BpmControl::Cmod => {
+                for (p, w) in self.gauges.cmod_weights(&self.reference) {
+                    let e = lattice.eq[3 * p];
+                    if e != FIXED {
+                        c[e] += w;
+                    }
+                }
+            }
+            BpmControl::PinVelocity => c[pin_y] = -1.0,
+        }
+        let thickness = self.particles.thickness;
+        let mean_radius = self.particles.radius.iter().sum::<f64>() / self.particles.len() as f64;
+        let mut lambda = self.last.load / thickness;
+        let mut delta = vec![0.0; n];
+        seat(&mut delta, [0.0; 3])?;
+        let mut rhs = vec![0.0; 2 * n];
+        let mut iterations = 0;
+        let mut start_unbalanced: Option<f64> = None;
+        let mut matrix = matrix;
+        let mut previous_unbalanced = f64::NAN;
+        loop {
+            let t = Instant::now();
+            let evaluation = lattice.evaluate(
+                &frame,
+                &self.particles,
+                &self.contacts,
+                &self.law,
+                &self.bodies,
+                &delta,
+                matrix,
+            );
+            solver.stats.assemble_s += t.elapsed().as_secs_f64();
+            let residual: Vec<f64> = (evaluation.f_int.iter().zip(&q))
+                .map(|(f, q)| f - lambda * q)
+                .collect();
+            let unbalanced =
+                unbalanced_ratio(lattice, &self.particles.radius, &evaluation, &residual);
+            // The regularization must stay negligible: a beam that has lost its support would
+            // be held by it alone (ε Σ|Δ| ≈ P), while a loose disk moves freely at no cost.
+            let held_by_regularization =
+                REGULARIZATION * self.law.kn() * largest_sum(lattice, self.particles.len(), &delta);
+            if held_by_regularization > MAX_REGULARIZATION * lambda.abs().max(1e-12) {
+                return Err(Error::Numerical(format!(
+                    "the disks are held by the regularization alone ({held_by_regularization:.3e} \
+                     N/mm against a load of {lambda:.3e} N/mm): the beam has lost a support"
+                )));
+            }
+            if iterations > 0 && unbalanced <= settings.tolerance {
+                let breaks = (evaluation.responses.iter())
+                    .filter(|r| r.failure.is_some())
+                    .count();
+                return Ok(Trial {
+                    delta,
+                    lambda,
+                    evaluation,
+                    frame,
+                    iterations,
+                    unbalanced,
+                    breaks,
+                });
+            }
+            let limit = match matrix {
+                Matrix::Tangent => settings.max_iterations,
+                _ => SECANT_ITERATIONS * settings.max_iterations,
+            };
+            start_unbalanced.get_or_insert(unbalanced);
+            // Switched evolution relaxation: η ← η ‖R_k‖/‖R_{k−1}‖ (Kelley & Keyes 1998).
+            if let Matrix::Relaxed(eta) = matrix {
+                if previous_unbalanced.is_finite() && previous_unbalanced > 0.0 {
+                    let next = eta * unbalanced / previous_unbalanced;
+                    matrix = Matrix::Relaxed(next.clamp(RELAX_FLOOR, RELAX_START));
+                }
+            }
+            let previous = previous_unbalanced;
+            previous_unbalanced = unbalanced;
+            let diverged = matrix == Matrix::Tangent
+                && unbalanced
+                    > DIVERGENCE
+                        * start_unbalanced
+                            .unwrap_or(unbalanced)
+                            .max(settings.tolerance);
+            if iterations == limit || diverged {
+                return Err(Error::Numerical(format!(
+                    "not converged in {iterations} iterations (unbalanced-force ratio \
+                     {unbalanced:.2e}, tolerance {:.1e})",
+                    settings.tolerance
+                )));
+            }
+            // Modified Newton: K is factored at the first iteration and again only when the
+            // last iteration reduced the residual by less than REFACTOR (the secant of a
+            // slowly converging Newton), or in the relaxed iterations (η changes).
+            let t = Instant::now();
+            let slow = !(unbalanced <= REFACTOR * previous);
+            if iterations == 0 || slow || !matches!(matrix, Matrix::Tangent) {
+                let structure = if evaluation.unsymmetric {
+                    Structure::General
+                } else {
+                    Structure::Symmetric
+                };
+                linear.factor(lattice.matrix(&evaluation.values), structure)?;
+                rhs[n..].copy_from_slice(&q);
+                linear.solve_in_place(&mut rhs[n..], 1)?;
+                solver.stats.factorizations += 1;
+            }
+            rhs[..n]
+                .iter_mut()
+                .zip(&residual)
+                .for_each(|(a, r)| *a = -r);
+            linear.solve_in_place(&mut rhs[..n], 1)?;
+            solver.stats.factor_s += t.elapsed().as_secs_f64();
+            let (a, b) = rhs.split_at(n);
+            let cb = dot(&c, b);
+            if !(cb.is_finite() && cb != 0.0) {
+                return Err(Error::Numerical(
+                    "the load does not move the controlled quantity (cᵀK⁻¹q = 0): the pin \
+                     touches no disk"
+                        .into(),
+                ));
+            }
+            let dl = (s - dot(&c, &delta) - dot(&c, a)) / cb;
+            // A trust region: no disk or body moves by more than TRUST r̄ in one iteration
+            // (the correction is scaled down; the constraint then holds at the next one).
+            let correction: Vec<f64> = a.iter().zip(b).map(|(a, b)| a + dl * b).collect();
+            let largest = largest_move(lattice, self.particles.len(), &correction);
+            let scale = (TRUST * mean_radius / largest).min(1.0);
+            let before = body_x(&delta);
+            for (d, x) in delta.iter_mut().zip(&correction) {
+                *d += scale * x;
+            }
+            seat(&mut delta, before)?;
+            lambda += scale * dl;
+            iterations += 1;
+            solver.stats.iterations += 1;
+        }
+    }
+
+    /// Make a converged increment the committed state; the state after it.
+    fn commit_static(&mut self, solver: &StaticSolver, s: f64, trial: Trial) -> BeamState {
+        let (lattice, _) = solver.system.as_ref().expect("the system is built");
+        let Trial {
+            delta,
+            lambda,
+            evaluation,
+            frame,
+            unbalanced,
+            ..
+        } = trial;
+        let b = self.particles.thickness;
+        let pin_before = self.bodies[2].centre;
+        for p in 0..self.particles.len() {
+            let d = lattice.disk_increment(&delta, p);
+            self.particles.x[p][0] += d[0];
+            self.particles.x[p][1] += d[1];
+            self.particles.theta[p] += d[2];
+            self.particles.v[p] = [0.0; 2];
+            self.particles.omega[p] = 0.0;
+        }
+        for (k, body) in self.bodies.iter_mut().enumerate() {
+            let d = lattice.body_increment(&delta, k);
+            body.centre[0] += d[0];
+            body.centre[1] += d[1];
+        }
+        // The bodies' forces on the particles, F_p = k δ_b n_b, and their sums on each body.
+        let mut on_body = [[0.0f64; 2]; 3];
+        let mut body_energy = 0.0;
+        let mut anchor = 0.0;
+        for (k, &(bi, p)) in lattice.body_pairs.iter().enumerate() {
+            let (f, n) = (evaluation.body_forces[k], evaluation.body_normals[k]);
+            on_body[bi][0] -= f * n[0];
+            on_body[bi][1] -= f * n[1];
+            body_energy += 0.5 * f * evaluation.body_overlaps[k].max(0.0);
+            if p == self.anchor {
+                anchor += f * n[0];
+            }
+        }
+        self.steps += 1;
+        let mut stored = 0.0;
+        let (mut softening, mut dissipated) = (0.0, 0.0);
+        self.forces.clear();
+        for (c, r) in evaluation.responses.iter().enumerate() {
+            let [i, j] = self.contacts.pairs[c];
+            stored += r.stored;
+            softening += r.bond_dissipated;
+            dissipated += r.dissipated;
+            if let Some(mode) = r.failure {
+                self.ledger.broken[mode as usize] += 1;
+                self.breakages.push(Breakage {
+                    step: self.steps,
+                    contact: c,
+                    particles: [i as usize, j as usize],
+                    position: contact_point(&self.particles, [i, j]),
+                    mode,
+                });
+            }
+            if i as usize == self.anchor || j as usize == self.anchor {
+                let n = frame.normals[c];
+                let fx = r.normal * n[0] - r.shear * n[1];
+                anchor += if i as usize == self.anchor { fx } else { -fx };
+            }
+            self.contacts.history[c] = r.history;
+            self.forces.push([r.normal, r.shear]);
+        }
+        self.ledger.softening += softening;
+        self.ledger.friction += dissipated - softening;
+        // W += ½ (P₀ + P₁) Δδ_pin, per unit thickness.
+        let travel = pin_before[1] - self.bodies[2].centre[1];
+        self.ledger.external += 0.5 * (self.last.load / b + lambda) * travel;
+        if self.spec.rate > 0.0 {
+            self.time += s / self.spec.rate;
+        }
+        self.body_previous = self.bodies.each_ref().map(|b| b.centre);
+        self.body_force_previous = on_body.map(|f| [-f[0], -f[1]]);
+        let onset = self.law.peak_opening();
+        let state = BeamState {
+            step: self.steps,
+            time: self.time,
+            pin_displacement: self.pin_start[1] - self.bodies[2].centre[1],
+            pin_velocity: 0.0,
+            load: b * on_body[2][1],
+            reactions: [-b * on_body[0][1], -b * on_body[1][1]],
+            cmod: self.gauges.cmod(&self.particles, &self.reference),
+            deflection: self.gauges.deflection(&self.particles, &self.reference),
+            kinetic: 0.0,
+            stored: b * (stored + body_energy - self.locked_in),
+            dissipated_softening: b * self.ledger.softening,
+            dissipated_friction: b * self.ledger.friction,
+            damping_work: b * self.ledger.damping,
+            external_work: b * self.ledger.external,
+            bonds_broken: self.ledger.broken,
+            bonds_softening: (self.contacts.history.iter())
+                .filter(|h| h.bonded && h.kappa > onset)
+                .count(),
+            unbalanced_force_ratio: unbalanced,
+            body_horizontal: [0, 1, 2].map(|k| b * on_body[k][0]),
+            anchor_force: -b * anchor,
+        };
+        self.last = state;
+        state
+    }
+}
+
+/// Σ_p |Δx_p| over the disks (mm).
+fn largest_sum(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
+    (0..disks)
+        .map(|p| {
+            let d = lattice.disk_increment(delta, p);
+            d[0].hypot(d[1])
+        })
+        .sum()
+}
+
+/// The largest |Δx| of a disk or a body in `delta` (mm).
+fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
+    let disk = (0..disks)
+        .map(|p| {
+            let d = lattice.disk_increment(delta, p);
+            d[0].hypot(d[1])
+        })
+        .fold(0.0f64, f64::max);
+    (0..3)
+        .map(|b| {
+            let d = lattice.body_increment(delta, b);
+            d[0].hypot(d[1])
+        })
+        .fold(disk, f64::max)
+}
+
+/// The unbalanced-force ratio of a residual: the mean |R| of a disk, |(R_x, R_y, R_θ/r)|,
+/// over the mean |F| of a loaded contact.
+fn unbalanced_ratio(
+    lattice: &StaticLattice,
+    radius: &[f64],
+    evaluation: &Evaluation,
+    residual: &[f64],
+) -> f64 {
+    let at = |e: usize| if e == FIXED { 0.0 } else { residual[e] };
+    let unbalanced: f64 = (0..radius.len())
+        .map(|p| {
+            let [x, y, t] = [0, 1, 2].map(|k| at(lattice.eq[3 * p + k]));
+            (x * x + y * y + (t / radius[p]).powi(2)).sqrt()
+        })
+        .sum();
+    let (mut total, mut loaded) = (0.0, 0usize);
+    for r in &evaluation.responses {
+        let f = r.normal.hypot(r.shear);
+        if f > 0.0 {
+            total += f;
+            loaded += 1;
+        }
+    }
+    if loaded == 0 || total == 0.0 {
+        return unbalanced;
+    }
+    (unbalanced / radius.len() as f64) / (total / loaded as f64)
+}

@@ -1,0 +1,275 @@
+//! TEST GOAL
+//!   The implicit quasi-static step of the beam test (`fpz::bpm::static_step`,
+//!   `fpz::bpm::static_lattice`):
+//!   1. the lattice's tangent K is the derivative of its f_int (central differences), with
+//!      bonds in compression, elastic tension, softening and unloading;
+//!   2. the static equilibrium at a pin travel is the one the explicit dynamics comes to rest
+//!      at (the same beam, loaded by the pin and damped to rest): the same load;
+//!   3. through the peak under CMOD control, every converged increment is in equilibrium (pin
+//!      force = Σ support reactions, no horizontal force on the bodies), the CMOD is the
+//!      commanded one, and the energy balances (W = U + D);
+//!   4. bad settings are an input error naming the setting.
+//!
+//! SETUP
+//!   The small bonded beam of `tests/common/small_beam.rs` (about 500 disks).
+//!
+//! TOLERANCES
+//!   1: relative error of the directional derivative ≤ 1e-6, with h = 1e-4 δ_0 (2e-8 mm): the
+//!      bond law is piecewise linear, so away from its kinks the central difference is exact
+//!      up to rounding, and the body contacts' curvature makes an O(h²) error far below it;
+//!      the rounding of an overlap R + r − |x − c| (≈ 1e-15 × 5 mm) over 2h is ≈ 1e-7 of a
+//!      contact force (with h = 1e-6 δ_0 it was 5e-7).
+//!   2: the explicit rest state has an unbalanced-force ratio ≤ 1e-6, the static one ≤ 1e-9;
+//!      the explicit step holds the rotation of the disks a body touches (the static one does
+//!      not) and seats its bodies to ≈ 1e-5 P: agreement within 0.2 % of P is asserted.
+//!   3: equilibrium at the tolerance 1e-9: |P − ΣR| ≤ 1e-6 P. The CMOD is a linear function
+//!      of the increment, held exactly by the bordered system: ≤ 1e-9 mm. W is the trapezoid of
+//!      P over the pin's travel, U and D are exact: the trapezoid's error, with increments of
+//!      ≈ 1 % of the peak's CMOD, is asserted ≤ 1 % of W.
+
+mod common;
+
+use common::small_beam::{law, loading, specimen};
+use fpz::bpm::beam_test::{BeamTest, BpmControl};
+use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, FIXED};
+use fpz::bpm::static_step::{StaticSettings, StaticSolver};
+use fpz::error::Error;
+
+fn settings(step: f64) -> StaticSettings {
+    StaticSettings {
+        step,
+        min_step: step / 64.0,
+        max_iterations: 40,
+        tolerance: 1e-9,
+        max_breaks: 5,
+    }
+}
+
+#[test]
+fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
+    let test = BeamTest::new(specimen(), law(2.0), loading(BpmControl::Cmod, 1.0)).unwrap();
+    let dofs = [
+        [BodyDof::Free, BodyDof::Held],
+        [BodyDof::Free, BodyDof::Held],
+        [BodyDof::Free, BodyDof::Free],
+    ];
+    let lattice = StaticLattice::new(test.particles(), test.contacts(), test.bodies(), dofs, &[]);
+    let frame = lattice.frame(test.particles(), test.contacts(), test.bodies());
+    // An increment that bends the beam (u_y ∝ x², u_x ∝ x (y − H/2)) by openings of a few δ_0,
+    // plus a deterministic scatter of ±0.3 δ_0 per dof.
+    let delta0 = test.law().softening_onset();
+    let mut delta = vec![0.0; lattice.n];
+    let mut v = vec![0.0; lattice.n];
+    for (p, x) in test.particles().x.iter().enumerate() {
+        for k in 0..3 {
+            let e = lattice.eq[3 * p + k];
+            if e == FIXED {
+                continue;
+            }
+            let scatter = 0.3 * delta0 * (((p * 3 + k) as f64 * 0.618_034).fract() - 0.5);
+            let smooth = match k {
+                0 => 0.5 * delta0 * x[0] * (x[1] - 6.0),
+                1 => -0.05 * delta0 * x[0] * x[0],
+                _ => 0.0,
+            };
+            delta[e] = smooth + scatter;
+            v[e] = ((p * 7 + k) as f64 * 0.414_214).fract() - 0.5;
+        }
+    }
+    let eval = |d: &[f64]| {
+        lattice.evaluate(
+            &frame,
+            test.particles(),
+            test.contacts(),
+            test.law(),
+            test.bodies(),
+            d,
+            Matrix::Tangent,
+        )
+    };
+    let at = eval(&delta);
+    let (mut tension, mut softening, mut compression) = (0, 0, 0);
+    for r in &at.responses {
+        let h = r.history;
+        if h.bonded && h.kappa > delta0 {
+            softening += 1;
+        } else if r.normal > 0.0 {
+            tension += 1;
+        } else if r.normal < 0.0 {
+            compression += 1;
+        }
+    }
+    assert!(
+        tension > 50 && softening > 20 && compression > 50,
+        "the increment reaches every branch: {tension} in tension, {softening} softening, \
+         {compression} in compression"
+    );
+    let h = 1e-4 * delta0;
+    let shifted = |sign: f64| -> Vec<f64> {
+        delta
+            .iter()
+            .zip(&v)
+            .map(|(d, v)| d + sign * h * v)
+            .collect()
+    };
+    let (plus, minus) = (eval(&shifted(1.0)), eval(&shifted(-1.0)));
+    let k = lattice.matrix(&at.values);
+    let mut kv = vec![0.0; lattice.n];
+    for j in 0..lattice.n {
+        for (i, value) in k.row_idx_of_col(j).zip(k.val_of_col(j)) {
+            kv[i] += value * v[j];
+        }
+    }
+    // A body pair within NEAR_GAP of touching is in K but not in f_int (by design: a body
+    // resting with zero overlap has stiffness in the first iteration): its disk and the
+    // bodies are left out of the comparison, which then covers the exact body contacts too.
+    let mut excluded: Vec<usize> = lattice.body_eq.iter().flatten().copied().collect();
+    for (&(_, p), overlap) in lattice.body_pairs.iter().zip(&at.body_overlaps) {
+        if *overlap <= 0.0 {
+            excluded.extend((0..3).map(|k| lattice.eq[3 * p + k]));
+        }
+    }
+    let (mut err, mut norm) = (0.0f64, 0.0f64);
+    for e in (0..lattice.n).filter(|e| !excluded.contains(e)) {
+        let fd = (plus.f_int[e] - minus.f_int[e]) / (2.0 * h);
+        err = err.max((fd - kv[e]).abs());
+        norm = norm.max(kv[e].abs());
+    }
+    eprintln!("tangent: ‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}");
+    assert!(
+        err <= 1e-6 * norm,
+        "‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}"
+    );
+}
+
+#[test]
+fn the_static_equilibrium_is_where_the_explicit_dynamics_comes_to_rest() {
+    let start =
+        BeamTest::new(specimen(), law(50.0), loading(BpmControl::PinVelocity, 1.0)).unwrap();
+    let mut explicit = start.clone();
+    explicit.advance(8_000).unwrap();
+    explicit.set_rate(0.0).unwrap();
+    let mut rest = explicit.advance(2_000).unwrap();
+    for _ in 0..40 {
+        if rest.unbalanced_force_ratio <= 1e-6 {
+            break;
+        }
+        rest = explicit.advance(1_000).unwrap();
+    }
+    assert!(rest.unbalanced_force_ratio <= 1e-6, "not at rest: {rest:?}");
+    let mut implicit = start;
+    let travel = rest.pin_displacement;
+    let mut solver = StaticSolver::new(settings(travel / 4.0), 1).unwrap();
+    let mut state = implicit.advance_static(&mut solver).unwrap();
+    while state.pin_displacement < travel * (1.0 - 1e-12) {
+        solver.next_step = solver.next_step.min(travel - state.pin_displacement);
+        state = implicit.advance_static(&mut solver).unwrap();
+    }
+    assert!(
+        (state.pin_displacement - travel).abs() <= 1e-12,
+        "{state:?}"
+    );
+    eprintln!(
+        "static {} N, explicit {} N; CMOD {} / {} mm",
+        state.load, rest.load, state.cmod, rest.cmod
+    );
+    assert!(
+        (state.load - rest.load).abs() <= 2e-3 * rest.load,
+        "static {} N against explicit at rest {} N",
+        state.load,
+        rest.load
+    );
+    assert!(
+        (state.cmod - rest.cmod).abs() <= 2e-3 * rest.cmod,
+        "{state:?} {rest:?}"
+    );
+}
+
+#[test]
+fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() {
+    let mut test = BeamTest::new(specimen(), law(0.5), loading(BpmControl::Cmod, 1.0)).unwrap();
+    let mut solver = StaticSolver::new(settings(2e-4), 1).unwrap();
+    let (mut peak, mut commanded, mut broke_after_peak) = (0.0f64, 0.0, false);
+    let mut states = Vec::new();
+    for _ in 0..400 {
+        let before = test.state().cmod;
+        let s = solver.next_step;
+        let state = match test.advance_static(&mut solver) {
+            Ok(state) => state,
+            Err(e) => panic!("increment {}: {e}", states.len()),
+        };
+        // The increment's size is the last one tried (after any halvings).
+        let _ = s;
+        commanded += state.cmod - before;
+        let sum = state.reactions[0] + state.reactions[1];
+        assert!(
+            (state.load - sum).abs() <= 1e-6 * state.load.abs().max(1e-3),
+            "increment {}: pin {} N, reactions {sum} N",
+            state.step,
+            state.load
+        );
+        for f in state.body_horizontal {
+            assert!(f.abs() <= 1e-6 * state.load.abs().max(1e-3), "{state:?}");
+        }
+        if state.load > peak {
+            peak = state.load;
+        } else if state.bonds_broken[0] + state.bonds_broken[1] > 0 {
+            broke_after_peak = true;
+        }
+        states.push(state);
+        if broke_after_peak && state.load < 0.5 * peak {
+            break;
+        }
+    }
+    let last = states.last().unwrap();
+    assert!(
+        last.load < 0.5 * peak,
+        "the load falls past the peak: {last:?}"
+    );
+    assert!((last.cmod - commanded).abs() <= 1e-9, "{last:?}");
+    assert!(
+        last.energy_error().abs() <= 1e-2 * last.external_work,
+        "W = {} N·mm, error {}",
+        last.external_work,
+        last.energy_error()
+    );
+    assert!(
+        last.dissipated_softening > 0.0,
+        "the bonds dissipate: {last:?}"
+    );
+    eprintln!(
+        "peak {peak:.3} N, {} increments, stats {:?}, last {last:?}",
+        states.len(),
+        solver.stats
+    );
+}
+
+#[test]
+fn bad_static_settings_are_an_input_error_naming_the_setting() {
+    for (mutate, name) in [
+        (
+            Box::new(|s: &mut StaticSettings| s.step = 0.0) as Box<dyn Fn(&mut StaticSettings)>,
+            "step",
+        ),
+        (
+            Box::new(|s: &mut StaticSettings| s.min_step = 2.0 * s.step),
+            "min_step",
+        ),
+        (
+            Box::new(|s: &mut StaticSettings| s.tolerance = f64::NAN),
+            "tolerance",
+        ),
+        (
+            Box::new(|s: &mut StaticSettings| s.max_iterations = 0),
+            "max_iterations",
+        ),
+    ] {
+        let mut s = settings(1e-3);
+        mutate(&mut s);
+        match StaticSolver::new(s, 1) {
+            Err(Error::Input(m)) => assert!(m.contains(name), "{name}: {m}"),
+            Err(e) => panic!("{name}: not an input error: {e}"),
+            Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+}
