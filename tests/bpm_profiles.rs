@@ -9,9 +9,18 @@
 //! common translation t_k; curve.csv (the FE columns) with loads 500, 900, 1000, 800 N, so
 //! 0.9pre is step 2 and the peak step 3. For compare, the coarse CN5-1 FE run.
 //!
+//! The off-centre crack: a run whose disks all turn by φ_k about (0, H) (the same rotation on
+//! both sides) and those right of x_s = −1.6 mm move by a further (δ_k, 0) — a crack at x_s
+//! opening by δ_k. No disk lies within 0.05 mm of x_s (the grid's columns are at −1.75 ± 0.1
+//! and −1.25 ± 0.1), and x_s is within 0.04 mm of the bin edge −2 w = −4 r_max, so every bin
+//! holds disks of one side of the crack.
+//!
 //! REFERENCES: the analytic field. Each half moves rigidly, u = (R(±φ) − I)(x − p) + t, affine
 //! in x, so the binned values at the bin centres are exact, and the jump of Δu_x at x = 0 on
 //! the line y is 2 (sin φ_B − sin φ_A)(H − y); the opening at state B is 2 sin φ_B (H − y).
+//! With the off-centre crack the field is affine on each side of x_s with the same gradient,
+//! so the bins are exact again, the least-squares split is the bin edge between the crack's
+//! two bins (−2 w, the midpoint of their centres), and the jump there is δ_B − δ_A.
 
 use std::path::{Path, PathBuf};
 
@@ -56,6 +65,22 @@ fn u(k: usize, p: [f64; 2]) -> [f64; 2] {
     ]
 }
 
+/// The off-centre crack: x_s and the openings δ_k (mm).
+const CRACK_X: f64 = -1.6;
+const DELTA: [f64; 4] = [2.0e-3, 6.0e-3, 9.0e-3, 1.4e-2];
+
+/// u of a reference point in step k with the crack at x_s: one rotation about (0, H), t_k,
+/// and (δ_k, 0) right of x_s.
+fn u_off_centre(k: usize, p: [f64; 2]) -> [f64; 2] {
+    let (s, c) = PHI[k].sin_cos();
+    let d = [p[0], p[1] - H];
+    let open = if p[0] > CRACK_X { DELTA[k] } else { 0.0 };
+    [
+        (c - 1.0) * d[0] - s * d[1] + 1.0e-3 * (k + 1) as f64 + open,
+        s * d[0] + (c - 1.0) * d[1] - 2.0e-3 * (k + 1) as f64,
+    ]
+}
+
 /// The exact increment between steps a and b at a point of the given side.
 fn du(a: usize, b: usize, p: [f64; 2], right: bool) -> [f64; 2] {
     let q = [
@@ -70,7 +95,7 @@ fn du(a: usize, b: usize, p: [f64; 2], right: bool) -> [f64; 2] {
     [ub[0] - ua[0], ub[1] - ua[1]]
 }
 
-fn bpm_run(name: &str) -> PathBuf {
+fn bpm_run(name: &str, u: fn(usize, [f64; 2]) -> [f64; 2]) -> PathBuf {
     let dir = scratch_dir(name);
     let mut rng = Lcg(20261223);
     let mut reference = Vec::new();
@@ -138,7 +163,7 @@ fn rows(path: &Path) -> Vec<(f64, f64, f64, f64, String)> {
 
 #[test]
 fn profile_of_a_particle_run_recovers_the_rigid_halves() {
-    let run = bpm_run("profile_run");
+    let run = bpm_run("profile_run", u);
     let out = run.join("profiles");
     let o = ProfileOptions {
         from: "0.9pre".into(),
@@ -175,6 +200,9 @@ fn profile_of_a_particle_run_recovers_the_rigid_halves() {
             );
         }
         let jump = r["lines"][i]["jump_dux_mm"].as_f64().unwrap();
+        // The crack is the centre line: the best split is the bin edge at x = 0.
+        assert_eq!(r["lines"][i]["jump_x_mm"].as_f64(), Some(0.0));
+        assert_eq!(r["lines"][i]["jump_off_centre"].as_bool(), Some(false));
         let exact = 2.0 * (PHI[2].sin() - PHI[1].sin()) * (H - y);
         assert!(
             (jump - exact).abs() < 1e-12 * scale,
@@ -213,7 +241,7 @@ fn profile_of_a_particle_run_recovers_the_rigid_halves() {
 
 #[test]
 fn compare_takes_a_particle_run_as_a_measured_source() {
-    let bpm = bpm_run("compare_bpm");
+    let bpm = bpm_run("compare_bpm", u);
     let fe = scratch_dir("compare_fe");
     let text = builtin_cn5_1_coarse() + "\n[output]\nvtk_every = 1\n";
     let scene = fpz::scene::Scene::parse(&text, "coarse", Path::new(".")).unwrap();
@@ -239,6 +267,8 @@ fn compare_takes_a_particle_run_as_a_measured_source() {
         assert_eq!(line["y_mm"].as_f64(), Some(y));
         let m = &line["measured"];
         let jump = m["jump_dux_mm"].as_f64().unwrap();
+        assert_eq!(m["jump_x_mm"].as_f64(), Some(0.0));
+        assert_eq!(m["opening_x_mm"].as_f64(), Some(0.0));
         let exact = 2.0 * (PHI[2].sin() - PHI[1].sin()) * (H - y);
         assert!(
             (jump - exact).abs() < 1e-12 * scale,
@@ -257,4 +287,42 @@ fn compare_takes_a_particle_run_as_a_measured_source() {
     }
     assert!(fe.join("cmp/compare.json").exists() && fe.join("cmp/report.html").exists());
     let _ = std::fs::remove_dir_all(&fe);
+}
+
+#[test]
+fn profile_finds_a_crack_off_the_centre_line() {
+    let run = bpm_run("profile_off_centre", u_off_centre);
+    let out = run.join("profiles");
+    let o = ProfileOptions {
+        from: "0.9pre".into(),
+        to: "peak".into(),
+        horizontal: LINES.to_vec(),
+        vertical: vec![],
+        xrange: (-10.0, 10.0),
+        yrange: None,
+        spacing: 0.25,
+    };
+    let r = run_profile(&run, &out, &o).unwrap();
+    let bin = r["binning"]["bin_mm"].as_f64().unwrap();
+    assert_eq!(r["binning"]["jump_window_mm"].as_f64(), Some(3.0 * bin));
+    let exact = DELTA[2] - DELTA[1];
+    for (i, &y) in LINES.iter().enumerate() {
+        let line = &r["lines"][i];
+        let x = line["jump_x_mm"].as_f64().unwrap();
+        assert!((x + 2.0 * bin).abs() < 1e-12, "y = {y}: the crack at {x}");
+        assert_eq!(line["jump_off_centre"].as_bool(), Some(true));
+        let jump = line["jump_dux_mm"].as_f64().unwrap();
+        assert!(
+            (jump - exact).abs() < 1e-10 * exact,
+            "y = {y}: {jump} vs {exact}"
+        );
+        // From x = 0 the step lies in the left band (bin centres −2.5 w, −1.5 w, −0.5 w with
+        // 0, J, J: the line α = 17 J/12 at x = 0; right: J flat), so the centre-line jump
+        // reads J − 17 J/12 = −5 J/12.
+        let centre = line["jump_at_centre_dux_mm"].as_f64().unwrap();
+        assert!(
+            (centre + 5.0 / 12.0 * exact).abs() < 1e-10 * exact,
+            "y = {y}: {centre}"
+        );
+    }
 }

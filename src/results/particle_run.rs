@@ -26,23 +26,24 @@
 //! lines x = x_L are binned the same way along y (bins from the range's start), each half of
 //! the band on its own side of x_c.
 //!
-//! The jump across x_c is taken from the binned points as for DIC data
-//! ([`crate::results::compare::fit::measured_jump`]): straight-line fits of each side over
-//! 0 < |x − x_c| ≤ the jump band, extrapolated to x_c. `fpz profile` uses the band
-//! max(2 mm, 3 w); `fpz compare … --measured BPM=RUN` its `--jump-band`.
+//! The jump of Δu_x is taken from the binned points of a horizontal line as for DIC data
+//! ([`crate::results::compare::jump`]): straight-line fits of each side over
+//! 0 < |x − x_s| ≤ the jump band b, extrapolated to the split x_s, where x_s is where the crack
+//! crosses the line — the least-squares split between two bin centres within a window w of the
+//! centre line, kept if its step stands out of the noise, else x_c. A particle crack wanders by
+//! a disk or two, so its step need not lie on the bin edge at x_c. `fpz profile` uses
+//! b = w = max(2 mm, 3 bins); `fpz compare … --measured BPM=RUN` b = w = its `--jump-band`.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::mesh::vtk::arrays::read_arrays;
-use crate::results::compare::fit::measured_jump;
+use crate::results::compare::jump::{jump_report, located_jump, LocatedJump};
 use crate::results::compare::CompareOptions;
 use crate::results::field_sampler::Side;
 use crate::results::measured::MeasuredField;
-use crate::results::profiles::{
-    csv, figure, write_profile_files, Line, ProfileOptions, ProfilePoint,
-};
+use crate::results::profiles::{states_label, Line, ProfileFiles, ProfileOptions, ProfilePoint};
 use crate::results::run_dir::RunDir;
 use crate::results::states::{choose, ChosenState};
 
@@ -51,6 +52,9 @@ pub const DEFAULT_LINES: [f64; 4] = [3.9, 8.7, 15.9, 30.3];
 
 /// The centre line of a BPM beam (mid-span).
 const CENTRE_X: f64 = 0.0;
+
+/// The jump of a line's profile, as `profile.json` states it.
+const JUMP_DEFINITION: &str = "Δu_x(right) − Δu_x(left) across the crack at x = jump_x_mm: straight-line fits of the binned points of each side over 0 < |x − jump_x_mm| ≤ jump_band_mm, extrapolated to jump_x_mm; jump_x_mm is the least-squares split between bin centres within jump_window_mm of x = 0, kept if its t beats the Bonferroni bound of the candidate splits (jump_scan), else x = 0 (jump_at_centre_*: the jump at x = 0)";
 
 /// One state of a BPM run: the disks' reference centres, displacements and radii.
 #[derive(Clone, Debug)]
@@ -292,11 +296,12 @@ pub fn binning(step: &ParticleStep, spacing: f64) -> Binning {
     }
 }
 
-/// The jump of a horizontal profile across x_c: (side fits, standard error, means).
-pub fn profile_jump(points: &[ProfilePoint], band: f64) -> Option<(f64, f64, f64)> {
+/// The jump of Δu_x of a horizontal profile across the crack within `window` of the centre
+/// line (side fits over `band`; see [`located_jump`]).
+pub fn profile_jump(points: &[ProfilePoint], band: f64, window: f64) -> Option<LocatedJump> {
     let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
     let v: Vec<f64> = points.iter().map(|p| p.dux).collect();
-    measured_jump(&xs, &v, CENTRE_X, band)
+    located_jump(&xs, &v, CENTRE_X, band, window)
 }
 
 /// `fpz profile` of a BPM run (the files and the report of an FE run's profile; see
@@ -325,17 +330,8 @@ pub fn run_profile(
         .iter()
         .map(|&y| Line::Horizontal(y))
         .chain(o.vertical.iter().map(|&x| Line::Vertical(x)));
-    let states = format!(
-        "{} (step {}, {:.1} N) → {} (step {}, {:.1} N)",
-        a.spec,
-        a.step.map_or("-".into(), |s| s.to_string()),
-        a.load_n,
-        b.spec,
-        b.step.map_or("-".into(), |s| s.to_string()),
-        b.load_n
-    );
-    let mut files: Vec<(PathBuf, String)> = Vec::new();
-    let mut combined = String::new();
+    let states = states_label(&a, &b);
+    let mut files = ProfileFiles::default();
     let mut report_lines = Vec::new();
     for line in lines {
         let (lo, hi) = match line {
@@ -351,30 +347,20 @@ pub fn run_profile(
             )));
         }
         let tag = line.tag();
-        let all = csv(&pts, Some(&tag));
-        combined.push_str(if combined.is_empty() {
-            &all
-        } else {
-            all.split_once('\n').map_or("", |(_, r)| r)
-        });
-        files.push((out.join(format!("profile_{tag}.csv")), csv(&pts, None)));
-        files.push((
-            out.join(format!("profile_{tag}.svg")),
-            figure(line, &pts, &states),
-        ));
-        let jump = match line {
-            Line::Horizontal(_) => profile_jump(&pts, jump_band),
-            Line::Vertical(_) => None,
+        files.add_line(out, line, &pts, &states);
+        let mut entry = match line {
+            Line::Horizontal(_) => {
+                let mut j = jump_report(profile_jump(&pts, jump_band, jump_band).as_ref());
+                j["jump_definition"] = serde_json::json!(JUMP_DEFINITION);
+                j
+            }
+            Line::Vertical(_) => serde_json::json!({}),
         };
-        report_lines.push(serde_json::json!({
-            "line": line,
-            "points": pts.len(),
-            "jump_dux_mm": jump.map(|j| j.0),
-            "jump_std_error_mm": jump.map(|j| j.1),
-            "jump_definition": "Δu_x(right) − Δu_x(left) at x = 0: straight-line fits of the binned points of each side over 0 < |x| ≤ jump_band_mm, extrapolated to x = 0",
-            "csv": format!("profile_{tag}.csv"),
-            "svg": format!("profile_{tag}.svg"),
-        }));
+        entry["line"] = serde_json::json!(line);
+        entry["points"] = serde_json::json!(pts.len());
+        entry["csv"] = serde_json::json!(format!("profile_{tag}.csv"));
+        entry["svg"] = serde_json::json!(format!("profile_{tag}.svg"));
+        report_lines.push(entry);
     }
     let report = serde_json::json!({
         "run": run_dir.display().to_string(),
@@ -385,11 +371,12 @@ pub fn run_profile(
             "band_half_width_mm": bins.band_mm,
             "bin_mm": bins.bin_mm,
             "jump_band_mm": jump_band,
+            "jump_window_mm": jump_band,
             "definition": "disks with |y0 − y_line| ≤ band (r_max) binned in x0 (bin max(2 r_max, spacing), edges at x = 0); each bin's mean moved to its centre on the line with the side's fitted gradient",
         },
         "lines": report_lines,
     });
-    write_profile_files(out, files, combined, report)
+    files.write(out, report)
 }
 
 /// A BPM run directory as a measured source of `fpz compare`: per line (`--lines`, default

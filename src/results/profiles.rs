@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::output::chart::{Chart, Series};
 use crate::results::field_sampler::{Sampler, Side};
 use crate::results::run_dir::RunDir;
-use crate::results::states::{choose, increment};
+use crate::results::states::{choose, increment, ChosenState};
 
 /// A sampling line.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -203,18 +203,9 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
         .iter()
         .map(|&y| Line::Horizontal(y))
         .chain(o.vertical.iter().map(|&x| Line::Vertical(x)));
-    let mut files: Vec<(PathBuf, String)> = Vec::new();
-    let mut combined = String::new();
+    let mut files = ProfileFiles::default();
     let mut report_lines = Vec::new();
-    let states = format!(
-        "{} (step {}, {:.1} N) → {} (step {}, {:.1} N)",
-        a.spec,
-        a.step.map_or("-".into(), |s| s.to_string()),
-        a.load_n,
-        b.spec,
-        b.step.map_or("-".into(), |s| s.to_string()),
-        b.load_n
-    );
+    let states = states_label(&a, &b);
     for line in lines {
         let (lo, hi) = match line {
             Line::Horizontal(_) => o.xrange,
@@ -228,17 +219,7 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
             )));
         }
         let tag = line.tag();
-        let all = csv(&pts, Some(&tag));
-        combined.push_str(if combined.is_empty() {
-            &all
-        } else {
-            all.split_once('\n').map_or("", |(_, r)| r)
-        });
-        files.push((out.join(format!("profile_{tag}.csv")), csv(&pts, None)));
-        files.push((
-            out.join(format!("profile_{tag}.svg")),
-            figure(line, &pts, &states),
-        ));
+        files.add_line(out, line, &pts, &states);
         let jump = sampler.interface.and_then(|(_, s)| centre_jump(&pts, s));
         report_lines.push(serde_json::json!({
             "line": line,
@@ -255,31 +236,71 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
         "to": b,
         "lines": report_lines,
     });
-    write_profile_files(out, files, combined, report)
+    files.write(out, report)
 }
 
-/// Writes the per-line files, `profiles.csv` (all lines) and `profile.json` into `out`, every
-/// file through the atomic writer; returns the report.
-pub(crate) fn write_profile_files(
-    out: &Path,
-    mut files: Vec<(PathBuf, String)>,
+/// `A (step 2, 900.0 N) → B (step 3, 1000.0 N)`: the two states of a profile, for its figures.
+pub(crate) fn states_label(a: &ChosenState, b: &ChosenState) -> String {
+    let step = |c: &ChosenState| c.step.map_or("-".into(), |s| s.to_string());
+    format!(
+        "{} (step {}, {:.1} N) → {} (step {}, {:.1} N)",
+        a.spec,
+        step(a),
+        a.load_n,
+        b.spec,
+        step(b),
+        b.load_n
+    )
+}
+
+/// The files of `fpz profile`: per line `profile_<tag>.csv` and `profile_<tag>.svg`, all
+/// lines' rows in `profiles.csv` (a leading `line` column), and `profile.json`.
+#[derive(Default)]
+pub(crate) struct ProfileFiles {
+    files: Vec<(PathBuf, String)>,
     combined: String,
-    report: serde_json::Value,
-) -> Result<serde_json::Value> {
-    files.push((out.join("profiles.csv"), combined));
-    files.push((
-        out.join("profile.json"),
-        serde_json::to_string_pretty(&report).expect("json"),
-    ));
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    for (p, text) in files {
-        write_atomic(&p, text.as_bytes())?;
+}
+
+impl ProfileFiles {
+    /// Adds the files of one line (in `out`) and its rows of `profiles.csv`.
+    pub(crate) fn add_line(&mut self, out: &Path, line: Line, pts: &[ProfilePoint], states: &str) {
+        let tag = line.tag();
+        let all = csv(pts, Some(&tag));
+        self.combined.push_str(if self.combined.is_empty() {
+            &all
+        } else {
+            all.split_once('\n').map_or("", |(_, r)| r)
+        });
+        self.files
+            .push((out.join(format!("profile_{tag}.csv")), csv(pts, None)));
+        self.files.push((
+            out.join(format!("profile_{tag}.svg")),
+            figure(line, pts, states),
+        ));
     }
-    Ok(report)
+
+    /// Writes the files, `profiles.csv` and `profile.json` into `out`, every file through the
+    /// atomic writer; returns the report.
+    pub(crate) fn write(
+        mut self,
+        out: &Path,
+        report: serde_json::Value,
+    ) -> Result<serde_json::Value> {
+        self.files.push((out.join("profiles.csv"), self.combined));
+        self.files.push((
+            out.join("profile.json"),
+            serde_json::to_string_pretty(&report).expect("json"),
+        ));
+        std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+        for (p, text) in self.files {
+            write_atomic(&p, text.as_bytes())?;
+        }
+        Ok(report)
+    }
 }
 
 /// The SVG of one line's profile, Δu_x in µm along it; `states` names the two states.
-pub(crate) fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
+fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
     let (along, label, axis): (Vec<[f64; 2]>, String, &str) = match line {
         Line::Horizontal(y) => (
             pts.iter().map(|p| [p.x, 1e3 * p.dux]).collect(),

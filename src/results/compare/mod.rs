@@ -13,14 +13,18 @@
 //!    |difference| of Δu_x and Δu_y; the jump across the centre line x = x_c and the class of
 //!    the line (below).
 //!
-//! # The jump across the centre line
+//! # The jump across the crack
 //!
-//! Measured: on each side, the points of the line with 0 < |x − x_c| ≤ `jump_band` are fitted
-//! by a straight line Δu_x ≈ α + β (x − x_c) (least squares; with one distinct x on a side, the
-//! mean, β = 0). The jump is α_right − α_left: both sides extrapolated to x_c, so the elastic
-//! strain across the band does not count as opening. Its standard error s comes from the fits'
-//! residuals, s² = s²_α,right + s²_α,left. The plain difference of the two sides' means is
-//! reported too (`jump_means_mm`). Model: exact, Δu_x(right face) − Δu_x(left face) at
+//! Measured ([`jump`]): on each side of a split x_s, the points of the line with
+//! 0 < |x − x_s| ≤ `jump_band` are fitted by a straight line Δu_x ≈ α + β (x − x_s) (least
+//! squares; with one distinct x on a side, the mean, β = 0). The jump is α_right − α_left: both
+//! sides extrapolated to x_s, so the elastic strain across the band does not count as opening.
+//! Its standard error s comes from the fits' residuals, s² = s²_α,right + s²_α,left. The plain
+//! difference of the two sides' means is reported too (`jump_means_mm`). The split is where the
+//! crack crosses the line: the least-squares split of the points within one jump band of the
+//! centre line (the window w = `jump_band`), kept if its step stands out of the noise of the
+//! K candidate splits (|t| ≥ Φ⁻¹(1 − 0.025/K)), else x_c; `jump_x_mm` reports it,
+//! `jump_at_centre_dux_mm` the jump at x_c. Model: exact, Δu_x(right face) − Δu_x(left face) at
 //! (x_c, y_line) from the two faces' own nodes.
 //!
 //! # The class of a line (after Lin et al., Eng. Fract. Mech. 2019)
@@ -41,6 +45,7 @@
 //! says which).
 
 pub mod fit;
+pub mod jump;
 mod source;
 
 use std::collections::BTreeMap;
@@ -153,9 +158,10 @@ pub fn run_compare(run_dir: &Path, out: &Path, o: &CompareOptions) -> Result<Val
         "law": { "delta_0_mm": delta_0.is_finite().then_some(delta_0),
                  "delta_c_mm": delta_c.is_finite().then_some(delta_c) },
         "jump_band_mm": o.jump_band,
+        "jump_window_mm": o.jump_band,
         "definitions": {
             "difference": "measured (rigid motion removed) − model, at the measured points",
-            "jump": "Δu_x(right) − Δu_x(left) at the centre line; measured: side line fits over 0 < |x − x_c| ≤ jump_band extrapolated to x_c",
+            "jump": "Δu_x(right) − Δu_x(left) across the crack; model: at the centre line x_c; measured: side line fits over 0 < |x − x_s| ≤ jump_band extrapolated to the split x_s (jump_x_mm), the least-squares split within jump_window of x_c kept if its t beats the Bonferroni bound of the candidates, else x_c",
             "class": "elastic: δ ≤ max(δ_0, 3 s); softening: δ_0 < δ < δ_c; cohesionless: δ ≥ δ_c (δ opening at the later state, s its standard error)",
         },
         "sources": source_reports,

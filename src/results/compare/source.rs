@@ -5,7 +5,8 @@
 
 use serde_json::{json, Value};
 
-use super::fit::{classify, fit_rigid, measured_jump, Rigid};
+use super::fit::{classify, fit_rigid, Rigid};
+use super::jump::{jump_report, located_jump};
 use super::CompareOptions;
 use crate::error::{Error, Result};
 use crate::output::chart::{Series, PALETTE};
@@ -190,26 +191,23 @@ fn measured_line(
 ) -> Value {
     let xs: Vec<f64> = idx.iter().map(|&i| src.xy[i][0]).collect();
     let vx: Vec<f64> = idx.iter().map(|&i| corrected[i][0]).collect();
-    let jump = measured_jump(&xs, &vx, m.xc, o.jump_band);
+    // The crack is looked for within one jump band of the centre line.
+    let locate = |v: &[f64]| located_jump(&xs, v, m.xc, o.jump_band, o.jump_band);
+    let jump = locate(&vx);
     let (opening, opening_from) = match &src.total_b {
         Some(t) => {
             let tx: Vec<f64> = idx.iter().map(|&i| t[i][0]).collect();
-            (
-                measured_jump(&xs, &tx, m.xc, o.jump_band),
-                "total displacement of the later state",
-            )
+            (locate(&tx), "total displacement of the later state")
         }
         None => (jump, "increment (a lower bound of the opening)"),
     };
-    let class = opening.map(|(d, s, _)| classify(d, m.delta_0, m.delta_c, 3.0 * s));
-    json!({
-        "jump_dux_mm": jump.map(|j| j.0),
-        "jump_std_error_mm": jump.map(|j| j.1),
-        "jump_means_mm": jump.map(|j| j.2),
-        "opening_mm": opening.map(|j| j.0),
-        "opening_from": opening_from,
-        "class": class,
-    })
+    let class = opening.map(|j| classify(j.at.jump, m.delta_0, m.delta_c, 3.0 * j.at.std_error));
+    let mut report = jump_report(jump.as_ref());
+    report["opening_mm"] = json!(opening.map(|j| j.at.jump));
+    report["opening_x_mm"] = json!(opening.map(|j| j.x));
+    report["opening_from"] = json!(opening_from);
+    report["class"] = json!(class);
+    report
 }
 
 /// Groups of point indices by line: (line y, indices).
