@@ -324,5 +324,9 @@ fn profile_finds_a_crack_off_the_centre_line() {
             (centre + 5.0 / 12.0 * exact).abs() < 1e-10 * exact,
             "y = {y}: {centre}"
         );
+        // The figure marks the crack.
+        let svg = std::fs::read_to_string(out.join(format!("profile_y{y}.svg"))).unwrap();
+        let label = format!("jump at x = {x:.2} mm: {:.1} ± ", 1e3 * jump);
+        assert!(svg.contains(&label), "y = {y}: no `{label}`");
     }
 }

@@ -347,10 +347,15 @@ pub fn run_profile(
             )));
         }
         let tag = line.tag();
-        files.add_line(out, line, &pts, &states);
+        let jump = match line {
+            Line::Horizontal(_) => profile_jump(&pts, jump_band, jump_band),
+            Line::Vertical(_) => None,
+        };
+        let crack = jump.map(|j| [j.x, j.at.jump, j.at.std_error]);
+        files.add_line(out, line, &pts, &states, crack);
         let mut entry = match line {
             Line::Horizontal(_) => {
-                let mut j = jump_report(profile_jump(&pts, jump_band, jump_band).as_ref());
+                let mut j = jump_report(jump.as_ref());
                 j["jump_definition"] = serde_json::json!(JUMP_DEFINITION);
                 j
             }

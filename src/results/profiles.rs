@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use crate::atomic_file::write_atomic;
 use crate::error::{Error, Result};
-use crate::output::chart::{Chart, Series};
+use crate::output::chart::{Chart, Mark, Series};
 use crate::results::field_sampler::{Sampler, Side};
 use crate::results::run_dir::RunDir;
 use crate::results::states::{choose, increment, ChosenState};
@@ -219,7 +219,7 @@ pub fn run_profile(run_dir: &Path, out: &Path, o: &ProfileOptions) -> Result<ser
             )));
         }
         let tag = line.tag();
-        files.add_line(out, line, &pts, &states);
+        files.add_line(out, line, &pts, &states, None);
         let jump = sampler.interface.and_then(|(_, s)| centre_jump(&pts, s));
         report_lines.push(serde_json::json!({
             "line": line,
@@ -262,8 +262,16 @@ pub(crate) struct ProfileFiles {
 }
 
 impl ProfileFiles {
-    /// Adds the files of one line (in `out`) and its rows of `profiles.csv`.
-    pub(crate) fn add_line(&mut self, out: &Path, line: Line, pts: &[ProfilePoint], states: &str) {
+    /// Adds the files of one line (in `out`) and its rows of `profiles.csv`; `crack`, a located
+    /// jump (x_s, J, s in mm), is drawn on the figure.
+    pub(crate) fn add_line(
+        &mut self,
+        out: &Path,
+        line: Line,
+        pts: &[ProfilePoint],
+        states: &str,
+        crack: Option<[f64; 3]>,
+    ) {
         let tag = line.tag();
         let all = csv(pts, Some(&tag));
         self.combined.push_str(if self.combined.is_empty() {
@@ -275,7 +283,7 @@ impl ProfileFiles {
             .push((out.join(format!("profile_{tag}.csv")), csv(pts, None)));
         self.files.push((
             out.join(format!("profile_{tag}.svg")),
-            figure(line, pts, states),
+            figure(line, pts, states, crack),
         ));
     }
 
@@ -299,8 +307,10 @@ impl ProfileFiles {
     }
 }
 
-/// The SVG of one line's profile, Δu_x in µm along it; `states` names the two states.
-fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
+/// The SVG of one line's profile, Δu_x in µm along it; `states` names the two states; a
+/// located jump `crack` (x_s, J, s in mm) is a dashed vertical line at x_s over the profile's
+/// range.
+fn figure(line: Line, pts: &[ProfilePoint], states: &str, crack: Option<[f64; 3]>) -> String {
     let (along, label, axis): (Vec<[f64; 2]>, String, &str) = match line {
         Line::Horizontal(y) => (
             pts.iter().map(|p| [p.x, 1e3 * p.dux]).collect(),
@@ -315,6 +325,24 @@ fn figure(line: Line, pts: &[ProfilePoint], states: &str) -> String {
     };
     let mut chart = Chart::new(format!("{label}: {states}"), axis, "Δu_x (µm)");
     chart.series = vertical_series(&line, pts).unwrap_or_else(|| vec![Series::line("fpz", along)]);
+    if let Some([x, jump, se]) = crack {
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(1e3 * p.dux), b.max(1e3 * p.dux))
+            });
+        chart.series.push(
+            Series::line(
+                format!(
+                    "jump at x = {x:.2} mm: {:.1} ± {:.1} µm",
+                    1e3 * jump,
+                    1e3 * se
+                ),
+                [[x, lo], [x, hi]],
+            )
+            .mark(Mark::DashedLine),
+        );
+    }
     chart.svg()
 }
 
