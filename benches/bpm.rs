@@ -6,6 +6,10 @@
 //!   160 k disks, radii 0.3–0.4 mm, the CN5-1 aspect, and one of the seed's 633 k), 2 threads,
 //!   side by side with the kernel's bare step on the same beam (the loading's overhead is the
 //!   ratio), and the peak resident memory of the beam test (VmHWM, reset per beam).
+//! * `order`: the bare kernel on one thread on packed beams (about 40 k and 160 k disks), the
+//!   disks in the fill's order (tile by tile, each tile in the cell's order) against the same
+//!   disks in Morton order (`bpm::ordering`), alternately, 3 rounds: particle-steps per CPU
+//!   second and the ratio (whether reordering the specimen would pay).
 //! * `beam [RATE FAST_FACTOR]`: the scaled CN5-1 (160 × 62.46 mm, notch 3.44 × 2 mm, span
 //!   146.8 mm, radii 0.3–0.4 mm, about 25 k disks) from genesis under CMOD control to the
 //!   peak and to 20 % post-peak (the load below 80 % of the peak): wall-clock time of each
@@ -14,7 +18,7 @@
 //!   bonds have dissipated 10⁻³ of the external work, then RATE.
 //!
 //! ```sh
-//! cargo bench --bench bpm [-- kernel | cost | beam [RATE FAST_FACTOR]]
+//! cargo bench --bench bpm [-- kernel | cost | order | beam [RATE FAST_FACTOR]]
 //! ```
 
 use fpz::bpm::beam_test::{BeamTest, BpmControl, LoadingSpec};
@@ -23,6 +27,7 @@ use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
 use fpz::bpm::integrator::{critical_time_step, Integrator, DEFAULT_DAMPING};
 use fpz::bpm::lattice::hexagonal;
 use fpz::bpm::neighbours::ContactList;
+use fpz::bpm::ordering::morton_order;
 use fpz::bpm::particles::Particles;
 use fpz::bpm::schedule::{RateSchedule, SwitchTrigger};
 use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
@@ -58,6 +63,7 @@ fn main() {
         .collect();
     match args.first().map(String::as_str) {
         Some("cost") => cost(),
+        Some("order") => order(),
         Some("beam") => {
             let rate = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(5.0);
             let factor = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(4.0);
@@ -168,6 +174,84 @@ fn cost() {
             n as f64 / per_step
         );
     }
+}
+
+fn order() {
+    let (cell, _) = cell();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    println!(
+        "| N | bonds | fill order (particle-steps/s) | Morton order (particle-steps/s) | ratio |"
+    );
+    println!("|---|---|---|---|---|");
+    for (length, height) in [(160.0, 120.0), (320.0, 240.0)] {
+        let beam = specimen(&cell, length, height);
+        let tiled = beam.particles;
+        let order = morton_order(&tiled.x, tiled.max_radius());
+        let morton = Particles::new(
+            order.iter().map(|&k| tiled.x[k]).collect(),
+            order.iter().map(|&k| tiled.radius[k]).collect(),
+            2.65e-9,
+            tiled.thickness,
+        )
+        .unwrap();
+        let (mut rates, mut bonds) = ([Vec::new(), Vec::new()], 0);
+        for _ in 0..3 {
+            for (rate, particles) in rates.iter_mut().zip([&tiled, &morton]) {
+                let (b, r) = pool.install(|| bare_kernel_rate(particles, 200));
+                bonds = b;
+                rate.push(r);
+            }
+        }
+        let [fill, z] = rates.map(|mut r| {
+            r.sort_by(f64::total_cmp);
+            r[1]
+        });
+        println!(
+            "| {} | {bonds} | {fill:.3e} | {z:.3e} | {:.2} |",
+            tiled.len(),
+            z / fill
+        );
+    }
+}
+
+/// The bonds of `particles` (gap tolerance and skin of `specimen`, the beam law, every disk
+/// started with a small velocity) and the bare kernel's particle-steps per CPU second of
+/// `steps` steps after 20 untimed ones.
+fn bare_kernel_rate(particles: &Particles, steps: usize) -> (usize, f64) {
+    let mut p = particles.clone();
+    let mut c = ContactList::new(&p, 0.03);
+    let bonds = c.bond_within(&p, 1e-3 * 0.3);
+    let law = beam_law();
+    let dt = 0.5 * critical_time_step(&p, &c, &law).unwrap();
+    for q in 0..p.len() {
+        p.v[q] = [
+            1e-3 * ((q * 7919) % 13) as f64,
+            1e-3 * ((q * 104729) % 11) as f64,
+        ];
+    }
+    let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
+    for _ in 0..20 {
+        integrator.step(&mut p, &mut c, &law).unwrap();
+    }
+    let start = cpu_seconds();
+    for _ in 0..steps {
+        integrator.step(&mut p, &mut c, &law).unwrap();
+    }
+    (bonds, (p.len() * steps) as f64 / (cpu_seconds() - start))
+}
+
+/// CPU time of this process, all threads (s).
+fn cpu_seconds() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid timespec for clock_gettime to fill.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
 }
 
 /// A line of /proc/self/status in kB (Linux).

@@ -5,7 +5,9 @@
 //! `validation/bpm-yade/yade_throughput.py`); `steps` timed steps after 50 untimed ones,
 //! repeated `repeats` times, on a rayon pool of `threads` threads. JSON on stdout: the wall
 //! time and the process CPU time (all threads) of each repetition — on a shared machine the CPU
-//! time of a 1-thread run is the cost of the work, the wall time also counts the waits.
+//! time of a 1-thread run is the cost of the work, the wall time also counts the waits — and
+//! `state`, a 64-bit FNV-1a hash of the bits of the final x, v and ω: two builds (or thread
+//! counts) that compute the same thing print the same hash.
 //!
 //! ```sh
 //! cargo run --release --example bpm_yade_throughput -- COLUMNS ROWS STEPS REPEATS THREADS
@@ -69,9 +71,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "dt": dt,
         "seconds": seconds.iter().map(|s| s[0]).collect::<Vec<_>>(),
         "cpu_seconds": seconds.iter().map(|s| s[1]).collect::<Vec<_>>(),
+        "state": format!("{:016x}", state_hash(&p)),
     });
     println!("{out}");
     Ok(())
+}
+
+/// FNV-1a (64 bit) over the bytes of the bits of every x, v and ω, in particle order.
+fn state_hash(p: &Particles) -> u64 {
+    let values = p.x.iter().chain(&p.v).flatten().chain(&p.omega);
+    values
+        .flat_map(|v| v.to_bits().to_le_bytes())
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
 }
 
 /// CPU time of this process, all threads (s).

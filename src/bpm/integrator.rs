@@ -22,7 +22,15 @@
 //! order, so every reported sum is the same for any thread count. Inside a block the contacts
 //! go in passes of 64 (their kinematics, then the law, then |F|) and the particles likewise
 //! (their force sums, then the update): short loops of independent iterations, whose square
-//! roots and divisions the processor overlaps.
+//! roots and divisions the processor overlaps (and packs: the kinematics and |F| are loops
+//! over arrays of the pass).
+//!
+//! On one thread the two steps run as one sweep over passes of particles: the contacts of the
+//! pass's rows (a contact (i, j) belongs to the row of i < j), then the pass's particles. The
+//! contacts still see x_n and every sum keeps its order, so the sweep gives the bits of the
+//! two steps, but each contact's force is summed while it is in cache. The sweep is compiled
+//! three times (plain, AVX2, AVX-512) and the widest the CPU supports runs; without FMA every
+//! operation rounds the same way in each, so the results are the same on any x86-64 machine.
 //!
 //! The kinetic energy of step n is K_n = ½ Σ m v_{n−½}·v_{n+½} + ½ Σ I ω_{n−½} ω_{n+½}: with
 //! the stored energy of x_n it is the leapfrog's conserved energy for linear springs (no drift).
@@ -46,10 +54,13 @@
 //! with a safety factor f < 1. A step that moves a particle by more than half its radius, or
 //! produces a non-finite value, is an unstable time step: an error, never a panic.
 
-use super::contact::{ContactHistory, ContactLaw, Failure};
+mod passes;
+
+use super::contact::{ContactLaw, Failure};
 use super::neighbours::ContactList;
 use super::particles::Particles;
 use crate::error::{Error, Result};
+use passes::{Constants, ContactPass, Gather, ParticlePass, PassKinematics};
 use rayon::prelude::*;
 
 /// The default local damping coefficient α (PFC, CA2).
@@ -62,6 +73,18 @@ const CONTACT_BLOCK: usize = 2048;
 const PARTICLE_BLOCK: usize = 1024;
 /// Contacts and particles per pass inside a block.
 const PASS: usize = 64;
+
+/// How a step runs steps 1 and 2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kernel {
+    /// Both in one sweep on the calling thread, in the widest SIMD build the CPU runs.
+    Sweep,
+    /// The sweep in the plain (SSE2) build.
+    #[cfg(test)]
+    PlainSweep,
+    /// Step 1 for every contact, then step 2 for every particle, each on the rayon pool.
+    Parallel,
+}
 
 /// The result of one contact in step 1 that step 2 reads (the hot data; the history is
 /// committed in place and the energies are summed per block in step 1).
@@ -189,11 +212,35 @@ impl Integrator {
         law: &ContactLaw,
         external: &[(usize, [f64; 2])],
     ) -> Result<StepReport> {
+        let kernel = if rayon::current_num_threads() == 1 {
+            Kernel::Sweep
+        } else {
+            Kernel::Parallel
+        };
+        self.step_by(particles, contacts, law, external, kernel)
+    }
+
+    /// [`Integrator::step_with`] by the given kernel (every kernel gives the same bits).
+    fn step_by(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+        kernel: Kernel,
+    ) -> Result<StepReport> {
         if contacts.needs_rebuild(particles) {
             contacts.rebuild(particles);
         }
-        self.contact_step(particles, contacts, law);
-        self.move_particles(particles, contacts, external)?;
+        match kernel {
+            Kernel::Sweep => self.sweep(particles, contacts, law, external)?,
+            #[cfg(test)]
+            Kernel::PlainSweep => self.sweep_body(particles, contacts, law, external)?,
+            Kernel::Parallel => {
+                self.contact_step(particles, contacts, law);
+                self.move_particles(particles, contacts, external)?;
+            }
+        }
         let mut report = StepReport::default();
         for s in &self.particle_sums {
             report.kinetic += s.kinetic;
@@ -234,8 +281,8 @@ impl Integrator {
         self.failures.iter().copied()
     }
 
-    /// Step 1 and 3: every contact's force into `forces`, its history committed, the energies
-    /// summed per block.
+    /// Step 1 on a rayon pool: every contact's force into `forces`, its history committed,
+    /// the energies summed per block of contacts.
     fn contact_step(
         &mut self,
         particles: &Particles,
@@ -243,6 +290,7 @@ impl Integrator {
         law: &ContactLaw,
     ) {
         let dt = self.dt;
+        let gather = Gather::of(particles);
         let ContactList { pairs, history, .. } = contacts;
         self.forces.resize(pairs.len(), ContactForce::default());
         pairs
@@ -252,57 +300,28 @@ impl Integrator {
             .enumerate()
             .map(|(b, ((pairs, history), forces))| {
                 let mut sums = ContactSums::default();
-                let mut kin = [Kinematics::default(); PASS];
+                let mut kin = PassKinematics::default();
                 let passes = pairs
                     .chunks(PASS)
                     .zip(history.chunks_mut(PASS))
                     .zip(forces.chunks_mut(PASS));
                 for (q, ((pairs, history), forces)) in passes.enumerate() {
-                    // Three passes over PASS contacts: short loops of independent iterations
-                    // (the square roots and the division overlap across contacts).
-                    for (k, pair) in kin.iter_mut().zip(pairs) {
-                        *k = kinematics(particles, *pair, dt);
-                    }
-                    for (c, ((k, h), out)) in kin.iter().zip(history).zip(&mut *forces).enumerate()
-                    {
-                        if !h.bonded && k.opening >= 0.0 && *h == ContactHistory::default() {
-                            // Detached without history: no force, nothing to commit.
-                            *out = ContactForce::default();
-                            continue;
-                        }
-                        let r = law.eval(k.opening, h.shear + k.slide, h);
-                        let t = [-k.n[1], k.n[0]];
-                        *out = ContactForce {
-                            force: [
-                                r.normal * k.n[0] + r.shear * t[0],
-                                r.normal * k.n[1] + r.shear * t[1],
-                            ],
-                            normal_shear: [r.normal, r.shear],
-                        };
-                        *h = r.history;
-                        sums.stored += r.stored;
-                        sums.dissipated += r.dissipated;
-                        sums.bond_dissipated += r.bond_dissipated;
-                        if let Some(mode) = r.failure {
-                            sums.failures.push((b * CONTACT_BLOCK + q * PASS + c, mode));
-                        }
-                    }
-                    for out in forces.iter() {
-                        // |F| = √(F_x² + F_y²): forces are far from overflow.
-                        let magnitude =
-                            (out.force[0] * out.force[0] + out.force[1] * out.force[1]).sqrt();
-                        if magnitude > 0.0 {
-                            sums.contact_force += magnitude;
-                            sums.loaded_contacts += 1;
-                        }
-                    }
+                    let first = b * CONTACT_BLOCK + q * PASS;
+                    let pass = ContactPass {
+                        first,
+                        pairs,
+                        history,
+                        forces,
+                    };
+                    pass.run(&gather, law, dt, &mut kin, &mut sums);
                 }
                 sums
             })
             .collect_into_vec(&mut self.contact_sums);
     }
 
-    /// Step 2: sum, damp, update velocities and positions; an error if unstable.
+    /// Step 2 on a rayon pool: sum, damp, update velocities and positions; an error if
+    /// unstable.
     fn move_particles(
         &mut self,
         particles: &mut Particles,
@@ -321,7 +340,12 @@ impl Integrator {
             fixed,
             ..
         } = particles;
-        let (radius, mass, inertia, fixed) = (&radius[..], &mass[..], &inertia[..], &fixed[..]);
+        let constants = Constants {
+            radius,
+            mass,
+            inertia,
+            fixed,
+        };
         x.par_chunks_mut(PARTICLE_BLOCK)
             .zip(v.par_chunks_mut(PARTICLE_BLOCK))
             .zip(theta.par_chunks_mut(PARTICLE_BLOCK))
@@ -329,137 +353,194 @@ impl Integrator {
             .enumerate()
             .map(|(b, (((x, v), theta), omega))| {
                 let mut sums = ParticleSums::default();
-                let mut total = [[0.0f64; 3]; PASS];
                 let passes = x
                     .chunks_mut(PASS)
                     .zip(v.chunks_mut(PASS))
                     .zip(theta.chunks_mut(PASS))
                     .zip(omega.chunks_mut(PASS));
                 for (q, (((x, v), theta), omega)) in passes.enumerate() {
-                    let first = b * PARTICLE_BLOCK + q * PASS;
-                    // ΣF and ΣM in ascending contact index; M_p = r_p F_s on either side.
-                    for (k, f) in total.iter_mut().take(x.len()).enumerate() {
-                        let p = first + k;
-                        let r = radius[p];
-                        *f = [0.0; 3];
-                        for &(c, side) in contacts.of_particle(p) {
-                            let cf = &forces[c as usize];
-                            if side == 0 {
-                                f[0] += cf.force[0];
-                                f[1] += cf.force[1];
-                            } else {
-                                f[0] -= cf.force[0];
-                                f[1] -= cf.force[1];
-                            }
-                            f[2] += r * cf.normal_shear[1];
-                        }
-                    }
-                    let particles = x.iter_mut().zip(v).zip(theta).zip(omega).zip(&total);
-                    for (k, ((((x, v), theta), omega), f)) in particles.enumerate() {
-                        let p = first + k;
-                        let (r, fixed) = (radius[p], fixed[p]);
-                        let mut f = *f;
-                        if !external.is_empty() {
-                            if let Ok(e) = external.binary_search_by_key(&p, |(q, _)| *q) {
-                                f[0] += external[e].1[0];
-                                f[1] += external[e].1[1];
-                            }
-                        }
-                        let (m, i) = (mass[p], inertia[p]);
-                        let inv_m = 1.0 / m;
-                        let inv = [inv_m, inv_m, 1.0 / i];
-                        let old = [v[0], v[1], *omega];
-                        let mut new = old;
-                        if !(fixed[0] || fixed[1]) {
-                            // |ΣF| = √(F_x² + F_y²): forces are far from overflow.
-                            sums.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
-                        }
-                        let mut damping = 0.0;
-                        for k in 0..3 {
-                            if fixed[k] {
-                                continue;
-                            }
-                            // F_damped = F − α |F| sign(v).
-                            let damped = f[k] - alpha * f[k].abs() * signum0(old[k]);
-                            new[k] = old[k] + dt * damped * inv[k];
-                            damping += alpha
-                                * f[k].abs()
-                                * signum0(old[k])
-                                * (0.5 * (old[k] + new[k]))
-                                * dt;
-                        }
-                        let kinetic =
-                            0.5 * ((old[0] * new[0] + old[1] * new[1]) * m + old[2] * new[2] * i);
-                        sums.damping += damping;
-                        sums.kinetic += kinetic;
-                        *v = [new[0], new[1]];
-                        *omega = new[2];
-                        x[0] += dt * new[0];
-                        x[1] += dt * new[1];
-                        *theta += dt * new[2];
-                        // travel ≤ r/2 compared squared: (Δt |v|)² ≤ r²/4.
-                        let travel2 = dt * dt * (new[0] * new[0] + new[1] * new[1]);
-                        let stable =
-                            travel2 <= 0.25 * r * r && kinetic.is_finite() && new[2].is_finite();
-                        if !stable && sums.unstable.is_none() {
-                            sums.unstable = Some(p);
-                        }
-                    }
+                    let pass = ParticlePass {
+                        first: b * PARTICLE_BLOCK + q * PASS,
+                        x,
+                        v,
+                        theta,
+                        omega,
+                    };
+                    pass.run(&constants, contacts, forces, external, alpha, dt, &mut sums);
                 }
                 sums
             })
             .collect_into_vec(&mut self.particle_sums);
+        self.unstable()
+    }
+
+    /// Steps 1 and 2 in one sweep on the calling thread (the kernel on one thread): for each
+    /// pass of particles [p₀, p₁), the contacts whose first particle is in it (rows p₀..p₁ of
+    /// the list sorted by (i, j)), then the particles themselves. A contact (i, j), i < j, is
+    /// evaluated in the pass of i, before either moves (j is in the same pass, whose particles
+    /// move after its contacts, or in a later one); a particle p moves after every contact
+    /// (i, p) and (p, j) has been evaluated (i < p: an earlier row). So each contact sees x_n
+    /// and each particle sums its contacts in ascending index: the same arithmetic in the same
+    /// order as [`Integrator::contact_step`] then [`Integrator::move_particles`], block sums
+    /// included, but a contact's force is read back while it is still in cache.
+    fn sweep(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU supports these AVX-512 sets (checked at run time).
+                return unsafe { self.sweep_avx512(particles, contacts, law, external) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked at run time).
+                return unsafe { self.sweep_avx2(particles, contacts, law, external) };
+            }
+        }
+        self.sweep_body(particles, contacts, law, external)
+    }
+
+    /// [`Integrator::sweep`] compiled for AVX2: wider packed square roots and divisions and
+    /// three-operand instructions. No FMA: every operation rounds as in the plain build, so the
+    /// results are bit-identical on any x86-64 processor.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn sweep_avx2(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<()> {
+        self.sweep_body(particles, contacts, law, external)
+    }
+
+    /// [`Integrator::sweep`] compiled for AVX-512 (F, VL, DQ), no FMA, as
+    /// [`Integrator::sweep_avx2`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F, VL and DQ.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl,avx512dq")]
+    unsafe fn sweep_avx512(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<()> {
+        self.sweep_body(particles, contacts, law, external)
+    }
+
+    /// The sweep itself (inlined into each of the builds above).
+    #[inline(always)]
+    fn sweep_body(
+        &mut self,
+        particles: &mut Particles,
+        contacts: &mut ContactList,
+        law: &ContactLaw,
+        external: &[(usize, [f64; 2])],
+    ) -> Result<()> {
+        let (dt, alpha) = (self.dt, self.damping);
+        let n = particles.len();
+        let count = contacts.pairs.len();
+        self.forces.resize(count, ContactForce::default());
+        self.contact_sums.clear();
+        self.contact_sums
+            .resize(count.div_ceil(CONTACT_BLOCK), ContactSums::default());
+        self.particle_sums.clear();
+        self.particle_sums
+            .resize(n.div_ceil(PARTICLE_BLOCK), ParticleSums::default());
+        let mut kin = PassKinematics::default();
+        let Particles {
+            x,
+            v,
+            theta,
+            omega,
+            radius,
+            mass,
+            inertia,
+            fixed,
+            ..
+        } = particles;
+        let constants = Constants {
+            radius,
+            mass,
+            inertia,
+            fixed,
+        };
+        let mut c = 0;
+        for p0 in (0..n).step_by(PASS) {
+            let p1 = (p0 + PASS).min(n);
+            // The contacts of the pass: rows p₀..p₁ of the list sorted by (i, j).
+            let end = contacts.first_of_row(p1);
+            let gather = Gather {
+                x,
+                v,
+                omega,
+                radius,
+            };
+            while c < end {
+                // PASS contacts at most, none across a block of CONTACT_BLOCK.
+                let stop = end
+                    .min(c + PASS)
+                    .min((c / CONTACT_BLOCK + 1) * CONTACT_BLOCK);
+                let pass = ContactPass {
+                    first: c,
+                    pairs: &contacts.pairs[c..stop],
+                    history: &mut contacts.history[c..stop],
+                    forces: &mut self.forces[c..stop],
+                };
+                pass.run(
+                    &gather,
+                    law,
+                    dt,
+                    &mut kin,
+                    &mut self.contact_sums[c / CONTACT_BLOCK],
+                );
+                c = stop;
+            }
+            let pass = ParticlePass {
+                first: p0,
+                x: &mut x[p0..p1],
+                v: &mut v[p0..p1],
+                theta: &mut theta[p0..p1],
+                omega: &mut omega[p0..p1],
+            };
+            pass.run(
+                &constants,
+                contacts,
+                &self.forces,
+                external,
+                alpha,
+                dt,
+                &mut self.particle_sums[p0 / PARTICLE_BLOCK],
+            );
+        }
+        self.unstable()
+    }
+
+    /// An error naming the first unstable particle of the last step, if any.
+    fn unstable(&self) -> Result<()> {
         match self.particle_sums.iter().find_map(|s| s.unstable) {
             None => Ok(()),
             Some(p) => Err(Error::Numerical(format!(
                 "bpm: unstable time step: particle {p} moved more than half its radius in one \
-                 step of Δt = {dt:e} s (or its state is not finite); reduce the time step \
-                 (see the critical time step)"
+                 step of Δt = {:e} s (or its state is not finite); reduce the time step \
+                 (see the critical time step)",
+                self.dt
             ))),
         }
-    }
-}
-
-/// sign(v) with sign(0) = 0.
-#[inline]
-fn signum0(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
-/// The kinematics of one contact at x_n: u_n, the shear increment Δu_s and the normal n.
-#[derive(Clone, Copy, Debug, Default)]
-struct Kinematics {
-    opening: f64,
-    slide: f64,
-    n: [f64; 2],
-}
-
-/// Step 1's kinematics for one contact: n = (x_j − x_i)/|x_j − x_i|, t = (−n_y, n_x),
-/// u_n = |x_j − x_i| − r_i − r_j, Δu_s = Δt [(v_j − v_i)·t − (ω_i r_i + ω_j r_j)].
-#[inline(always)]
-fn kinematics(particles: &Particles, [i, j]: [u32; 2], dt: f64) -> Kinematics {
-    let (i, j) = (i as usize, j as usize);
-    let (xi, xj) = (particles.x[i], particles.x[j]);
-    let d = [xj[0] - xi[0], xj[1] - xi[1]];
-    // |x_j − x_i| = √(d_x² + d_y²): coordinates are far from overflow.
-    let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    let (ri, rj) = (particles.radius[i], particles.radius[j]);
-    let inv_dist = 1.0 / dist;
-    let n = [d[0] * inv_dist, d[1] * inv_dist];
-    let t = [-n[1], n[0]];
-    let (vi, vj) = (particles.v[i], particles.v[j]);
-    let slide = (vj[0] - vi[0]) * t[0] + (vj[1] - vi[1]) * t[1]
-        - (particles.omega[i] * ri + particles.omega[j] * rj);
-    Kinematics {
-        opening: dist - ri - rj,
-        slide: dt * slide,
-        n,
     }
 }
 
@@ -508,5 +589,89 @@ pub fn critical_time_step_with(
         Err(Error::input(
             "bpm: no active contact: the critical time step is undefined",
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bpm::lattice::hexagonal;
+
+    /// A block of 60 × 20 slightly uneven disks (more than one block of particles and of
+    /// contacts) pulled apart by its top row until bonds break, the bottom row fixed, a
+    /// constant external force on every 7th disk; the bits of the final state and of every
+    /// report and breakage, each step run by `kernel`.
+    fn pulled(kernel: Kernel) -> Vec<u64> {
+        let r = 0.075;
+        let centres = hexagonal(60, 20, r);
+        let radii: Vec<f64> = (0..centres.len())
+            .map(|q| r * (0.97 + 0.03 * ((q * 7919) % 101) as f64 / 101.0))
+            .collect();
+        let mut p = Particles::new(centres, radii, 2.65e-9, 1.0).unwrap();
+        let mut c = ContactList::new(&p, 0.2 * r);
+        c.bond_within(&p, 0.07 * r);
+        let law = ContactLaw::new(1e4, 2.5e3, 0.069, 0.69, 50.0, 0.5).unwrap();
+        let dt = 0.5 * critical_time_step(&p, &c, &law).unwrap();
+        let top = p.x.iter().fold(0.0f64, |a, x| a.max(x[1]));
+        for q in 0..p.len() {
+            if p.x[q][1] < 0.5 * r {
+                p.fixed[q] = [true; 3];
+            } else if p.x[q][1] > top - 0.5 * r {
+                p.fixed[q] = [true, true, false];
+                p.v[q] = [0.0, 2e-4 * r / dt];
+            }
+        }
+        let external: Vec<(usize, [f64; 2])> = (0..p.len())
+            .step_by(7)
+            .map(|q| (q, [1e-3, -2e-3]))
+            .collect();
+        let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
+        let mut bits = Vec::new();
+        let mut broken = 0;
+        for _ in 0..2000 {
+            let s = integrator
+                .step_by(&mut p, &mut c, &law, &external, kernel)
+                .unwrap();
+            broken += s.broken[0] + s.broken[1];
+            bits.extend(
+                [
+                    s.kinetic,
+                    s.stored,
+                    s.dissipated,
+                    s.bond_dissipated,
+                    s.damping,
+                    s.unbalanced,
+                    s.contact_force,
+                ]
+                .map(f64::to_bits),
+            );
+            bits.extend([s.loaded_contacts as u64]);
+            bits.extend(integrator.failures().map(|(c, _)| c as u64));
+            bits.extend(
+                integrator
+                    .contact_force_vectors()
+                    .flatten()
+                    .map(f64::to_bits),
+            );
+        }
+        assert!(broken > 0, "the run breaks bonds");
+        bits.extend(p.x.iter().chain(&p.v).flatten().map(|v| v.to_bits()));
+        bits.extend(p.omega.iter().chain(&p.theta).map(|v| v.to_bits()));
+        bits
+    }
+
+    #[test]
+    fn the_sweep_its_simd_builds_and_the_parallel_steps_give_the_same_bits() {
+        let parallel = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| pulled(Kernel::Parallel));
+        assert_eq!(
+            pulled(Kernel::PlainSweep),
+            parallel,
+            "plain sweep vs parallel"
+        );
+        assert_eq!(pulled(Kernel::Sweep), parallel, "SIMD sweep vs parallel");
     }
 }

@@ -11,6 +11,8 @@
 //! * [`neighbours`]: the contact list: a cell grid with a skin (Verlet list), each pair's
 //!   history carried across rebuilds, the per-particle adjacency used to sum forces.
 //! * [`lattice`]: the regular hexagonal packing (closed-form elastic constants).
+//! * [`ordering`]: the Morton (Z-order) order of the disks, near in the plane → near in memory
+//!   (measured against the fill's order by `cargo bench --bench bpm -- order`; not applied).
 //! * [`integrator`]: leapfrog steps with local non-viscous damping, the critical time step,
 //!   the energy ledger; deterministic for any thread count.
 //! * [`random`]: SplitMix64, the seeded generator of genesis.
@@ -78,6 +80,7 @@ pub mod lab;
 pub mod lattice;
 pub mod love_stress;
 pub mod neighbours;
+pub mod ordering;
 pub mod particles;
 pub mod random;
 pub mod schedule;

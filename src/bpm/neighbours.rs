@@ -1,6 +1,8 @@
 //! The contact list: candidate pairs from a cell grid with a skin (a Verlet list), each pair's
 //! [`ContactHistory`] carried across rebuilds, and the per-particle adjacency that sums the
-//! contact forces in a fixed order.
+//! contact forces in a fixed order: the contacts of p are those where p is second (a list of
+//! indices, [`ContactList::as_second`]), then its row, where p is first (a range of the sorted
+//! pairs, [`ContactList::first_of_row`]) — ascending index, since every (i, p) has i < p.
 //!
 //! A pair (i, j), i < j, is a candidate when |x_j − x_i| < r_i + r_j + skin. The list stays
 //! valid while no particle has moved more than skin/2 since it was built (two particles then
@@ -32,6 +34,12 @@ pub struct ContactList {
     /// ascending contact index, each with the side (0: p is i, 1: p is j).
     start: Vec<usize>,
     members: Vec<(u32, u8)>,
+    /// Row starts of the sorted pairs: the contacts (p, j) are `rows[p]..rows[p + 1]`.
+    rows: Vec<usize>,
+    /// The contacts (i, p) of particle p as the second one: `seconds[second_start[p]..
+    /// second_start[p + 1]]`, ascending index (4 bytes a contact: what the force sum reads).
+    second_start: Vec<usize>,
+    seconds: Vec<u32>,
 }
 
 impl ContactList {
@@ -58,6 +66,9 @@ impl ContactList {
             builds: 0,
             start: Vec::new(),
             members: Vec::new(),
+            rows: Vec::new(),
+            second_start: Vec::new(),
+            seconds: Vec::new(),
         };
         list.rebuild(particles);
         Ok(list)
@@ -108,6 +119,9 @@ impl ContactList {
             builds,
             start: Vec::new(),
             members: Vec::new(),
+            rows: Vec::new(),
+            second_start: Vec::new(),
+            seconds: Vec::new(),
         };
         list.index(n);
         list
@@ -175,16 +189,44 @@ impl ContactList {
         &self.members[self.start[p]..self.start[p + 1]]
     }
 
-    /// The CSR adjacency from the pairs (counting sort: ascending contact index per particle).
+    /// The index of the first contact (i, j) with i ≥ p (p ≤ the number of particles): the
+    /// contacts whose first particle is p are `first_of_row(p)..first_of_row(p + 1)`.
+    pub fn first_of_row(&self, p: usize) -> usize {
+        self.rows[p]
+    }
+
+    /// The contacts (i, p), i < p, of particle p, ascending index. With the row of p they are
+    /// its contacts in ascending index: every (i, p) comes before the row of p (i < p).
+    pub fn as_second(&self, p: usize) -> &[u32] {
+        &self.seconds[self.second_start[p]..self.second_start[p + 1]]
+    }
+
+    /// The CSR adjacency, the row starts and the second-particle lists from the pairs
+    /// (counting sorts: ascending contact index per particle).
     fn index(&mut self, n: usize) {
         let mut start = vec![0usize; n + 1];
+        let mut rows = vec![0usize; n + 1];
+        let mut second_start = vec![0usize; n + 1];
         for [i, j] in &self.pairs {
             start[*i as usize + 1] += 1;
             start[*j as usize + 1] += 1;
+            rows[*i as usize + 1] += 1;
+            second_start[*j as usize + 1] += 1;
         }
         for p in 0..n {
             start[p + 1] += start[p];
+            rows[p + 1] += rows[p];
+            second_start[p + 1] += second_start[p];
         }
+        let mut next = second_start.clone();
+        let mut seconds = vec![0u32; self.pairs.len()];
+        for (c, [_, j]) in self.pairs.iter().enumerate() {
+            seconds[next[*j as usize]] = c as u32;
+            next[*j as usize] += 1;
+        }
+        self.rows = rows;
+        self.second_start = second_start;
+        self.seconds = seconds;
         let mut next = start.clone();
         let mut members = vec![(0u32, 0u8); start[n]];
         for (c, [i, j]) in self.pairs.iter().enumerate() {
