@@ -29,8 +29,9 @@
 //! pass's rows (a contact (i, j) belongs to the row of i < j), then the pass's particles. The
 //! contacts still see x_n and every sum keeps its order, so the sweep gives the bits of the
 //! two steps, but each contact's force is summed while it is in cache. The sweep is compiled
-//! three times (plain, AVX2, AVX-512) and the widest the CPU supports runs; without FMA every
-//! operation rounds the same way in each, so the results are the same on any x86-64 machine.
+//! three times on x86-64 (plain, AVX2, AVX-512) and the widest the CPU supports runs; without
+//! FMA every operation rounds the same way in each, so the results are the same on any
+//! machine.
 //!
 //! The kinetic energy of step n is K_n = ½ Σ m v_{n−½}·v_{n+½} + ½ Σ I ω_{n−½} ω_{n+½}: with
 //! the stored energy of x_n it is the leapfrog's conserved energy for linear springs (no drift).
