@@ -83,6 +83,9 @@ enum Kernel {
     /// The sweep in the plain (SSE2) build.
     #[cfg(test)]
     PlainSweep,
+    /// The sweep in the AVX2 build (the CPU must support AVX2).
+    #[cfg(all(test, target_arch = "x86_64"))]
+    Avx2Sweep,
     /// Step 1 for every contact, then step 2 for every particle, each on the rayon pool.
     Parallel,
 }
@@ -237,6 +240,12 @@ impl Integrator {
             Kernel::Sweep => self.sweep(particles, contacts, law, external)?,
             #[cfg(test)]
             Kernel::PlainSweep => self.sweep_body(particles, contacts, law, external)?,
+            #[cfg(all(test, target_arch = "x86_64"))]
+            Kernel::Avx2Sweep => {
+                assert!(std::arch::is_x86_feature_detected!("avx2"));
+                // SAFETY: the CPU supports AVX2 (asserted).
+                unsafe { self.sweep_avx2(particles, contacts, law, external)? }
+            }
             Kernel::Parallel => {
                 self.contact_step(particles, contacts, law);
                 self.move_particles(particles, contacts, external)?;
@@ -673,6 +682,18 @@ mod tests {
             parallel,
             "plain sweep vs parallel"
         );
-        assert_eq!(pulled(Kernel::Sweep), parallel, "SIMD sweep vs parallel");
+        assert_eq!(
+            pulled(Kernel::Sweep),
+            parallel,
+            "widest SIMD sweep vs parallel"
+        );
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert_eq!(
+                pulled(Kernel::Avx2Sweep),
+                parallel,
+                "AVX2 sweep vs parallel"
+            );
+        }
     }
 }
