@@ -65,5 +65,6 @@ pub mod run;
 pub mod scene;
 pub mod shape;
 pub mod solver;
+pub mod sparse;
 pub mod study;
 pub mod units;

@@ -39,12 +39,8 @@
 use fpz::bpm::beam_test::{
     check_quasi_static, BeamState, BeamTest, BpmControl, LoadingSpec, QuasiStaticLimits,
 };
-use fpz::bpm::contact::ContactLaw;
-use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
 use fpz::bpm::schedule::{FastStage, PostPeakStage, RateSchedule, Stage, SwitchTrigger};
-use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
 use fpz::error::Error;
-use std::sync::OnceLock;
 
 mod common;
 

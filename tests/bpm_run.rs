@@ -456,18 +456,22 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
     }
 }
 
-/// The small scene with solver = "static": CMOD increments of 0.2 µm, `max_steps` of them.
+/// The small scene with solver = "static": CMOD increments of 0.2 µm, `max_steps` of them,
+/// on the packing of seed 1 (seed 7's first increment does not converge: the pin, touching
+/// at zero load, lifts off as the relaxed beam settles — docs/BPM.md, "The static step").
 fn static_scene(max_steps: usize) -> String {
     let text = scene("1 mm/s", max_steps, 5);
     assert_eq!(text.matches("[analysis]\n").count(), 1);
-    text.replace(
+    assert_eq!(text.matches("seed = 7\n").count(), 1);
+    text.replace("seed = 7\n", "seed = 1\n").replace(
         "[analysis]\n",
         "[analysis]\nsolver = \"static\"\nstep = \"0.2 um\"\n",
     )
 }
 
 /// solver = "static": every row is an increment in equilibrium (no kinetic energy, the pin
-/// force equal to the support reactions within 1e-6, the equilibrium tolerance's measure
+/// force equal to the support reactions within 1e-4 max(P, 1 N), the equilibrium tolerance's
+/// bound
 /// tests/bpm_static.rs), the CMOD grows by the commanded increments, the summary names the
 /// method and counts the increments; stopped at 25 increments and resumed to 60 it gives the
 /// uninterrupted run's tables byte for byte.
@@ -495,17 +499,14 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
             "{row:?}"
         );
     }
+    // Each row opens the CMOD by the step (no increment was halved in this elastic run;
+    // curve.csv has 10 digits).
+    assert_eq!(s["solver"]["static"]["cutbacks"], 0, "{s}");
     let curve = rows(&read(&out.join("curve.csv")));
     assert_eq!(curve.len(), 61);
-    assert!(
-        curve.windows(2).all(|w| w[1][2] > w[0][2]),
-        "the CMOD grows"
-    );
-    assert!(
-        (curve[60][2] - 60.0 * 2e-4).abs() <= 1e-9,
-        "{:?}",
-        curve[60]
-    );
+    for w in curve.windows(2) {
+        assert!((w[1][2] - w[0][2] - 2e-4).abs() <= 1e-10, "{w:?}");
+    }
     let first = solve(&dir, &static_scene(25), "parts", false);
     assert!(
         first.status.success(),

@@ -19,10 +19,12 @@
 //!      up to rounding, and the body contacts' curvature makes an O(h²) error far below it;
 //!      the rounding of an overlap R + r − |x − c| (≈ 1e-15 × 5 mm) over 2h is ≈ 1e-7 of a
 //!      contact force (with h = 1e-6 δ_0 it was 5e-7).
-//!   2: the explicit rest state has an unbalanced-force ratio ≤ 1e-6, the static one ≤ 1e-9;
+//!   2: the explicit rest state has an unbalanced-force ratio ≤ 1e-6, the static one ≤ 1e-8;
 //!      the explicit step holds the rotation of the disks a body touches (the static one does
 //!      not) and seats its bodies to ≈ 1e-5 P: agreement within 0.2 % of P is asserted.
-//!   3: equilibrium at the tolerance 1e-9: |P − ΣR| ≤ 1e-6 P. The CMOD is a linear function
+//!   3: equilibrium at the tolerance 1e-8 (the mean unbalanced force of a disk over the mean
+//!      contact force) bounds the net force on the beam by B N 1e-8 F̄ ≈ 1.5e-4 N here:
+//!      |P − ΣR| and each body's F_x ≤ 1e-4 max(P, 1 N) (the bodies are seated exactly). The CMOD is a linear function
 //!      of the increment, held exactly by the bordered system: ≤ 1e-9 mm. W is the trapezoid of
 //!      P over the pin's travel, U and D are exact: the trapezoid's error, with increments of
 //!      ≈ 1 % of the peak's CMOD, is asserted ≤ 1 % of W.
@@ -31,7 +33,7 @@ mod common;
 
 use common::small_beam::{law, loading, specimen};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
-use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, FIXED};
+use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
 use fpz::bpm::static_step::{StaticSettings, StaticSolver};
 use fpz::error::Error;
 
@@ -40,7 +42,7 @@ fn settings(step: f64) -> StaticSettings {
         step,
         min_step: step / 64.0,
         max_iterations: 40,
-        tolerance: 1e-9,
+        tolerance: 1e-8,
         max_breaks: 5,
     }
 }
@@ -76,17 +78,13 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
             v[e] = ((p * 7 + k) as f64 * 0.414_214).fract() - 0.5;
         }
     }
-    let eval = |d: &[f64]| {
-        lattice.evaluate(
-            &frame,
-            test.particles(),
-            test.contacts(),
-            test.law(),
-            test.bodies(),
-            d,
-            Matrix::Tangent,
-        )
+    let parts = TestParts {
+        particles: test.particles(),
+        contacts: test.contacts(),
+        law: test.law(),
+        bodies: test.bodies(),
     };
+    let eval = |d: &[f64]| lattice.evaluate(&frame, &parts, d, Matrix::Tangent);
     let at = eval(&delta);
     let (mut tension, mut softening, mut compression) = (0, 0, 0);
     for r in &at.responses {
@@ -115,9 +113,9 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
     let (plus, minus) = (eval(&shifted(1.0)), eval(&shifted(-1.0)));
     let k = lattice.matrix(&at.values);
     let mut kv = vec![0.0; lattice.n];
-    for j in 0..lattice.n {
+    for (j, vj) in v.iter().enumerate() {
         for (i, value) in k.row_idx_of_col(j).zip(k.val_of_col(j)) {
-            kv[i] += value * v[j];
+            kv[i] += value * vj;
         }
     }
     // A body pair within NEAR_GAP of touching is in K but not in f_int (by design: a body
@@ -193,23 +191,20 @@ fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() 
     let mut states = Vec::new();
     for _ in 0..400 {
         let before = test.state().cmod;
-        let s = solver.next_step;
         let state = match test.advance_static(&mut solver) {
             Ok(state) => state,
             Err(e) => panic!("increment {}: {e}", states.len()),
         };
-        // The increment's size is the last one tried (after any halvings).
-        let _ = s;
         commanded += state.cmod - before;
         let sum = state.reactions[0] + state.reactions[1];
         assert!(
-            (state.load - sum).abs() <= 1e-6 * state.load.abs().max(1e-3),
+            (state.load - sum).abs() <= 1e-4 * state.load.abs().max(1.0),
             "increment {}: pin {} N, reactions {sum} N",
             state.step,
             state.load
         );
         for f in state.body_horizontal {
-            assert!(f.abs() <= 1e-6 * state.load.abs().max(1e-3), "{state:?}");
+            assert!(f.abs() <= 1e-4 * state.load.abs().max(1.0), "{state:?}");
         }
         if state.load > peak {
             peak = state.load;

@@ -207,23 +207,6 @@ impl ContactLaw {
         self.broken_tangent(un, shear, committed.slip)
     }
 
-    /// The secant stiffness of the robust iterations of an implicit step: as
-    /// [`ContactLaw::tangent`], except that a bonded contact loading its softening envelope
-    /// takes the secant s(κ) K_n, κ = max(κ_committed, u_n), instead of −K_np: positive, so
-    /// the matrix of the bonds stays positive definite through softening (a damage model's
-    /// secant iteration).
-    pub fn secant(&self, opening: f64, shear: f64, committed: &ContactHistory) -> [[f64; 2]; 2] {
-        let t = self.tangent(opening, shear, committed);
-        if committed.bonded && opening > 0.0 && t[0][0] < 0.0 {
-            let kappa = committed.kappa.max(opening);
-            return [
-                [self.bond.stiffness_fraction(kappa) * self.kn, 0.0],
-                [0.0, self.ks],
-            ];
-        }
-        t
-    }
-
     /// The tangent of a broken contact with committed slip u_p (see [`ContactLaw::tangent`]).
     fn broken_tangent(&self, un: f64, us: f64, slip: f64) -> [[f64; 2]; 2] {
         if un >= 0.0 {

@@ -23,9 +23,7 @@
 //! n_b = (x_p − c)/|x_p − c|, the energy ½ k δ_b² while δ_b > 0, so f_int = k δ_b (−n_b, n_b)
 //! over (Δx_p, Δc) and K = [A −A; −A A], A = k n_b n_bᵀ − (k δ_b/|x_p − c|)(I − n_b n_bᵀ). A pair within [`NEAR_GAP`] of touching enters K (not
 //! f_int) already: a body that rests on the beam with zero overlap has stiffness in the first
-//! iteration, and a body pressed on one disk of a valley is held towards the other one (with
-//! the single contact alone its motion along the contact's tangent has no stiffness: the
-//! frictionless top of a disk). The converged state is exact: f_int has only the real forces.
+//! iteration. The converged state is exact: f_int has only the real forces.
 //!
 //! # Held motion
 //!
@@ -43,18 +41,32 @@ use rayon::prelude::*;
 /// The equation number of a held dof.
 pub const FIXED: usize = usize::MAX;
 /// A body–disk pair with a gap below this fraction of the mean radius is in the tangent.
-pub const NEAR_GAP: f64 = 0.05;
+pub const NEAR_GAP: f64 = 1e-3;
 /// The spring on every unknown, in units of K_n (θ: K_n r̄²).
 pub const REGULARIZATION: f64 = 1e-12;
 const NO_SLOT: u32 = u32::MAX;
+
+/// The parts of a beam test an evaluation reads.
+#[derive(Clone, Copy)]
+pub struct TestParts<'a> {
+    pub particles: &'a Particles,
+    pub contacts: &'a ContactList,
+    pub law: &'a ContactLaw,
+    pub bodies: &'a [Cylinder; 3],
+}
+
+/// One contact's law response, B's two rows and D = ∂F/∂δ.
+type ContactTerm = (ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2]);
 
 /// Which matrix [`StaticLattice::evaluate`] assembles with f_int.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Matrix {
     /// K = ∂f_int/∂Δ (Newton).
     Tangent,
-    /// The bonds softening on their envelope with their secant ([`ContactLaw::secant`]).
-    Secant,
+    /// K without the coupling ∂F_s/∂u_n = −μ K_n sign F* of the sliding contacts: symmetric,
+    /// so factored by LLᵀ or LDLᵀ instead of LU (0.05–0.06 s against 0.35–0.47 s on the
+    /// scaled CN5-1's 60 000 unknowns); a quasi-Newton matrix where contacts slide.
+    SymmetricTangent,
     /// K + η K_n I (θ: × r̄²): a pseudo-transient continuation's matrix (each iteration a
     /// damped step of a pseudo-time, η → 0 as the residual falls).
     Relaxed(f64),
@@ -121,8 +133,10 @@ pub struct Evaluation {
     pub body_forces: Vec<f64>,
     pub body_overlaps: Vec<f64>,
     pub body_normals: Vec<[f64; 2]>,
-    /// Whether K is unsymmetric (a sliding contact).
+    /// Whether K is unsymmetric (a sliding contact) or may be indefinite (a bond on its
+    /// softening branch; the bodies' curvature terms, ≈ δ_b/R of k, are not counted).
     pub unsymmetric: bool,
+    pub indefinite: bool,
 }
 
 impl StaticLattice {
@@ -356,10 +370,19 @@ impl StaticLattice {
     /// ±2 r̄ of `around[b]` (its value before the Newton update: a body on a single disk has
     /// no stiffness along the contact's tangent, and K's correction of its c_x can be
     /// anything). An error when no root is there (the body slides off its seat).
-    pub fn seat(&self, frame: &Frame, delta: &mut [f64], around: [f64; 3]) -> Result<(), String> {
+    ///
+    /// A body whose c_x moved by at most `keep` (mm) from `around` keeps Newton's value (K
+    /// has its c_x: seating it then would spoil Newton's convergence).
+    pub fn seat(
+        &self,
+        frame: &Frame,
+        delta: &mut [f64],
+        around: [f64; 3],
+        keep: f64,
+    ) -> Result<(), String> {
         for (b, centre) in around.iter().enumerate() {
             let e = self.body_eq[b][0];
-            if !self.seated[b] {
+            if !self.seated[b] || (delta[e] - centre).abs() <= keep {
                 continue;
             }
             let pairs: Vec<usize> = (0..self.body_pairs.len())
@@ -418,21 +441,24 @@ impl StaticLattice {
         Ok(())
     }
 
-    /// f_int and K (or the secant matrix) at the increment `delta` from the committed
+    /// f_int and K (or the relaxed matrix) at the increment `delta` from the committed
     /// `contacts` histories in `frame` (see the module documentation).
     pub fn evaluate(
         &self,
         frame: &Frame,
-        particles: &Particles,
-        contacts: &ContactList,
-        law: &ContactLaw,
-        bodies: &[Cylinder; 3],
+        test: &TestParts<'_>,
         delta: &[f64],
         matrix: Matrix,
     ) -> Evaluation {
+        let TestParts {
+            particles,
+            contacts,
+            law,
+            bodies,
+        } = *test;
         let radius = &particles.radius;
         // Per contact: the response, B's two rows and D.
-        let per_contact: Vec<(ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2])> = contacts
+        let per_contact: Vec<ContactTerm> = contacts
             .pairs
             .par_iter()
             .zip(&contacts.history)
@@ -452,7 +478,10 @@ impl StaticLattice {
                 let (un, us) = (u0 + dot(&b[0]), h.shear + dot(&b[1]));
                 let d = match matrix {
                     Matrix::Tangent | Matrix::Relaxed(_) => law.tangent(un, us, h),
-                    Matrix::Secant => law.secant(un, us, h),
+                    Matrix::SymmetricTangent => {
+                        let [[nn, _], [_, ss]] = law.tangent(un, us, h);
+                        [[nn, 0.0], [0.0, ss]]
+                    }
                 };
                 (law.eval(un, us, h), b, d)
             })
@@ -460,6 +489,7 @@ impl StaticLattice {
         let mut f_int = vec![0.0; self.n];
         let mut values = vec![0.0; self.nnz()];
         let mut unsymmetric = false;
+        let mut indefinite = false;
         for (c, ([i, j], (r, b, dm))) in contacts.pairs.iter().zip(&per_contact).enumerate() {
             if r.normal == 0.0 && r.shear == 0.0 && *dm == [[0.0; 2]; 2] {
                 continue;
@@ -482,6 +512,7 @@ impl StaticLattice {
                 }
             }
             unsymmetric |= dm[0][1] != dm[1][0];
+            indefinite |= dm[0][0] < 0.0;
             // K_c = Bᵀ D B.
             let slots = &self.contact_slots[36 * c..36 * c + 36];
             for a in 0..6 {
@@ -576,6 +607,7 @@ impl StaticLattice {
             body_overlaps,
             body_normals,
             unsymmetric,
+            indefinite,
         }
     }
 }

@@ -9,8 +9,10 @@
 //! controlled quantity (the CMOD gauge's weights, `Gauges::cmod_weights`, or −e_y of the pin).
 //! Each iteration solves K a = −R and K b = q (R = f_int − λ q), then
 //! δλ = (s − cᵀΔ − cᵀa)/(cᵀb) and Δ ← Δ + a + δλ b (Batoz & Dhatt 1979: displacement
-//! control of a nonlinear structure through a bordered system). K is the consistent tangent:
-//! softening bonds make it indefinite (LDLᵀ), sliding contacts unsymmetric (LU).
+//! control of a nonlinear structure through a bordered system). K is first the symmetric
+//! tangent (`Matrix::SymmetricTangent`: the sliding contacts' coupling dropped, so LLᵀ or,
+//! with softening bonds, LDLᵀ), and where that quasi-Newton fails the consistent tangent
+//! (LU when contacts slide).
 //!
 //! **Converged** when the unbalanced-force ratio — the mean |R| of a disk (its θ part over r̄)
 //! over the mean |F| of a loaded contact, the explicit integrator's measure — is at most the
@@ -25,12 +27,14 @@
 //! tangent, so K cannot place it; a body may slide to the next valley of the face, up to 2 r̄,
 //! as a frictionless roller does).
 //!
-//! **Secant iterations.** When Newton does not converge (bonds on the softening branch
-//! switching between loading and unloading from one iteration to the next, as where the
-//! process zone localizes) or diverges (the ratio 1e3 × its start), the increment is solved
-//! again with the secant matrix ([`Matrix::Secant`]: each bond on its envelope with its
-//! secant s(κ) K_n, positive definite), up to [`SECANT_ITERATIONS`] × `max_iterations`
-//! iterations; then it is halved.
+//! **Pseudo-transient continuation.** When Newton does not converge at the smallest increment
+//! (bonds on the softening branch switching between loading and unloading from one iteration
+//! to the next) or diverges (the ratio 1e3 × its start), it is solved again with K + η K_n I
+//! ([`Matrix::Relaxed`]), η from [`RELAX_START`] updated by the switched evolution relaxation
+//! η ← η ‖R_k‖/‖R_{k−1}‖ (Kelley & Keyes 1998), up to [`RELAX_ITERATIONS`] × `max_iterations`
+//! iterations (the last resort: each iteration is a factorization). (Measured on the scaled CN5-1: past its peak a disk above
+//! the notch tip snaps through as its bonds soften, and neither converges at the smallest
+//! increment there: the run stops as a numerical failure with its last converged state.)
 //!
 //! **Step size.** An increment that does not converge, or that breaks more than `max_breaks`
 //! bonds, is repeated at half the size, down to `min_step`; after an increment that
@@ -50,11 +54,10 @@
 use super::beam_test::{contact_point, BeamState, BeamTest, BpmControl, Breakage};
 use super::checkpoint::{Decoder, Encoder};
 use super::static_lattice::{
-    BodyDof, Evaluation, Frame, Matrix, StaticLattice, FIXED, REGULARIZATION,
+    BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
 use crate::error::{Error, Result};
-use crate::solver::dot;
-use crate::solver::linear::{SparseSolver, Structure};
+use crate::sparse::{SparseSolver, Structure};
 use std::io::{Read, Write};
 use std::time::Instant;
 
@@ -66,13 +69,15 @@ const GROWTH: f64 = 1.5;
 /// ratio by less than this factor.
 const REFACTOR: f64 = 0.1;
 /// The relaxed iterations may take this many times `max_iterations`.
-const SECANT_ITERATIONS: usize = 5;
+const RELAX_ITERATIONS: usize = 5;
 /// The pseudo-time shift η of the relaxed iterations at their start and its floor (× K_n).
 const RELAX_START: f64 = 1e-2;
 const RELAX_FLOOR: f64 = 1e-9;
-/// Newton is abandoned (for the secant iterations) once the unbalanced-force ratio exceeds
+/// Newton is abandoned (for the relaxed iterations) once the unbalanced-force ratio exceeds
 /// this multiple of its value at the start of the increment.
 const DIVERGENCE: f64 = 1e3;
+/// A body's c_x that Newton moved by at most this (× r̄) in one iteration is not re-seated.
+const SEAT_KEEP: f64 = 0.01;
 /// The trust region of one Newton correction: the largest move of a disk or body, in r̄.
 const TRUST: f64 = 0.25;
 /// An increment whose regularization forces reach this fraction of the load is refused.
@@ -141,6 +146,8 @@ pub struct StaticSolver {
     pub stats: StaticStats,
     threads: usize,
     system: Option<(StaticLattice, SparseSolver)>,
+    /// The disks' centres when the bodies' candidates were last collected.
+    collected_at: Option<Vec<[f64; 2]>>,
 }
 
 /// A converged increment, not yet committed.
@@ -164,6 +171,7 @@ impl StaticSolver {
             stats: StaticStats::default(),
             threads,
             system: None,
+            collected_at: None,
         })
     }
 }
@@ -219,10 +227,21 @@ impl BeamTest {
         if self.contacts.needs_rebuild(&self.particles) {
             self.contacts.rebuild(&self.particles);
         }
-        // Candidates within a disk's radius: a body seats by sliding along the face.
-        let margin = self.particles.max_radius();
+        // Candidates within two disk radii: a body seats by sliding along the face (up to
+        // 2 r̄ in an increment, `StaticLattice::seat`); collected again after a body or the
+        // disks moved by a quarter of that (the pattern then changes).
+        let margin = 2.0 * self.particles.max_radius();
+        let moved = solver.collected_at.as_ref().is_none_or(|at| {
+            let limit = (0.25 * margin).powi(2);
+            (self.particles.x.iter().zip(at))
+                .any(|(x, a)| (x[0] - a[0]).powi(2) + (x[1] - a[1]).powi(2) > limit)
+        });
+        let mut collected = false;
         for body in &mut self.bodies {
-            body.collect_within(&self.particles, margin);
+            collected |= body.collect_within(&self.particles, margin, moved);
+        }
+        if collected || moved {
+            solver.collected_at = Some(self.particles.x.clone());
         }
         // Hold the rotation of the disks the bodies touch, as the explicit step does.
         let mut touched: Vec<(usize, [f64; 2])> = (self.bodies.iter())
@@ -254,10 +273,15 @@ impl BeamTest {
         let settings = solver.settings;
         loop {
             let s = solver.next_step;
-            let mut attempt = self.static_attempt(solver, s, Matrix::Tangent);
+            // The symmetric quasi-Newton first (cheap factorizations), then Newton.
+            let mut attempt = self.static_attempt(solver, s, Matrix::SymmetricTangent);
             if matches!(attempt, Err(Error::Numerical(_))) {
-                // Newton failed (a disk snapping through as its bonds soften, bonds switching
-                // between loading and unloading): pseudo-transient continuation.
+                attempt = self.static_attempt(solver, s, Matrix::Tangent);
+            }
+            if s <= settings.min_step && matches!(attempt, Err(Error::Numerical(_))) {
+                // Newton failed at the smallest increment (a disk snapping through as its
+                // bonds soften, bonds switching between loading and unloading):
+                // pseudo-transient continuation, the last resort.
                 attempt = self.static_attempt(solver, s, Matrix::Relaxed(RELAX_START));
             }
             let accepted = match &attempt {
@@ -294,9 +318,15 @@ impl BeamTest {
         let (lattice, linear) = solver.system.as_mut().expect("the system is built");
         let n = lattice.n;
         let frame = lattice.frame(&self.particles, &self.contacts, &self.bodies);
-        let seat = |delta: &mut [f64], around: [f64; 3]| {
+        let parts = TestParts {
+            particles: &self.particles,
+            contacts: &self.contacts,
+            law: &self.law,
+            bodies: &self.bodies,
+        };
+        let seat = |delta: &mut [f64], around: [f64; 3], keep: f64| {
             lattice
-                .seat(&frame, delta, around)
+                .seat(&frame, delta, around, keep)
                 .map_err(Error::Numerical)
         };
         let body_x = |delta: &[f64]| [0, 1, 2].map(|b| lattice.body_increment(delta, b)[0]);
@@ -319,7 +349,7 @@ impl BeamTest {
         let mean_radius = self.particles.radius.iter().sum::<f64>() / self.particles.len() as f64;
         let mut lambda = self.last.load / thickness;
         let mut delta = vec![0.0; n];
-        seat(&mut delta, [0.0; 3])?;
+        seat(&mut delta, [0.0; 3], -1.0)?;
         let mut rhs = vec![0.0; 2 * n];
         let mut iterations = 0;
         let mut start_unbalanced: Option<f64> = None;
@@ -327,15 +357,7 @@ impl BeamTest {
         let mut previous_unbalanced = f64::NAN;
         loop {
             let t = Instant::now();
-            let evaluation = lattice.evaluate(
-                &frame,
-                &self.particles,
-                &self.contacts,
-                &self.law,
-                &self.bodies,
-                &delta,
-                matrix,
-            );
+            let evaluation = lattice.evaluate(&frame, &parts, &delta, matrix);
             solver.stats.assemble_s += t.elapsed().as_secs_f64();
             let residual: Vec<f64> = (evaluation.f_int.iter().zip(&q))
                 .map(|(f, q)| f - lambda * q)
@@ -367,8 +389,8 @@ impl BeamTest {
                 });
             }
             let limit = match matrix {
-                Matrix::Tangent => settings.max_iterations,
-                _ => SECANT_ITERATIONS * settings.max_iterations,
+                Matrix::Relaxed(_) => RELAX_ITERATIONS * settings.max_iterations,
+                _ => settings.max_iterations,
             };
             start_unbalanced.get_or_insert(unbalanced);
             // Switched evolution relaxation: η ← η ‖R_k‖/‖R_{k−1}‖ (Kelley & Keyes 1998).
@@ -380,7 +402,7 @@ impl BeamTest {
             }
             let previous = previous_unbalanced;
             previous_unbalanced = unbalanced;
-            let diverged = matrix == Matrix::Tangent
+            let diverged = !matches!(matrix, Matrix::Relaxed(_))
                 && unbalanced
                     > DIVERGENCE
                         * start_unbalanced
@@ -394,17 +416,24 @@ impl BeamTest {
                 )));
             }
             // Modified Newton: K is factored at the first iteration and again only when the
-            // last iteration reduced the residual by less than REFACTOR (the secant of a
+            // last iteration reduced the residual by less than REFACTOR (as in a
             // slowly converging Newton), or in the relaxed iterations (η changes).
             let t = Instant::now();
-            let slow = !(unbalanced <= REFACTOR * previous);
-            if iterations == 0 || slow || !matches!(matrix, Matrix::Tangent) {
+            let slow = unbalanced > REFACTOR * previous;
+            if iterations == 0 || slow || matches!(matrix, Matrix::Relaxed(_)) {
+                // LLᵀ while no bond softens (K positive definite), else LDLᵀ, LU when
+                // unsymmetric (sliding friction).
                 let structure = if evaluation.unsymmetric {
                     Structure::General
-                } else {
+                } else if evaluation.indefinite {
                     Structure::Symmetric
+                } else {
+                    Structure::Spd
                 };
-                linear.factor(lattice.matrix(&evaluation.values), structure)?;
+                let k = lattice.matrix(&evaluation.values);
+                if linear.factor(k, structure).is_err() {
+                    linear.factor(k, Structure::General)?;
+                }
                 rhs[n..].copy_from_slice(&q);
                 linear.solve_in_place(&mut rhs[n..], 1)?;
                 solver.stats.factorizations += 1;
@@ -418,11 +447,14 @@ impl BeamTest {
             let (a, b) = rhs.split_at(n);
             let cb = dot(&c, b);
             if !(cb.is_finite() && cb != 0.0) {
-                return Err(Error::Numerical(
-                    "the load does not move the controlled quantity (cᵀK⁻¹q = 0): the pin \
-                     touches no disk"
-                        .into(),
-                ));
+                let nearest = (lattice.body_pairs.iter().zip(&evaluation.body_overlaps))
+                    .filter(|((b, _), _)| *b == 2)
+                    .map(|(_, o)| -o)
+                    .fold(f64::INFINITY, f64::min);
+                return Err(Error::Numerical(format!(
+                    "the load does not move the controlled quantity (cᵀK⁻¹q = {cb:e}): the \
+                     pin touches no disk (its nearest gap {nearest:.3e} mm)"
+                )));
             }
             let dl = (s - dot(&c, &delta) - dot(&c, a)) / cb;
             // A trust region: no disk or body moves by more than TRUST r̄ in one iteration
@@ -434,7 +466,7 @@ impl BeamTest {
             for (d, x) in delta.iter_mut().zip(&correction) {
                 *d += scale * x;
             }
-            seat(&mut delta, before)?;
+            seat(&mut delta, before, SEAT_KEEP * mean_radius)?;
             lambda += scale * dl;
             iterations += 1;
             solver.stats.iterations += 1;
@@ -556,6 +588,11 @@ fn largest_sum(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
         .sum()
 }
 
+/// aᵀb, summed in index order.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// The largest |Δx| of a disk or a body in `delta` (mm).
 fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
     let disk = (0..disks)
@@ -570,6 +607,23 @@ fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
             d[0].hypot(d[1])
         })
         .fold(disk, f64::max)
+}
+
+/// The mean |F| of a loaded contact (N/mm; 0 without one).
+fn mean_contact_force(evaluation: &Evaluation) -> f64 {
+    let (mut total, mut loaded) = (0.0, 0usize);
+    for r in &evaluation.responses {
+        let f = r.normal.hypot(r.shear);
+        if f > 0.0 {
+            total += f;
+            loaded += 1;
+        }
+    }
+    if loaded == 0 {
+        0.0
+    } else {
+        total / loaded as f64
+    }
 }
 
 /// The unbalanced-force ratio of a residual: the mean |R| of a disk, |(R_x, R_y, R_θ/r)|,
@@ -587,16 +641,9 @@ fn unbalanced_ratio(
             (x * x + y * y + (t / radius[p]).powi(2)).sqrt()
         })
         .sum();
-    let (mut total, mut loaded) = (0.0, 0usize);
-    for r in &evaluation.responses {
-        let f = r.normal.hypot(r.shear);
-        if f > 0.0 {
-            total += f;
-            loaded += 1;
-        }
-    }
-    if loaded == 0 || total == 0.0 {
+    let mean = mean_contact_force(evaluation);
+    if mean == 0.0 {
         return unbalanced;
     }
-    (unbalanced / radius.len() as f64) / (total / loaded as f64)
+    (unbalanced / radius.len() as f64) / mean
 }

@@ -104,13 +104,22 @@ impl Cylinder {
         self.collected_builds = contacts.builds();
     }
 
-    /// Collect the candidates with the margin m (mm), now: the particles whose gap is below m
-    /// (a static increment's bodies may slide along the face by more than a skin).
-    pub fn collect_within(&mut self, particles: &Particles, margin: f64) {
+    /// Collect the candidates with the margin m (mm) — the particles whose gap is below m (a
+    /// static increment's bodies may slide along the face by more than a skin) — when the
+    /// body has moved by more than m/4 since the last collection, or `particles` moved by
+    /// more than m/4 (`moved`); whether it collected.
+    pub fn collect_within(&mut self, particles: &Particles, margin: f64, moved: bool) -> bool {
+        let shift =
+            (self.centre[0] - self.collected_at[0]).hypot(self.centre[1] - self.collected_at[1]);
+        // A NaN shift (never collected) fails the comparison and collects.
+        if !moved && shift <= 0.25 * margin {
+            return false;
+        }
         self.candidates = (0..particles.len())
             .filter(|&p| self.gap(particles, p, self.centre) < margin)
             .collect();
         self.collected_at = self.centre;
+        true
     }
 
     /// Gap |x_p − c| − R − r_p (mm) of particle p to this cylinder.

@@ -59,7 +59,7 @@ fn check_particle_scene(file: &str, scene: &ParticleScene) -> Result<()> {
         "{file}: valid particle scene — {} × {} mm beam, radii {}–{} mm: ≈ {:.0} particles, \
          ≈ {:.0} bonds (porosity {}, Z {} assumed); K_n = {} MPa, K_s = {} MPa, n_b = {} N/mm, \
          s_b = {} N/mm, K_np = {} MPa, μ = {}: n_b/K_n = {:.4e} mm, δ_c = {:.4e} mm; \
-         Δt ≈ {:.3e} s ({:.3e} mm of {} per step); rate: {}",
+         Δt ≈ {:.3e} s ({:.3e} mm of {} per step); rate: {}{}",
         g.length,
         g.height,
         scene.particles.r_min.0,
@@ -82,7 +82,16 @@ fn check_particle_scene(file: &str, scene: &ParticleScene) -> Result<()> {
             fpz::scene::particles::ParticleControl::Cmod => "CMOD",
             fpz::scene::particles::ParticleControl::Pin => "pin displacement",
         },
-        fpz::run::particles::describe_schedule(&plan.schedule, scene.analysis.rate.0)
+        fpz::run::particles::describe_schedule(&plan.schedule, scene.analysis.rate.0),
+        match scene.static_settings()? {
+            Some(st) => format!(
+                " (the time column only); solver static: increments of {:e} mm (smallest \
+                 {:e} mm), equilibrium tolerance {:e}, {} Newton iterations, {} breaks per \
+                 increment",
+                st.step, st.min_step, st.tolerance, st.max_iterations, st.max_breaks
+            ),
+            None => String::new(),
+        }
     );
     Ok(())
 }

@@ -8,7 +8,8 @@
 //!   `step_size`: the step-size rules; `energy`: the energy balance of a step.
 //! - `corrector`: the corrector interface, implemented by `newton` (full sparse Newton) and
 //!   `condensed` (Newton on the condensed interface, with `low_rank`).
-//! - `linear`: sparse factorizations; `condition`: the condition estimate of K₀.
+//! - `linear`: the sparse factorizations (`crate::sparse`, shared with the BPM's static step);
+//!   `condition`: the condition estimate of K₀.
 
 pub mod condensed;
 pub mod condition;
@@ -16,7 +17,7 @@ pub mod control;
 pub mod corrector;
 pub mod cursor;
 pub mod energy;
-pub mod linear;
+pub use crate::sparse as linear;
 pub mod low_rank;
 pub mod newton;
 pub mod path;
