@@ -55,6 +55,13 @@ pub struct TestParts<'a> {
     pub bodies: &'a [Cylinder; 3],
 }
 
+/// Each body pair's force k max(δ_b, 0), overlap δ_b and normal n_b.
+struct BodyContacts {
+    forces: Vec<f64>,
+    overlaps: Vec<f64>,
+    normals: Vec<[f64; 2]>,
+}
+
 /// One contact's law response, B's two rows and D = ∂F/∂δ.
 type ContactTerm = (ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2]);
 
@@ -450,15 +457,35 @@ impl StaticLattice {
         delta: &[f64],
         matrix: Matrix,
     ) -> Evaluation {
-        let TestParts {
-            particles,
-            contacts,
-            law,
-            bodies,
-        } = *test;
-        let radius = &particles.radius;
-        // Per contact: the response, B's two rows and D.
-        let per_contact: Vec<ContactTerm> = contacts
+        let terms = self.contact_terms(frame, test, delta, matrix);
+        let mut f_int = vec![0.0; self.n];
+        let mut values = vec![0.0; self.nnz()];
+        let (unsymmetric, indefinite) =
+            self.add_contacts(test.contacts, &terms, &mut f_int, &mut values);
+        let bodies = self.add_bodies(frame, test.bodies, delta, &mut f_int, &mut values);
+        self.add_regularization(test.law, delta, matrix, &mut f_int, &mut values);
+        Evaluation {
+            f_int,
+            values,
+            responses: terms.into_iter().map(|(r, _, _)| r).collect(),
+            body_forces: bodies.forces,
+            body_overlaps: bodies.overlaps,
+            body_normals: bodies.normals,
+            unsymmetric,
+            indefinite,
+        }
+    }
+
+    /// Each contact's law response at δ = δ⁰ + B d, B's two rows and D (`matrix`'s).
+    fn contact_terms(
+        &self,
+        frame: &Frame,
+        test: &TestParts<'_>,
+        delta: &[f64],
+        matrix: Matrix,
+    ) -> Vec<ContactTerm> {
+        let (radius, contacts, law) = (&test.particles.radius, test.contacts, test.law);
+        contacts
             .pairs
             .par_iter()
             .zip(&contacts.history)
@@ -485,35 +512,35 @@ impl StaticLattice {
                 };
                 (law.eval(un, us, h), b, d)
             })
-            .collect();
-        let mut f_int = vec![0.0; self.n];
-        let mut values = vec![0.0; self.nnz()];
-        let mut unsymmetric = false;
-        let mut indefinite = false;
-        for (c, ([i, j], (r, b, dm))) in contacts.pairs.iter().zip(&per_contact).enumerate() {
+            .collect()
+    }
+
+    /// f_int += Bᵀ F and K += Bᵀ D B of every contact; whether K became unsymmetric or may be
+    /// indefinite.
+    fn add_contacts(
+        &self,
+        contacts: &ContactList,
+        terms: &[ContactTerm],
+        f_int: &mut [f64],
+        values: &mut [f64],
+    ) -> (bool, bool) {
+        let (mut unsymmetric, mut indefinite) = (false, false);
+        for (c, ([i, j], (r, b, dm))) in contacts.pairs.iter().zip(terms).enumerate() {
             if r.normal == 0.0 && r.shear == 0.0 && *dm == [[0.0; 2]; 2] {
                 continue;
             }
-            let local: [usize; 6] = {
-                let (i, j) = (*i as usize, *j as usize);
-                [
-                    self.eq[3 * i],
-                    self.eq[3 * i + 1],
-                    self.eq[3 * i + 2],
-                    self.eq[3 * j],
-                    self.eq[3 * j + 1],
-                    self.eq[3 * j + 2],
-                ]
-            };
+            let (i, j) = (*i as usize, *j as usize);
+            let local: [usize; 6] = [0, 1, 2, 3, 4, 5].map(|a| {
+                let p = if a < 3 { i } else { j };
+                self.eq[3 * p + a % 3]
+            });
             for (a, &e) in local.iter().enumerate() {
                 if e != FIXED {
-                    // f_int = Bᵀ F.
                     f_int[e] += b[0][a] * r.normal + b[1][a] * r.shear;
                 }
             }
             unsymmetric |= dm[0][1] != dm[1][0];
             indefinite |= dm[0][0] < 0.0;
-            // K_c = Bᵀ D B.
             let slots = &self.contact_slots[36 * c..36 * c + 36];
             for a in 0..6 {
                 let db = [
@@ -528,18 +555,34 @@ impl StaticLattice {
                 }
             }
         }
+        (unsymmetric, indefinite)
+    }
+
+    /// f_int and K of the body contacts (exact in the positions, see the module
+    /// documentation); each pair's force k max(δ_b, 0), overlap δ_b and normal n_b.
+    fn add_bodies(
+        &self,
+        frame: &Frame,
+        bodies: &[Cylinder; 3],
+        delta: &[f64],
+        f_int: &mut [f64],
+        values: &mut [f64],
+    ) -> BodyContacts {
         let near = NEAR_GAP * self.mean_radius;
-        let mut body_forces = Vec::with_capacity(self.body_pairs.len());
-        let mut body_overlaps = Vec::with_capacity(self.body_pairs.len());
-        let mut body_normals = Vec::with_capacity(self.body_pairs.len());
+        let m = self.body_pairs.len();
+        let (mut forces, mut overlaps, mut normals) = (
+            Vec::with_capacity(m),
+            Vec::with_capacity(m),
+            Vec::with_capacity(m),
+        );
         for (k, &(bi, p)) in self.body_pairs.iter().enumerate() {
             let (n, dist, overlap) = self.body_contact(frame, k, delta);
             let bvec = [-n[0], -n[1], n[0], n[1]];
             let kb = bodies[bi].stiffness;
             let force = kb * overlap.max(0.0);
-            body_forces.push(force);
-            body_overlaps.push(overlap);
-            body_normals.push(n);
+            forces.push(force);
+            overlaps.push(overlap);
+            normals.push(n);
             if overlap <= -near {
                 continue;
             }
@@ -582,7 +625,23 @@ impl StaticLattice {
                 }
             }
         }
-        // The regularization: ε (Δ − 0) on every unknown, ε = REGULARIZATION K_n (θ: × r̄²).
+        BodyContacts {
+            forces,
+            overlaps,
+            normals,
+        }
+    }
+
+    /// The regularization ε Δ on every unknown (ε = REGULARIZATION K_n, θ: × r̄²) in f_int
+    /// and K, and the relaxed matrix's shift η K_n in K.
+    fn add_regularization(
+        &self,
+        law: &ContactLaw,
+        delta: &[f64],
+        matrix: Matrix,
+        f_int: &mut [f64],
+        values: &mut [f64],
+    ) {
         let eps = REGULARIZATION * law.kn();
         let (cp, ri) = (self.symbolic.col_ptr(), self.symbolic.row_idx());
         let shift = match matrix {
@@ -598,16 +657,6 @@ impl StaticLattice {
                 .binary_search(&e)
                 .expect("the diagonal is in the pattern");
             values[cp[e] + d] += (eps + shift) * scale;
-        }
-        Evaluation {
-            f_int,
-            values,
-            responses: per_contact.into_iter().map(|(r, _, _)| r).collect(),
-            body_forces,
-            body_overlaps,
-            body_normals,
-            unsymmetric,
-            indefinite,
         }
     }
 }

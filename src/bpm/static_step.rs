@@ -419,41 +419,29 @@ impl BeamTest {
             // last iteration reduced the residual by less than REFACTOR (as in a
             // slowly converging Newton), or in the relaxed iterations (η changes).
             let t = Instant::now();
-            let slow = unbalanced > REFACTOR * previous;
-            if iterations == 0 || slow || matches!(matrix, Matrix::Relaxed(_)) {
-                // LLᵀ while no bond softens (K positive definite), else LDLᵀ, LU when
-                // unsymmetric (sliding friction).
-                let structure = if evaluation.unsymmetric {
-                    Structure::General
-                } else if evaluation.indefinite {
-                    Structure::Symmetric
-                } else {
-                    Structure::Spd
-                };
-                let k = lattice.matrix(&evaluation.values);
-                if linear.factor(k, structure).is_err() {
-                    linear.factor(k, Structure::General)?;
-                }
-                rhs[n..].copy_from_slice(&q);
-                linear.solve_in_place(&mut rhs[n..], 1)?;
+            let refactor = iterations == 0
+                || unbalanced > REFACTOR * previous
+                || matches!(matrix, Matrix::Relaxed(_));
+            if refactor {
                 solver.stats.factorizations += 1;
             }
-            rhs[..n]
-                .iter_mut()
-                .zip(&residual)
-                .for_each(|(a, r)| *a = -r);
-            linear.solve_in_place(&mut rhs[..n], 1)?;
+            solve_bordered(
+                lattice,
+                linear,
+                &evaluation,
+                &residual,
+                &q,
+                &mut rhs,
+                refactor,
+            )?;
             solver.stats.factor_s += t.elapsed().as_secs_f64();
             let (a, b) = rhs.split_at(n);
             let cb = dot(&c, b);
             if !(cb.is_finite() && cb != 0.0) {
-                let nearest = (lattice.body_pairs.iter().zip(&evaluation.body_overlaps))
-                    .filter(|((b, _), _)| *b == 2)
-                    .map(|(_, o)| -o)
-                    .fold(f64::INFINITY, f64::min);
                 return Err(Error::Numerical(format!(
                     "the load does not move the controlled quantity (cᵀK⁻¹q = {cb:e}): the \
-                     pin touches no disk (its nearest gap {nearest:.3e} mm)"
+                     pin touches no disk (its nearest gap {:.3e} mm)",
+                    pin_gap(lattice, &evaluation)
                 )));
             }
             let dl = (s - dot(&c, &delta) - dot(&c, a)) / cb;
@@ -586,6 +574,47 @@ fn largest_sum(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
             d[0].hypot(d[1])
         })
         .sum()
+}
+
+/// Modified Newton's linear solves of one iteration: with `refactor`, K is factored (LLᵀ
+/// while no bond softens, LDLᵀ, LU when unsymmetric or when the others fail) and
+/// b = K⁻¹ q goes to `rhs[n..]`; then a = −K⁻¹ R to `rhs[..n]` (b kept from the last
+/// factorization otherwise).
+fn solve_bordered(
+    lattice: &StaticLattice,
+    linear: &mut SparseSolver,
+    evaluation: &Evaluation,
+    residual: &[f64],
+    q: &[f64],
+    rhs: &mut [f64],
+    refactor: bool,
+) -> Result<()> {
+    let n = lattice.n;
+    if refactor {
+        let structure = if evaluation.unsymmetric {
+            Structure::General
+        } else if evaluation.indefinite {
+            Structure::Symmetric
+        } else {
+            Structure::Spd
+        };
+        let k = lattice.matrix(&evaluation.values);
+        if linear.factor(k, structure).is_err() {
+            linear.factor(k, Structure::General)?;
+        }
+        rhs[n..].copy_from_slice(q);
+        linear.solve_in_place(&mut rhs[n..], 1)?;
+    }
+    rhs[..n].iter_mut().zip(residual).for_each(|(a, r)| *a = -r);
+    linear.solve_in_place(&mut rhs[..n], 1)
+}
+
+/// The pin's smallest gap to a candidate disk (mm; < 0 an overlap).
+fn pin_gap(lattice: &StaticLattice, evaluation: &Evaluation) -> f64 {
+    (lattice.body_pairs.iter().zip(&evaluation.body_overlaps))
+        .filter(|((b, _), _)| *b == 2)
+        .map(|(_, o)| -o)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// aᵀb, summed in index order.
