@@ -53,6 +53,13 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// The files `names` of two run directories are byte for byte the same.
+fn assert_same_files(a: &Path, b: &Path, names: &[&str]) {
+    for name in names {
+        assert_eq!(read(&a.join(name)), read(&b.join(name)), "{name}");
+    }
+}
+
 fn summary(out: &Path) -> Value {
     serde_json::from_str(&read(&out.join("summary.json"))).expect("summary.json parses")
 }
@@ -230,20 +237,18 @@ fn a_resumed_run_gives_the_uninterrupted_rows() {
         "{}",
         String::from_utf8_lossy(&second.stderr)
     );
-    for name in [
-        "curve.csv",
-        "crack_state.csv",
-        "quasi_static.csv",
-        "breakage.csv",
-        "fields.pvd",
-        "bonds.pvd",
-    ] {
-        assert_eq!(
-            read(&dir.join("whole").join(name)),
-            read(&dir.join("parts").join(name)),
-            "{name}"
-        );
-    }
+    assert_same_files(
+        &dir.join("whole"),
+        &dir.join("parts"),
+        &[
+            "curve.csv",
+            "crack_state.csv",
+            "quasi_static.csv",
+            "breakage.csv",
+            "fields.pvd",
+            "bonds.pvd",
+        ],
+    );
     assert_eq!(
         without_timings(&summary(&dir.join("whole"))),
         without_timings(&summary(&dir.join("parts")))
@@ -442,18 +447,16 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
         "{}",
         String::from_utf8_lossy(&second.stderr)
     );
-    for name in [
-        "curve.csv",
-        "quasi_static.csv",
-        "breakage.csv",
-        "schedule.csv",
-    ] {
-        assert_eq!(
-            read(&dir.join("whole").join(name)),
-            read(&dir.join("parts").join(name)),
-            "{name}"
-        );
-    }
+    assert_same_files(
+        &dir.join("whole"),
+        &dir.join("parts"),
+        &[
+            "curve.csv",
+            "quasi_static.csv",
+            "breakage.csv",
+            "schedule.csv",
+        ],
+    );
 }
 
 /// The small scene with solver = "static": CMOD increments of 0.2 µm, `max_steps` of them,
@@ -519,17 +522,15 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
         "{}",
         String::from_utf8_lossy(&second.stderr)
     );
-    for name in [
-        "curve.csv",
-        "crack_state.csv",
-        "quasi_static.csv",
-        "breakage.csv",
-        "fields.pvd",
-    ] {
-        assert_eq!(
-            read(&out.join(name)),
-            read(&dir.join("parts").join(name)),
-            "{name}"
-        );
-    }
+    assert_same_files(
+        &out,
+        &dir.join("parts"),
+        &[
+            "curve.csv",
+            "crack_state.csv",
+            "quasi_static.csv",
+            "breakage.csv",
+            "fields.pvd",
+        ],
+    );
 }

@@ -366,8 +366,9 @@ impl BeamTest {
                 unbalanced_ratio(lattice, &self.particles.radius, &evaluation, &residual);
             // The regularization must stay negligible: a beam that has lost its support would
             // be held by it alone (ε Σ|Δ| ≈ P), while a loose disk moves freely at no cost.
-            let held_by_regularization =
-                REGULARIZATION * self.law.kn() * largest_sum(lattice, self.particles.len(), &delta);
+            let held_by_regularization = REGULARIZATION
+                * self.law.kn()
+                * total_disk_move(lattice, self.particles.len(), &delta);
             if held_by_regularization > MAX_REGULARIZATION * lambda.abs().max(1e-12) {
                 return Err(Error::Numerical(format!(
                     "the disks are held by the regularization alone ({held_by_regularization:.3e} \
@@ -567,7 +568,7 @@ impl BeamTest {
 }
 
 /// Σ_p |Δx_p| over the disks (mm).
-fn largest_sum(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
+fn total_disk_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
     (0..disks)
         .map(|p| {
             let d = lattice.disk_increment(delta, p);
