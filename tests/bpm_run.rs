@@ -534,3 +534,74 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
         ],
     );
 }
+
+/// The static scene with Newton cut to 3 iterations and no halving: increments that need more
+/// settle by explicit dynamics (`BeamTest::settle_held`) before the static step goes on, up
+/// to CMOD `max_cmod` (mm).
+fn settling_scene(max_cmod: f64) -> String {
+    let text = static_scene(1_000_000);
+    text.replace(
+        "[analysis]\n",
+        &format!(
+            "[analysis]\nmin_step = \"0.2 um\"\nmax_iterations = 3\nmax_cmod = \"{max_cmod} mm\"\n"
+        ),
+    )
+}
+
+/// Settlings in a static run: the run goes on past them with every row in equilibrium (the
+/// pin force equal to the reactions) and W = U + D + damping, the summary counts them, and a
+/// run stopped between them and resumed gives the uninterrupted rows byte for byte.
+#[test]
+fn a_static_run_settles_where_newton_fails_and_resumes_across_the_settlings() {
+    let dir = scratch_dir("settling");
+    let whole = solve(&dir, &settling_scene(0.006), "whole", false);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let out = dir.join("whole");
+    let s = summary(&out);
+    let settles = s["solver"]["static"]["settles"].as_u64().unwrap();
+    assert!(settles >= 2, "{s}");
+    let damping = s["energy"]["damping_J"].as_f64().unwrap();
+    let error = s["energy"]["balance_error_J"].as_f64().unwrap();
+    let work = s["energy"]["external_work_J"].as_f64().unwrap();
+    eprintln!(
+        "{settles} settlings; W {work:.4e} J, damping {damping:.3e} J, error {error:.3e} J; {}",
+        s["solver"]["static"]
+    );
+    assert!(damping > 0.0, "{s}");
+    assert!(error.abs() <= 1e-2 * work, "{s}");
+    let table = read(&out.join("quasi_static.csv"));
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (load, sum) = (col("load_N"), col("reaction_sum_N"));
+    for row in rows(&table).iter().skip(1) {
+        assert!(
+            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs().max(1.0),
+            "{row:?}"
+        );
+    }
+    let first = solve(&dir, &settling_scene(0.003), "parts", false);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let between = summary(&dir.join("parts"))["solver"]["static"]["settles"]
+        .as_u64()
+        .unwrap();
+    assert!(between > 0 && between < settles, "{between} of {settles}");
+    let second = solve(&dir, &settling_scene(0.006), "parts", true);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    assert_same_files(
+        &out,
+        &dir.join("parts"),
+        &["curve.csv", "quasi_static.csv", "breakage.csv"],
+    );
+}

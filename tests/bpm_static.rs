@@ -8,7 +8,10 @@
 //!   3. through the peak under CMOD control, every converged increment is in equilibrium (pin
 //!      force = Σ support reactions, no horizontal force on the bodies), the CMOD is the
 //!      commanded one, and the energy balances (W = U + D);
-//!   4. bad settings are an input error naming the setting.
+//!   4. a settling by explicit dynamics with the bodies held (the static step's way across a
+//!      disk that snaps through) comes to rest at the static equilibrium of the same pin
+//!      travel, and its ledger balances with the damping's work;
+//!   5. bad settings are an input error naming the setting.
 //!
 //! SETUP
 //!   The small bonded beam of `tests/common/small_beam.rs` (about 500 disks).
@@ -180,6 +183,66 @@ fn the_static_equilibrium_is_where_the_explicit_dynamics_comes_to_rest() {
     assert!(
         (state.cmod - rest.cmod).abs() <= 2e-3 * rest.cmod,
         "{state:?} {rest:?}"
+    );
+}
+
+#[test]
+fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the_ledger() {
+    // Both beams: static increments of the pin to a travel T. Then one moves the pin by e and
+    // settles by explicit dynamics (`settle_held`, the static step's way across a snap-through),
+    // the other takes the static increment e: the same equilibrium, reached two ways.
+    let start =
+        BeamTest::new(specimen(), law(50.0), loading(BpmControl::PinVelocity, 1.0)).unwrap();
+    let step = 2e-4;
+    let mut settled = start.clone();
+    let mut solver = StaticSolver::new(settings(step), 1).unwrap();
+    for _ in 0..3 {
+        settled.advance_static(&mut solver).unwrap();
+    }
+    let mut reference = settled.clone();
+    let before = *settled.state();
+    let steps = settled.settle_held(step, 1e-7, 2_000, 400_000).unwrap();
+    let rest = *settled.state();
+    let mut once = StaticSolver::new(settings(step), 1).unwrap();
+    let target = reference.advance_static(&mut once).unwrap();
+    eprintln!(
+        "settled in {steps} steps: {} N (ratio {:.1e}), static {} N; damping {:.3e} of W",
+        rest.load,
+        rest.unbalanced_force_ratio,
+        target.load,
+        rest.damping_work / rest.external_work
+    );
+    assert!(rest.unbalanced_force_ratio <= 1e-7, "{rest:?}");
+    assert!(
+        (rest.pin_displacement - target.pin_displacement).abs() <= 1e-10,
+        "{} {}",
+        rest.pin_displacement,
+        target.pin_displacement
+    );
+    // The explicit rest against the static equilibrium, as in the test above.
+    assert!(
+        (rest.load - target.load).abs() <= 2e-3 * target.load,
+        "settled {} N against static {} N",
+        rest.load,
+        target.load
+    );
+    let sum = rest.reactions[0] + rest.reactions[1];
+    assert!((rest.load - sum).abs() <= 1e-3 * rest.load, "{rest:?}");
+    // W = U + D + the damping's work over the settling (the error of the static increments
+    // before it, their trapezoid over the pin's first contact, is carried along unchanged).
+    assert!(rest.damping_work > 0.0);
+    let added = rest.external_work - before.external_work;
+    let error = rest.energy_error() - before.energy_error();
+    assert!(
+        error.abs() <= 1e-3 * added,
+        "ΔW = {added}, its error {error}: {rest:?}"
+    );
+    // The static step goes on from the settled state.
+    let next = settled.advance_static(&mut solver).unwrap();
+    assert!(next.pin_displacement > rest.pin_displacement, "{next:?}");
+    assert!(
+        next.energy_error().abs() <= 1e-2 * next.external_work,
+        "{next:?}"
     );
 }
 

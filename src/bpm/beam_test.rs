@@ -561,20 +561,7 @@ impl BeamTest {
                         + (g[1] + g_prev[1]) * (body.centre[1] - c[1]));
                 self.body_force_previous[k] = g;
             }
-            let mut external: Vec<(usize, [f64; 2])> = actions
-                .iter()
-                .flat_map(|a| a.forces.iter().copied())
-                .collect();
-            external.sort_by_key(|(p, _)| *p);
-            external.dedup_by(|next, kept| {
-                if next.0 == kept.0 {
-                    kept.1[0] += next.1[0];
-                    kept.1[1] += next.1[1];
-                    true
-                } else {
-                    false
-                }
-            });
+            let external = summed_forces(&actions);
             self.lock_rotations(&external);
             let cmod = self.gauges.cmod(&self.particles, &self.reference);
             let deflection = self.gauges.deflection(&self.particles, &self.reference);
@@ -654,6 +641,57 @@ impl BeamTest {
             self.last = state;
         }
         Ok(state)
+    }
+
+    /// Explicit steps (`advance`: damped, the bodies seating in x) under pin control, in
+    /// chunks: the pin moves down by `pin_travel` at a constant speed over `min_steps`, then is
+    /// held until the unbalanced-force ratio is at most `tolerance` (at most `max_steps` in
+    /// all); the steps taken. The static step's way across a disk that snaps through: the
+    /// disks move as dynamics moves them, the ledger takes the bonds' dissipation and the
+    /// damping's work, and the kinetic energy left at the end is counted as damping (the
+    /// state, `state()`, is at rest; the time column does not move).
+    pub fn settle_held(
+        &mut self,
+        pin_travel: f64,
+        tolerance: f64,
+        min_steps: usize,
+        max_steps: usize,
+    ) -> Result<u64> {
+        let (spec, time) = (self.spec.clone(), self.time);
+        let min_steps = min_steps.div_ceil(RELAX_CHUNK).max(1) * RELAX_CHUNK;
+        self.spec.control = BpmControl::PinVelocity;
+        self.spec.schedule = RateSchedule::default();
+        self.spec.rate = pin_travel / (min_steps as f64 * self.integrator.dt);
+        let mut steps = 0;
+        let mut state = self.last;
+        let settled = loop {
+            if steps >= min_steps && state.unbalanced_force_ratio <= tolerance {
+                break Ok(());
+            }
+            if steps >= max_steps {
+                break Ok(());
+            }
+            if steps == min_steps {
+                self.spec.rate = 0.0;
+            }
+            match self.advance(RELAX_CHUNK) {
+                Ok(s) => state = s,
+                Err(e) => break Err(e),
+            }
+            steps += RELAX_CHUNK;
+        };
+        self.spec = spec;
+        self.time = time;
+        settled?;
+        self.ledger.damping += state.kinetic / self.particles.thickness;
+        for p in 0..self.particles.len() {
+            self.particles.v[p] = [0.0; 2];
+            self.particles.omega[p] = 0.0;
+        }
+        self.last.kinetic = 0.0;
+        self.last.time = time;
+        self.last.damping_work = self.particles.thickness * self.ledger.damping;
+        Ok(steps as u64)
     }
 
     /// Σ F_x of the contacts on the anchor disk in the last step (N/mm per unit thickness).
@@ -1337,6 +1375,24 @@ fn wave_speed(particles: &Particles, law: &ContactLaw) -> f64 {
     let r = particles.radius.iter().sum::<f64>() / n;
     let m = particles.mass.iter().sum::<f64>() / n;
     2.0 * r * (law.kn() / m).sqrt()
+}
+
+/// The bodies' forces on the particles, summed per particle (ascending).
+fn summed_forces(actions: &[super::supports::CylinderAction]) -> Vec<(usize, [f64; 2])> {
+    let mut external: Vec<(usize, [f64; 2])> = (actions.iter())
+        .flat_map(|a| a.forces.iter().copied())
+        .collect();
+    external.sort_by_key(|(p, _)| *p);
+    external.dedup_by(|next, kept| {
+        if next.0 == kept.0 {
+            kept.1[0] += next.1[0];
+            kept.1[1] += next.1[1];
+            true
+        } else {
+            false
+        }
+    });
+    external
 }
 
 /// Relax with no body until the unbalanced-force ratio ≤ the tolerance; the steps taken.

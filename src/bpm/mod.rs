@@ -75,7 +75,6 @@
 //! | f_int, K | `f_int`, `values` | internal force of the lattice and its tangent | N/mm, MPa |
 //! | λ, q | `lambda`, `q` | the pin's load per unit thickness P/B and its direction (−e_y of the pin) | N/mm, – |
 //! | c, s | `c`, `s` | gradient of the controlled quantity (CMOD weights or −e_y of the pin) and its increment | –, mm |
-//! | η | `Matrix::Relaxed` | pseudo-time shift of the relaxed iterations, in units of K_n | – |
 //! | k, k₀ | `last_tangent`, `elastic_tangent` | load–CMOD tangent ΔP/ΔCMOD over a window of τ, the first window's | N/mm |
 
 pub mod beam_test;

@@ -74,9 +74,6 @@ pub enum Matrix {
     /// so factored by LLᵀ or LDLᵀ instead of LU (0.05–0.06 s against 0.35–0.47 s on the
     /// scaled CN5-1's 60 000 unknowns); a quasi-Newton matrix where contacts slide.
     SymmetricTangent,
-    /// K + η K_n I (θ: × r̄²): a pseudo-transient continuation's matrix (each iteration a
-    /// damped step of a pseudo-time, η → 0 as the residual falls).
-    Relaxed(f64),
 }
 
 /// How a body's coordinate moves in a static increment.
@@ -448,7 +445,7 @@ impl StaticLattice {
         Ok(())
     }
 
-    /// f_int and K (or the relaxed matrix) at the increment `delta` from the committed
+    /// f_int and K at the increment `delta` from the committed
     /// `contacts` histories in `frame` (see the module documentation).
     pub fn evaluate(
         &self,
@@ -463,7 +460,7 @@ impl StaticLattice {
         let (unsymmetric, indefinite) =
             self.add_contacts(test.contacts, &terms, &mut f_int, &mut values);
         let bodies = self.add_bodies(frame, test.bodies, delta, &mut f_int, &mut values);
-        self.add_regularization(test.law, delta, matrix, &mut f_int, &mut values);
+        self.add_regularization(test.law, delta, &mut f_int, &mut values);
         Evaluation {
             f_int,
             values,
@@ -504,7 +501,7 @@ impl StaticLattice {
                 let dot = |row: &[f64; 6]| row.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>();
                 let (un, us) = (u0 + dot(&b[0]), h.shear + dot(&b[1]));
                 let d = match matrix {
-                    Matrix::Tangent | Matrix::Relaxed(_) => law.tangent(un, us, h),
+                    Matrix::Tangent => law.tangent(un, us, h),
                     Matrix::SymmetricTangent => {
                         let [[nn, _], [_, ss]] = law.tangent(un, us, h);
                         [[nn, 0.0], [0.0, ss]]
@@ -633,21 +630,16 @@ impl StaticLattice {
     }
 
     /// The regularization ε Δ on every unknown (ε = REGULARIZATION K_n, θ: × r̄²) in f_int
-    /// and K, and the relaxed matrix's shift η K_n in K.
+    /// and K.
     fn add_regularization(
         &self,
         law: &ContactLaw,
         delta: &[f64],
-        matrix: Matrix,
         f_int: &mut [f64],
         values: &mut [f64],
     ) {
         let eps = REGULARIZATION * law.kn();
         let (cp, ri) = (self.symbolic.col_ptr(), self.symbolic.row_idx());
-        let shift = match matrix {
-            Matrix::Relaxed(eta) => eta * law.kn(),
-            _ => 0.0,
-        };
         let r2 = self.mean_radius * self.mean_radius;
         for e in 0..self.n {
             let scale = if self.rotation[e] { r2 } else { 1.0 };
@@ -656,7 +648,7 @@ impl StaticLattice {
             let d = col
                 .binary_search(&e)
                 .expect("the diagonal is in the pattern");
-            values[cp[e] + d] += (eps + shift) * scale;
+            values[cp[e] + d] += eps * scale;
         }
     }
 }

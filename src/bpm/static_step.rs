@@ -11,8 +11,9 @@
 //! δλ = (s − cᵀΔ − cᵀa)/(cᵀb) and Δ ← Δ + a + δλ b (Batoz & Dhatt 1979: displacement
 //! control of a nonlinear structure through a bordered system). K is first the symmetric
 //! tangent (`Matrix::SymmetricTangent`: the sliding contacts' coupling dropped, so LLᵀ or,
-//! with softening bonds, LDLᵀ), and where that quasi-Newton fails the consistent tangent
-//! (LU when contacts slide).
+//! with softening bonds, LDLᵀ), and where that quasi-Newton fails the consistent tangent,
+//! solved by GMRES on the factored symmetric tangent when contacts slide (`TangentSolver`;
+//! LU the fallback).
 //!
 //! **Converged** when the unbalanced-force ratio — the mean |R| of a disk (its θ part over r̄)
 //! over the mean |F| of a loaded contact, the explicit integrator's measure — is at most the
@@ -27,22 +28,38 @@
 //! tangent, so K cannot place it; a body may slide to the next valley of the face, up to 2 r̄,
 //! as a frictionless roller does).
 //!
-//! **Pseudo-transient continuation.** When Newton does not converge at the smallest increment
-//! (bonds on the softening branch switching between loading and unloading from one iteration
-//! to the next) or diverges (the ratio 1e3 × its start), it is solved again with K + η K_n I
-//! ([`Matrix::Relaxed`]), η from [`RELAX_START`] updated by the switched evolution relaxation
-//! η ← η ‖R_k‖/‖R_{k−1}‖ (Kelley & Keyes 1998), up to [`RELAX_ITERATIONS`] × `max_iterations`
-//! iterations (the last resort: each iteration is a factorization). (Measured on the scaled CN5-1: past its peak a disk above
-//! the notch tip snaps through as its bonds soften, and neither converges at the smallest
-//! increment there: the run stops as a numerical failure with its last converged state.)
+//! **A disk that snaps through.** Past the peak of the scaled CN5-1 a disk at the crack's
+//! flank loses its equilibrium as its last bonds soften: the near-singular disk asks Newton
+//! for a move of about a radius at every increment, down to the smallest (measured: a disk
+//! at the notch corner whose fully softened bond broke, left on a compressive contact and a
+//! softening bond). Neither a dissipation-controlled increment (Gutiérrez 2004) nor an arc
+//! length on the disks' translations found a path from there (tried, measured): the event is
+//! local and dynamic. So where an increment at `min_step` finds no equilibrium, the disks
+//! settle by explicit dynamics (`BeamTest::settle_held`): the pin moves down by one nominal
+//! increment's travel over [`MIN_SETTLE_STEPS`] steps, then is held until the
+//! unbalanced-force ratio is the scene's `relax_tolerance` (at most [`MAX_SETTLE_STEPS`]);
+//! the supports seat as in the explicit step, the ledger takes the bonds' dissipation and
+//! the damping's work, and the static step goes on from where the disks came to rest. At most
+//! [`MAX_SETTLES`] settlings before an increment converges, else a numerical failure.
+//! Newton is abandoned early when it stalls ([`STALL`]: a bond or contact switching branch
+//! sends it round a 2-cycle) or diverges, so that a hopeless increment costs few
+//! factorizations.
+//!
+//! **Jumps.** A converged increment may lie on another branch of the path (a body sliding
+//! into another seat of the ragged face, bonds breaking at once): its own energy balance
+//! ΔW − ΔU − ΔD is then off by about its work, where a smooth one is off by < 1e-3 of it. Such
+//! an increment ([`JUMP`]) is refused like one that did not converge: halved, and at
+//! `min_step` settled, so that the energy the snap releases goes into the damping's work
+//! instead of out of the ledger.
 //!
 //! **Step size.** An increment that does not converge, or that breaks more than `max_breaks`
 //! bonds, is repeated at half the size, down to `min_step`; after an increment that
 //! converged in at most [`EASY_ITERATIONS`] iterations the next one grows by 1.5, up to the
-//! nominal step. Below `min_step` the step fails as a numerical failure (the committed state
-//! stays the last converged one): under CMOD control a snap-back of the CMOD itself.
+//! nominal step. At `min_step` the disks settle (above); after [`MAX_SETTLES`] settlings
+//! without a converged increment the step fails as a numerical failure (the committed state
+//! stays the last converged one).
 //!
-//! **What a static state reports.** K = 0 and no damping; the pin force against the support
+//! **What a static state reports.** K = 0 (damping only from settlings); the pin force against the support
 //! reactions, and every body's horizontal force, agree to the tolerance (they are parts of
 //! R). W grows by the trapezoid ½ (P₀ + P₁) Δδ_pin (the supports do no work: fixed in y, free
 //! in x, so F_x = 0); U and D are the law's, so W − U − D measures the trapezoid's error.
@@ -57,7 +74,7 @@ use super::static_lattice::{
     BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
 use crate::error::{Error, Result};
-use crate::sparse::{SparseSolver, Structure};
+use crate::sparse::{gmres, Method, SparseSolver, Structure};
 use std::io::{Read, Write};
 use std::time::Instant;
 
@@ -68,14 +85,22 @@ const GROWTH: f64 = 1.5;
 /// A reused factorization is renewed after an iteration that reduced the unbalanced-force
 /// ratio by less than this factor.
 const REFACTOR: f64 = 0.1;
-/// The relaxed iterations may take this many times `max_iterations`.
-const RELAX_ITERATIONS: usize = 5;
-/// The pseudo-time shift η of the relaxed iterations at their start and its floor (× K_n).
-const RELAX_START: f64 = 1e-2;
-const RELAX_FLOOR: f64 = 1e-9;
-/// Newton is abandoned (for the relaxed iterations) once the unbalanced-force ratio exceeds
-/// this multiple of its value at the start of the increment.
+/// Newton is abandoned (for the next matrix, or a halving) once the unbalanced-force ratio exceeds
+/// this multiple of its value at the start of the increment, or of [`DIVERGENCE_FLOOR`] when
+/// that is less: a converged state starts the next increment near the tolerance, and the
+/// first correction that switches a bond's branch raises the ratio to 1e-4–1e-2 (measured
+/// on the scaled CN5-1) without Newton diverging.
 const DIVERGENCE: f64 = 1e3;
+const DIVERGENCE_FLOOR: f64 = 1e-4;
+/// A converged increment whose energy balance ΔW − ΔU − ΔD is off by more than this fraction
+/// of its work (or of JUMP_FLOOR × W, when that is larger) jumped to another branch of the
+/// path. Measured on the scaled CN5-1: smooth increments are off by < 1e-3 of their work;
+/// the pin's slide into a new seat at CMOD 0.006 mm by about 1 × its work (0.0144 J), and an
+/// increment that broke 5 bonds at once past the peak by −0.04 J against −0.016 J.
+const JUMP: f64 = 0.1;
+const JUMP_FLOOR: f64 = 1e-4;
+/// Newton is abandoned after this many iterations without a new least residual.
+const STALL: usize = 6;
 /// A body's c_x that Newton moved by at most this (× r̄) in one iteration is not re-seated.
 const SEAT_KEEP: f64 = 0.01;
 /// The trust region of one Newton correction: the largest move of a disk or body, in r̄.
@@ -127,11 +152,19 @@ pub struct StaticStats {
     pub increments: u64,
     pub iterations: u64,
     pub factorizations: u64,
+    /// Of the factorizations, those by LU (an unsymmetric K that GMRES on its symmetric part
+    /// did not solve), and GMRES's iterations.
+    pub lu_factorizations: u64,
+    pub gmres_iterations: u64,
     /// Increments repeated at half the size.
     pub cutbacks: u64,
     /// Symbolic analyses (a new pattern after the contact list or the bodies' candidates
     /// changed).
     pub patterns: u64,
+    /// Settlings by explicit dynamics, their steps and seconds.
+    pub settles: u64,
+    pub settle_steps: u64,
+    pub settle_s: f64,
     /// Seconds in the numeric factorizations and solves, and in f_int and K.
     pub factor_s: f64,
     pub assemble_s: f64,
@@ -145,10 +178,21 @@ pub struct StaticSolver {
     pub next_step: f64,
     pub stats: StaticStats,
     threads: usize,
-    system: Option<(StaticLattice, SparseSolver)>,
+    system: Option<(StaticLattice, TangentSolver)>,
     /// The disks' centres when the bodies' candidates were last collected.
     collected_at: Option<Vec<[f64; 2]>>,
+    /// Settlings since the last converged increment.
+    settles_in_a_row: usize,
+    /// The pin's travel per unit of the controlled quantity in the last increment.
+    travel_rate: f64,
 }
+
+/// The most settlings (`BeamTest::settle_held`) before an increment converges; the explicit
+/// steps of one: the pin's push, and the most in all (the scaled CN5-1's settlings took
+/// 2 000–8 000 steps).
+const MAX_SETTLES: usize = 3;
+const MIN_SETTLE_STEPS: usize = 2_000;
+const MAX_SETTLE_STEPS: usize = 50_000;
 
 /// A converged increment, not yet committed.
 struct Trial {
@@ -172,11 +216,13 @@ impl StaticSolver {
             threads,
             system: None,
             collected_at: None,
+            settles_in_a_row: 0,
+            travel_rate: 0.0,
         })
     }
 }
 
-const STATE_TAG: &str = "fpz-bpm-static-1";
+const STATE_TAG: &str = "fpz-bpm-static-2";
 
 impl StaticSolver {
     /// Write what a resume needs: the next increment and the costs so far (the pattern and
@@ -190,13 +236,20 @@ impl StaticSolver {
             st.increments,
             st.iterations,
             st.factorizations,
+            st.lu_factorizations,
+            st.gmres_iterations,
             st.cutbacks,
             st.patterns,
         ] {
             e.u64(v)?;
         }
+        e.u64(st.settles)?;
+        e.u64(st.settle_steps)?;
+        e.f64(st.settle_s)?;
         e.f64(st.factor_s)?;
-        e.f64(st.assemble_s)
+        e.f64(st.assemble_s)?;
+        e.f64(self.travel_rate)?;
+        e.u64(self.settles_in_a_row as u64)
     }
 
     /// Read what [`StaticSolver::write_state`] wrote.
@@ -209,13 +262,20 @@ impl StaticSolver {
             &mut st.increments,
             &mut st.iterations,
             &mut st.factorizations,
+            &mut st.lu_factorizations,
+            &mut st.gmres_iterations,
             &mut st.cutbacks,
             &mut st.patterns,
         ] {
             *v = d.u64()?;
         }
+        st.settles = d.u64()?;
+        st.settle_steps = d.u64()?;
+        st.settle_s = d.f64()?;
         st.factor_s = d.f64()?;
         st.assemble_s = d.f64()?;
+        self.travel_rate = d.f64()?;
+        self.settles_in_a_row = d.u64()? as usize;
         Ok(())
     }
 }
@@ -266,7 +326,10 @@ impl BeamTest {
                 held,
                 &self.locked,
             );
-            let linear = SparseSolver::new(lattice.pattern(), solver.threads)?;
+            let linear = TangentSolver {
+                factor: SparseSolver::new(lattice.pattern(), solver.threads)?,
+                unsymmetric: None,
+            };
             solver.system = Some((lattice, linear));
             solver.stats.patterns += 1;
         }
@@ -278,11 +341,38 @@ impl BeamTest {
             if matches!(attempt, Err(Error::Numerical(_))) {
                 attempt = self.static_attempt(solver, s, Matrix::Tangent);
             }
-            if s <= settings.min_step && matches!(attempt, Err(Error::Numerical(_))) {
-                // Newton failed at the smallest increment (a disk snapping through as its
-                // bonds soften, bonds switching between loading and unloading):
-                // pseudo-transient continuation, the last resort.
-                attempt = self.static_attempt(solver, s, Matrix::Relaxed(RELAX_START));
+            if let Ok(trial) = &attempt {
+                let (work, error) = self.increment_balance(solver, trial);
+                if error.abs() > JUMP * work.abs().max(JUMP_FLOOR * self.ledger.external) {
+                    // Converged, but not to the continuation of the path: a snap (a body
+                    // sliding into another seat, bonds breaking at once) released energy the
+                    // static step cannot follow; halved, and at min_step settled.
+                    attempt = Err(Error::Numerical(format!(
+                        "the equilibrium path jumps: the increment's energy balance is off by \
+                         {error:.3e} N·mm/mm against a work of {work:.3e}"
+                    )));
+                }
+            }
+            let failed = matches!(attempt, Err(Error::Numerical(_)));
+            if s <= settings.min_step && failed && solver.settles_in_a_row < MAX_SETTLES {
+                // No equilibrium at the smallest increment: a disk snapping through as its
+                // last bond softens. The pin moves by a nominal increment's travel and the
+                // disks settle by explicit dynamics with the pin held; then the static step
+                // goes on from where they came to rest.
+                let t = Instant::now();
+                let travel = (solver.travel_rate * settings.step).max(0.0);
+                let steps = self.settle_held(
+                    travel,
+                    self.spec.relax_tolerance,
+                    MIN_SETTLE_STEPS,
+                    MAX_SETTLE_STEPS,
+                )?;
+                solver.stats.settles += 1;
+                solver.stats.settle_steps += steps;
+                solver.stats.settle_s += t.elapsed().as_secs_f64();
+                solver.settles_in_a_row += 1;
+                solver.next_step = (settings.step / 8.0).max(settings.min_step);
+                return self.advance_static(solver);
             }
             let accepted = match &attempt {
                 Ok(t) => t.breaks <= settings.max_breaks || s <= settings.min_step,
@@ -292,24 +382,44 @@ impl BeamTest {
             if accepted {
                 let trial = attempt.expect("accepted");
                 let easy = trial.iterations <= EASY_ITERATIONS;
+                let travel_before = self.last.pin_displacement;
                 let state = self.commit_static(solver, s, trial);
+                solver.travel_rate = (state.pin_displacement - travel_before) / s;
                 if easy {
                     solver.next_step = (GROWTH * s).min(settings.step);
                 }
                 solver.stats.increments += 1;
+                solver.settles_in_a_row = 0;
                 return Ok(state);
             }
             if s <= settings.min_step {
                 let why = attempt.err().map_or_else(String::new, |e| e.to_string());
                 return Err(Error::Numerical(format!(
                     "bpm static step: no equilibrium at the smallest increment ({:e} mm) from \
-                     CMOD {:.6} mm, load {:.2} N: {why}",
+                     CMOD {:.6} mm, load {:.2} N, after {MAX_SETTLES} settlings by explicit \
+                     dynamics: {why}",
                     s, self.last.cmod, self.last.load
                 )));
             }
             solver.next_step = (0.5 * s).max(settings.min_step);
             solver.stats.cutbacks += 1;
         }
+    }
+
+    /// The work of a converged increment, ½ (λ₀ + λ₁) Δδ_pin, and its balance error
+    /// ΔW − ΔU − ΔD (both per unit thickness).
+    fn increment_balance(&self, solver: &StaticSolver, trial: &Trial) -> (f64, f64) {
+        let (lattice, _) = solver.system.as_ref().expect("the system is built");
+        let b = self.particles.thickness;
+        let e = &trial.evaluation;
+        let travel = -lattice.body_increment(&trial.delta, 2)[1];
+        let work = 0.5 * (self.last.load / b + trial.lambda) * travel;
+        let bodies: f64 = (e.body_forces.iter().zip(&e.body_overlaps))
+            .map(|(f, o)| 0.5 * f * o.max(0.0))
+            .sum();
+        let stored = e.responses.iter().map(|r| r.stored).sum::<f64>() + bodies - self.locked_in;
+        let dissipated: f64 = e.responses.iter().map(|r| r.dissipated).sum();
+        (work, work - (stored - self.last.stored / b) - dissipated)
     }
 
     /// Newton's iterations for the increment `s`, from the committed state.
@@ -353,8 +463,9 @@ impl BeamTest {
         let mut rhs = vec![0.0; 2 * n];
         let mut iterations = 0;
         let mut start_unbalanced: Option<f64> = None;
-        let mut matrix = matrix;
         let mut previous_unbalanced = f64::NAN;
+        // The least unbalanced-force ratio since the first correction, and its iteration.
+        let mut best = (f64::INFINITY, 1);
         loop {
             let t = Instant::now();
             let evaluation = lattice.evaluate(&frame, &parts, &delta, matrix);
@@ -389,27 +500,19 @@ impl BeamTest {
                     breaks,
                 });
             }
-            let limit = match matrix {
-                Matrix::Relaxed(_) => RELAX_ITERATIONS * settings.max_iterations,
-                _ => settings.max_iterations,
-            };
             start_unbalanced.get_or_insert(unbalanced);
-            // Switched evolution relaxation: η ← η ‖R_k‖/‖R_{k−1}‖ (Kelley & Keyes 1998).
-            if let Matrix::Relaxed(eta) = matrix {
-                if previous_unbalanced.is_finite() && previous_unbalanced > 0.0 {
-                    let next = eta * unbalanced / previous_unbalanced;
-                    matrix = Matrix::Relaxed(next.clamp(RELAX_FLOOR, RELAX_START));
-                }
-            }
             let previous = previous_unbalanced;
             previous_unbalanced = unbalanced;
-            let diverged = !matches!(matrix, Matrix::Relaxed(_))
-                && unbalanced
-                    > DIVERGENCE
-                        * start_unbalanced
-                            .unwrap_or(unbalanced)
-                            .max(settings.tolerance);
-            if iterations == limit || diverged {
+            let diverged = unbalanced
+                > DIVERGENCE * start_unbalanced.unwrap_or(unbalanced).max(DIVERGENCE_FLOOR);
+            // Stalled: no new least residual in STALL iterations (a bond or contact switching
+            // between two branches sends Newton round a 2-cycle). Counted from the first
+            // correction: before it the residual is the last increment's, at the tolerance.
+            if iterations > 0 && unbalanced < best.0 {
+                best = (unbalanced, iterations);
+            }
+            let stalled = iterations > 0 && iterations >= best.1 + STALL;
+            if iterations == settings.max_iterations || diverged || stalled {
                 return Err(Error::Numerical(format!(
                     "not converged in {iterations} iterations (unbalanced-force ratio \
                      {unbalanced:.2e}, tolerance {:.1e})",
@@ -418,22 +521,26 @@ impl BeamTest {
             }
             // Modified Newton: K is factored at the first iteration and again only when the
             // last iteration reduced the residual by less than REFACTOR (as in a
-            // slowly converging Newton), or in the relaxed iterations (η changes).
+            // slowly converging Newton).
             let t = Instant::now();
-            let refactor = iterations == 0
-                || unbalanced > REFACTOR * previous
-                || matches!(matrix, Matrix::Relaxed(_));
+            let refactor = iterations == 0 || unbalanced > REFACTOR * previous;
             if refactor {
                 solver.stats.factorizations += 1;
             }
+            // K_sym beside an unsymmetric K, for GMRES (`TangentSolver`).
+            let symmetric = (refactor && evaluation.unsymmetric).then(|| {
+                (lattice.evaluate(&frame, &parts, &delta, Matrix::SymmetricTangent)).values
+            });
             solve_bordered(
                 lattice,
                 linear,
                 &evaluation,
+                symmetric.as_deref(),
                 &residual,
                 &q,
                 &mut rhs,
                 refactor,
+                &mut solver.stats,
             )?;
             solver.stats.factor_s += t.elapsed().as_secs_f64();
             let (a, b) = rhs.split_at(n);
@@ -539,7 +646,7 @@ impl BeamTest {
         self.body_previous = self.bodies.each_ref().map(|b| b.centre);
         self.body_force_previous = on_body.map(|f| [-f[0], -f[1]]);
         let onset = self.law.peak_opening();
-        let state = BeamState {
+        self.last = BeamState {
             step: self.steps,
             time: self.time,
             pin_displacement: self.pin_start[1] - self.bodies[2].centre[1],
@@ -562,8 +669,7 @@ impl BeamTest {
             body_horizontal: [0, 1, 2].map(|k| b * on_body[k][0]),
             anchor_force: -b * anchor,
         };
-        self.last = state;
-        state
+        self.last
     }
 }
 
@@ -577,37 +683,133 @@ fn total_disk_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 
         .sum()
 }
 
-/// Modified Newton's linear solves of one iteration: with `refactor`, K is factored (LLᵀ
-/// while no bond softens, LDLᵀ, LU when unsymmetric or when the others fail) and
-/// b = K⁻¹ q goes to `rhs[n..]`; then a = −K⁻¹ R to `rhs[..n]` (b kept from the last
-/// factorization otherwise).
-fn solve_bordered(
-    lattice: &StaticLattice,
-    linear: &mut SparseSolver,
-    evaluation: &Evaluation,
-    residual: &[f64],
-    q: &[f64],
-    rhs: &mut [f64],
-    refactor: bool,
-) -> Result<()> {
-    let n = lattice.n;
-    if refactor {
-        let structure = if evaluation.unsymmetric {
-            Structure::General
-        } else if evaluation.indefinite {
+/// GMRES on the factored symmetric part: its relative tolerance, restart length and most
+/// iterations before the unsymmetric K is factored by LU instead.
+const GMRES_TOLERANCE: f64 = 1e-11;
+const GMRES_RESTART: usize = 30;
+const GMRES_ITERATIONS: usize = 60;
+
+/// The linear solves of Newton's iterations. K is factored by LLᵀ while no bond softens,
+/// LDLᵀ once one does; where contacts slide, K is unsymmetric, and its symmetric part
+/// (`Matrix::SymmetricTangent`, K without the sliding coupling) is factored instead and K
+/// solved by GMRES preconditioned with it (`sparse::gmres`: K − K_sym has the rank of the
+/// sliding contacts, so a few iterations; an LU of K took 7× an LDLᵀ on the scaled CN5-1).
+/// LU remains the fallback.
+struct TangentSolver {
+    factor: SparseSolver,
+    /// K's values while `factor` holds its symmetric part (solves by GMRES).
+    unsymmetric: Option<Vec<f64>>,
+}
+
+impl TangentSolver {
+    /// Factor K (`evaluation`); `symmetric` gives K_sym's values when K is unsymmetric. The
+    /// order: LLᵀ (no bond softening), LDLᵀ, LU (`SparseSolver::factor`).
+    fn factor(
+        &mut self,
+        lattice: &StaticLattice,
+        evaluation: &Evaluation,
+        symmetric: Option<&[f64]>,
+        stats: &mut StaticStats,
+    ) -> Result<()> {
+        let structure = if evaluation.indefinite {
             Structure::Symmetric
         } else {
             Structure::Spd
         };
-        let k = lattice.matrix(&evaluation.values);
-        if linear.factor(k, structure).is_err() {
-            linear.factor(k, Structure::General)?;
+        let mut factor_symmetric = |values: &[f64]| {
+            let k = lattice.matrix(values);
+            (self.factor.factor(k, structure))
+                .or_else(|_| self.factor.factor(k, Structure::Symmetric))
+        };
+        self.unsymmetric = None;
+        match symmetric {
+            Some(values) if evaluation.unsymmetric => {
+                factor_symmetric(values)?;
+                if self.factor.method() == Some(Method::Lu) {
+                    // K_sym has a zero pivot: an LU of K then, not GMRES on an LU of K_sym.
+                    self.factor_lu(lattice, evaluation)?;
+                } else {
+                    self.unsymmetric = Some(evaluation.values.clone());
+                }
+            }
+            _ if evaluation.unsymmetric => self.factor_lu(lattice, evaluation)?,
+            _ => {
+                factor_symmetric(&evaluation.values)?;
+            }
         }
+        if self.factor.method() == Some(Method::Lu) {
+            stats.lu_factorizations += 1;
+        }
+        Ok(())
+    }
+
+    fn factor_lu(&mut self, lattice: &StaticLattice, evaluation: &Evaluation) -> Result<()> {
+        self.unsymmetric = None;
+        (self.factor)
+            .factor(lattice.matrix(&evaluation.values), Structure::General)
+            .map(|_| ())
+    }
+
+    /// x = K⁻¹ x. A GMRES solve that does not converge refactors K by LU (`evaluation` is the
+    /// iteration's whose K was factored).
+    fn solve(
+        &mut self,
+        lattice: &StaticLattice,
+        evaluation: &Evaluation,
+        x: &mut [f64],
+        stats: &mut StaticStats,
+    ) -> Result<()> {
+        if let Some(values) = &self.unsymmetric {
+            let factor = &self.factor;
+            let rhs = x.to_vec();
+            let solved = gmres::solve(
+                lattice.matrix(values),
+                |v| factor.solve_in_place(v, 1),
+                &rhs,
+                x,
+                GMRES_TOLERANCE,
+                GMRES_RESTART,
+                GMRES_ITERATIONS,
+            );
+            match solved {
+                Ok(s) => {
+                    stats.gmres_iterations += s.iterations as u64;
+                    return Ok(());
+                }
+                Err(_) => {
+                    x.copy_from_slice(&rhs);
+                    self.factor_lu(lattice, evaluation)?;
+                    stats.lu_factorizations += 1;
+                }
+            }
+        }
+        self.factor.solve_in_place(x, 1)
+    }
+}
+
+/// Modified Newton's linear solves of one iteration: with `refactor`, K is factored and
+/// b = K⁻¹ q goes to `rhs[n..]`; then a = −K⁻¹ R to `rhs[..n]` (b kept from the last
+/// factorization otherwise).
+#[allow(clippy::too_many_arguments)]
+fn solve_bordered(
+    lattice: &StaticLattice,
+    linear: &mut TangentSolver,
+    evaluation: &Evaluation,
+    symmetric: Option<&[f64]>,
+    residual: &[f64],
+    q: &[f64],
+    rhs: &mut [f64],
+    refactor: bool,
+    stats: &mut StaticStats,
+) -> Result<()> {
+    let n = lattice.n;
+    if refactor {
+        linear.factor(lattice, evaluation, symmetric, stats)?;
         rhs[n..].copy_from_slice(q);
-        linear.solve_in_place(&mut rhs[n..], 1)?;
+        linear.solve(lattice, evaluation, &mut rhs[n..], stats)?;
     }
     rhs[..n].iter_mut().zip(residual).for_each(|(a, r)| *a = -r);
-    linear.solve_in_place(&mut rhs[..n], 1)
+    linear.solve(lattice, evaluation, &mut rhs[..n], stats)
 }
 
 /// The pin's smallest gap to a candidate disk (mm; < 0 an overlap).

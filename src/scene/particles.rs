@@ -247,7 +247,8 @@ pub struct ParticleAnalysisSpec {
     pub stop_load_fraction: f64,
     /// Stop at this CMOD.
     pub max_cmod: Option<Length>,
-    /// Largest number of integrator steps of the loading (a stopped run resumes with more).
+    /// Largest number of integrator steps of the loading (a stopped run resumes with more;
+    /// static: the increments plus the explicit steps of the settlings).
     #[serde(default = "max_steps")]
     pub max_steps: usize,
     /// Local non-viscous damping α.
