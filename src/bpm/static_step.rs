@@ -281,9 +281,10 @@ impl StaticSolver {
 }
 
 impl BeamTest {
-    /// One converged static increment (halved as needed, see the module documentation); the
-    /// state after it.
-    pub fn advance_static(&mut self, solver: &mut StaticSolver) -> Result<BeamState> {
+    /// Before an increment: the contact list and the bodies' candidates renewed where the
+    /// disks moved, the rotation of the disks the bodies touch held, and the pattern (and its
+    /// symbolic factorization) rebuilt when these changed it.
+    fn prepare_static(&mut self, solver: &mut StaticSolver) -> Result<()> {
         if self.contacts.needs_rebuild(&self.particles) {
             self.contacts.rebuild(&self.particles);
         }
@@ -333,6 +334,13 @@ impl BeamTest {
             solver.system = Some((lattice, linear));
             solver.stats.patterns += 1;
         }
+        Ok(())
+    }
+
+    /// One converged static increment (halved as needed, see the module documentation); the
+    /// state after it.
+    pub fn advance_static(&mut self, solver: &mut StaticSolver) -> Result<BeamState> {
+        self.prepare_static(solver)?;
         let settings = solver.settings;
         loop {
             let s = solver.next_step;
@@ -422,6 +430,43 @@ impl BeamTest {
         (work, work - (stored - self.last.stored / b) - dissipated)
     }
 
+    /// The regularization must stay negligible: a beam that has lost its support would be held
+    /// by it alone (ε Σ|Δ| ≈ P), while a loose disk moves freely at no cost.
+    fn check_regularization(
+        &self,
+        lattice: &StaticLattice,
+        delta: &[f64],
+        lambda: f64,
+    ) -> Result<()> {
+        let held =
+            REGULARIZATION * self.law.kn() * total_disk_move(lattice, self.particles.len(), delta);
+        if held > MAX_REGULARIZATION * lambda.abs().max(1e-12) {
+            return Err(Error::Numerical(format!(
+                "the disks are held by the regularization alone ({held:.3e} N/mm against a load \
+                 of {lambda:.3e} N/mm): the beam has lost a support"
+            )));
+        }
+        Ok(())
+    }
+
+    /// c, the gradient of the controlled quantity over the unknowns: the CMOD gauge's weights
+    /// on the disks' u_x, or −e_y of the pin.
+    fn control_gradient(&self, lattice: &StaticLattice) -> Vec<f64> {
+        let mut c = vec![0.0; lattice.n];
+        match self.spec.control {
+            BpmControl::Cmod => {
+                for (p, w) in self.gauges.cmod_weights(&self.reference) {
+                    let e = lattice.eq[3 * p];
+                    if e != FIXED {
+                        c[e] += w;
+                    }
+                }
+            }
+            BpmControl::PinVelocity => c[lattice.body_eq[2][1]] = -1.0,
+        }
+        c
+    }
+
     /// Newton's iterations for the increment `s`, from the committed state.
     fn static_attempt(&self, solver: &mut StaticSolver, s: f64, matrix: Matrix) -> Result<Trial> {
         let settings = solver.settings;
@@ -443,18 +488,7 @@ impl BeamTest {
         let pin_y = lattice.body_eq[2][1];
         let mut q = vec![0.0; n];
         q[pin_y] = -1.0;
-        let mut c = vec![0.0; n];
-        match self.spec.control {
-            BpmControl::Cmod => {
-                for (p, w) in self.gauges.cmod_weights(&self.reference) {
-                    let e = lattice.eq[3 * p];
-                    if e != FIXED {
-                        c[e] += w;
-                    }
-                }
-            }
-            BpmControl::PinVelocity => c[pin_y] = -1.0,
-        }
+        let c = self.control_gradient(lattice);
         let thickness = self.particles.thickness;
         let mean_radius = self.particles.radius.iter().sum::<f64>() / self.particles.len() as f64;
         let mut lambda = self.last.load / thickness;
@@ -475,17 +509,7 @@ impl BeamTest {
                 .collect();
             let unbalanced =
                 unbalanced_ratio(lattice, &self.particles.radius, &evaluation, &residual);
-            // The regularization must stay negligible: a beam that has lost its support would
-            // be held by it alone (ε Σ|Δ| ≈ P), while a loose disk moves freely at no cost.
-            let held_by_regularization = REGULARIZATION
-                * self.law.kn()
-                * total_disk_move(lattice, self.particles.len(), &delta);
-            if held_by_regularization > MAX_REGULARIZATION * lambda.abs().max(1e-12) {
-                return Err(Error::Numerical(format!(
-                    "the disks are held by the regularization alone ({held_by_regularization:.3e} \
-                     N/mm against a load of {lambda:.3e} N/mm): the beam has lost a support"
-                )));
-            }
+            self.check_regularization(lattice, &delta, lambda)?;
             if iterations > 0 && unbalanced <= settings.tolerance {
                 let breaks = (evaluation.responses.iter())
                     .filter(|r| r.failure.is_some())
