@@ -86,6 +86,7 @@
 
 use super::checkpoint::{Decoder, Encoder};
 use super::contact::{ContactHistory, ContactLaw, Failure};
+use super::crack_state::contact_point;
 use super::gauges::{GaugeGeometry, Gauges};
 use super::integrator::{critical_time_step_with, Integrator, StepReport, DEFAULT_DAMPING};
 use super::neighbours::{gap, ContactList};
@@ -574,15 +575,9 @@ impl BeamTest {
                 &external,
             )?;
             self.steps += 1;
-            for (c, mode) in self.integrator.failures() {
-                let [i, j] = self.contacts.pairs[c];
-                self.breakages.push(Breakage {
-                    step: self.steps,
-                    contact: c,
-                    particles: [i as usize, j as usize],
-                    position: contact_point(&self.particles, [i, j]),
-                    mode,
-                });
+            let failures: Vec<_> = self.integrator.failures().collect();
+            for (c, mode) in failures {
+                self.record_breakage(c, mode);
             }
             self.ledger.softening += report.bond_dissipated;
             self.ledger.friction += report.dissipated - report.bond_dissipated;
@@ -692,6 +687,18 @@ impl BeamTest {
         self.last.time = time;
         self.last.damping_work = self.particles.thickness * self.ledger.damping;
         Ok(steps as u64)
+    }
+
+    /// Record that contact `c`'s bond broke (in `mode`) at the current step.
+    pub(super) fn record_breakage(&mut self, c: usize, mode: Failure) {
+        let [i, j] = self.contacts.pairs[c];
+        self.breakages.push(Breakage {
+            step: self.steps,
+            contact: c,
+            particles: [i as usize, j as usize],
+            position: contact_point(&self.particles, [i, j]),
+            mode,
+        });
     }
 
     /// Σ F_x of the contacts on the anchor disk in the last step (N/mm per unit thickness).
@@ -1332,18 +1339,6 @@ fn read_state<R: Read>(d: &mut Decoder<'_, R>) -> Result<BeamState> {
         bonds_broken: [d.u64()? as usize, d.u64()? as usize],
         bonds_softening: d.u64()? as usize,
     })
-}
-
-/// The contact point x_i + (r_i + u_n/2) n, n = (x_j − x_i)/|x_j − x_i| (mm), at the
-/// positions after the breaking step.
-pub(super) fn contact_point(particles: &Particles, [i, j]: [u32; 2]) -> [f64; 2] {
-    let (i, j) = (i as usize, j as usize);
-    let (xi, xj) = (particles.x[i], particles.x[j]);
-    let d = [xj[0] - xi[0], xj[1] - xi[1]];
-    let dist = d[0].hypot(d[1]);
-    let (ri, rj) = (particles.radius[i], particles.radius[j]);
-    let along = ri + 0.5 * (dist - ri - rj);
-    [xi[0] + along * d[0] / dist, xi[1] + along * d[1] / dist]
 }
 
 /// The candidate of a body with the smallest gap to it.

@@ -68,7 +68,7 @@
 //! free the small beam of the tests carries 0.8 % less load at the same pin travel than the
 //! explicit beam at rest; held, the two agree within 0.2 % (tests/bpm_static.rs).
 
-use super::beam_test::{contact_point, BeamState, BeamTest, BpmControl, Breakage};
+use super::beam_test::{BeamState, BeamTest, BpmControl};
 use super::checkpoint::{Decoder, Encoder};
 use super::static_lattice::{
     BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
@@ -643,13 +643,7 @@ impl BeamTest {
             dissipated += r.dissipated;
             if let Some(mode) = r.failure {
                 self.ledger.broken[mode as usize] += 1;
-                self.breakages.push(Breakage {
-                    step: self.steps,
-                    contact: c,
-                    particles: [i as usize, j as usize],
-                    position: contact_point(&self.particles, [i, j]),
-                    mode,
-                });
+                self.record_breakage(c, mode);
             }
             if i as usize == self.anchor || j as usize == self.anchor {
                 let n = frame.normals[c];
