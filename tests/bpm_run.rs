@@ -112,6 +112,12 @@ fn solve(dir: &Path, text: &str, out: &str, resume: bool) -> Output {
     fpz(dir, &args)
 }
 
+/// `solve`, asserting that the run succeeded.
+fn solve_ok(dir: &Path, text: &str, out: &str, resume: bool) {
+    let o = solve(dir, text, out, resume);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 #[test]
 fn a_solve_writes_every_output_with_the_fe_layout() {
     let dir = scratch_dir("outputs");
@@ -218,25 +224,10 @@ fn a_solve_writes_every_output_with_the_fe_layout() {
 #[test]
 fn a_resumed_run_gives_the_uninterrupted_rows() {
     let dir = scratch_dir("resume");
-    let whole = solve(&dir, &scene("50 mm/s", 800, 3), "whole", false);
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
-    let first = solve(&dir, &scene("50 mm/s", 300, 3), "parts", false);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    solve_ok(&dir, &scene("50 mm/s", 800, 3), "whole", false);
+    solve_ok(&dir, &scene("50 mm/s", 300, 3), "parts", false);
     assert_eq!(rows(&read(&dir.join("parts/curve.csv"))).len(), 4);
-    let second = solve(&dir, &scene("50 mm/s", 800, 3), "parts", true);
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    solve_ok(&dir, &scene("50 mm/s", 800, 3), "parts", true);
     assert_same_files(
         &dir.join("whole"),
         &dir.join("parts"),
@@ -403,12 +394,7 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
     let dir = scratch_dir("resume-switch");
     // The switch load: the load the fast rate alone reaches at step 500 (row 5), so that the
     // switch comes between the interruption at step 300 and the end at step 800.
-    let probe = solve(&dir, &scene("200 mm/s", 800, 0), "probe", false);
-    assert!(
-        probe.status.success(),
-        "{}",
-        String::from_utf8_lossy(&probe.stderr)
-    );
+    solve_ok(&dir, &scene("200 mm/s", 800, 0), "probe", false);
     let loads = rows(&read(&dir.join("probe/curve.csv")));
     let target = loads[5][1];
     let at_most = |steps: usize| {
@@ -417,12 +403,7 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
             &format!("fast_rate = \"200 mm/s\"\nswitch_load = \"{target} N\"\nmax_steps"),
         )
     };
-    let whole = solve(&dir, &at_most(800), "whole", false);
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
+    solve_ok(&dir, &at_most(800), "whole", false);
     let schedule = read(&dir.join("whole/schedule.csv"));
     let switched: usize = schedule
         .lines()
@@ -431,22 +412,12 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no switch: {schedule}"));
     assert!((301..=500).contains(&switched), "switch at step {switched}");
-    let first = solve(&dir, &at_most(300), "parts", false);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    solve_ok(&dir, &at_most(300), "parts", false);
     assert!(
         !dir.join("parts/schedule.csv").exists(),
         "no switch before step 300"
     );
-    let second = solve(&dir, &at_most(800), "parts", true);
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    solve_ok(&dir, &at_most(800), "parts", true);
     assert_same_files(
         &dir.join("whole"),
         &dir.join("parts"),
@@ -481,27 +452,12 @@ fn static_scene(max_steps: usize) -> String {
 #[test]
 fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
     let dir = scratch_dir("static");
-    let whole = solve(&dir, &static_scene(60), "whole", false);
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
+    solve_ok(&dir, &static_scene(60), "whole", false);
     let out = dir.join("whole");
     let s = summary(&out);
     assert_eq!(s["solver"]["method"], "static", "{s}");
     assert_eq!(s["solver"]["static"]["increments"], 60, "{s}");
-    let table = read(&out.join("quasi_static.csv"));
-    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (load, sum, kinetic) = (col("load_N"), col("reaction_sum_N"), col("kinetic_J"));
-    for row in rows(&table).iter().skip(1) {
-        assert_eq!(row[kinetic], 0.0, "{row:?}");
-        assert!(
-            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs(),
-            "{row:?}"
-        );
-    }
+    assert_rows_at_rest(&out);
     // Each row opens the CMOD by the step (no increment was halved in this elastic run;
     // curve.csv has 10 digits).
     assert_eq!(s["solver"]["static"]["cutbacks"], 0, "{s}");
@@ -510,18 +466,8 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
     for w in curve.windows(2) {
         assert!((w[1][2] - w[0][2] - 2e-4).abs() <= 1e-10, "{w:?}");
     }
-    let first = solve(&dir, &static_scene(25), "parts", false);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
-    let second = solve(&dir, &static_scene(60), "parts", true);
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    solve_ok(&dir, &static_scene(25), "parts", false);
+    solve_ok(&dir, &static_scene(60), "parts", true);
     assert_same_files(
         &out,
         &dir.join("parts"),
@@ -533,6 +479,23 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
             "fields.pvd",
         ],
     );
+}
+
+/// Every row of a static run's quasi_static.csv after the first is at rest and in
+/// equilibrium: no kinetic energy, the pin force equal to the support reactions within 1e-6
+/// (the equilibrium tolerance's bound, tests/bpm_static.rs).
+fn assert_rows_at_rest(out: &Path) {
+    let table = read(&out.join("quasi_static.csv"));
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (load, sum, kinetic) = (col("load_N"), col("reaction_sum_N"), col("kinetic_J"));
+    for row in rows(&table).iter().skip(1) {
+        assert_eq!(row[kinetic], 0.0, "{row:?}");
+        assert!(
+            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs(),
+            "{row:?}"
+        );
+    }
 }
 
 /// The static scene with Newton cut to 3 iterations and no halving: increments that need more
@@ -554,12 +517,7 @@ fn settling_scene(max_cmod: f64) -> String {
 #[test]
 fn a_static_run_settles_where_newton_fails_and_resumes_across_the_settlings() {
     let dir = scratch_dir("settling");
-    let whole = solve(&dir, &settling_scene(0.006), "whole", false);
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
+    solve_ok(&dir, &settling_scene(0.006), "whole", false);
     let out = dir.join("whole");
     let s = summary(&out);
     let settles = s["solver"]["static"]["settles"].as_u64().unwrap();
@@ -573,32 +531,13 @@ fn a_static_run_settles_where_newton_fails_and_resumes_across_the_settlings() {
     );
     assert!(damping > 0.0, "{s}");
     assert!(error.abs() <= 1e-2 * work, "{s}");
-    let table = read(&out.join("quasi_static.csv"));
-    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (load, sum) = (col("load_N"), col("reaction_sum_N"));
-    for row in rows(&table).iter().skip(1) {
-        assert!(
-            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs().max(1.0),
-            "{row:?}"
-        );
-    }
-    let first = solve(&dir, &settling_scene(0.003), "parts", false);
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    assert_rows_at_rest(&out);
+    solve_ok(&dir, &settling_scene(0.003), "parts", false);
     let between = summary(&dir.join("parts"))["solver"]["static"]["settles"]
         .as_u64()
         .unwrap();
     assert!(between > 0 && between < settles, "{between} of {settles}");
-    let second = solve(&dir, &settling_scene(0.006), "parts", true);
-    assert!(
-        second.status.success(),
-        "{}",
-        String::from_utf8_lossy(&second.stderr)
-    );
+    solve_ok(&dir, &settling_scene(0.006), "parts", true);
     assert_same_files(
         &out,
         &dir.join("parts"),
