@@ -395,70 +395,14 @@ impl BeamTest {
         if particles.is_empty() {
             return Err(Error::input("bpm beam test: the specimen has no particle"));
         }
-        particles
-            .mass
-            .iter_mut()
-            .for_each(|m| *m *= spec.mass_scale);
-        particles
-            .inertia
-            .iter_mut()
-            .for_each(|i| *i *= spec.mass_scale);
+        scale_masses(&mut particles, spec.mass_scale);
         contacts.set_skin(&particles, spec.skin);
         let kb = spec.body_stiffness.unwrap_or(law.kn());
-        // Δt with one body contact on every particle near the bodies' places (the surface).
-        let h = spec.height;
-        let reach = 2.0 * particles.max_radius();
-        let extra: Vec<(usize, f64)> = (0..particles.len())
-            .filter(|&p| {
-                let y = particles.x[p][1];
-                y < reach || y > h - reach
-            })
-            .map(|p| (p, kb))
-            .collect();
-        let dt =
-            spec.time_step_factor * critical_time_step_with(&particles, &contacts, &law, &extra)?;
+        let dt = loading_time_step(&particles, &contacts, &law, &spec, kb)?;
         let mut integrator = Integrator::new(dt, spec.damping)?;
-        integrator.damping = spec.damping.max(DEFAULT_DAMPING);
-        let relax_steps = relax(&mut particles, &mut contacts, &law, &mut integrator, &spec)?;
-        integrator.damping = spec.damping;
-        particles.v.iter_mut().for_each(|v| *v = [0.0; 2]);
-        particles.omega.iter_mut().for_each(|w| *w = 0.0);
-
-        let s2 = 0.5 * spec.span;
-        let place = |x: f64, r: f64, above: bool| {
-            touching_height(&particles, x, r, above).ok_or_else(|| {
-                Error::input(format!(
-                    "bpm beam test: no particle under the body at x = {x} mm (span {} mm)",
-                    spec.span
-                ))
-            })
-        };
-        let (rs, rp) = (spec.support_radius, spec.pin_radius);
-        // Each body in the nearest valley within ±2 r_max (a disk's diameter) of its nominal x
-        // whose normals have |n_x| ≤ STEEP_SEAT (seated: touching two disks), else the
-        // flattest; for a support, where the face layer has a hole there
-        // (every valley with max |n_x| > STEEP_SEAT), within ±4, then ±8 r_max (the pin stays
-        // within ±2 r_max of the notch); else at its nominal x.
-        let seat = |x: f64, r: f64, above: bool| {
-            let mut found = None;
-            let reaches: &[f64] = if above { &[2.0] } else { &[2.0, 4.0, 8.0] };
-            for &reach in reaches {
-                let range = reach * particles.max_radius();
-                found = seated_place(&particles, x, r, above, range, STEEP_SEAT).or(found);
-                if found.is_some_and(|(_, slope)| slope <= STEEP_SEAT) {
-                    break;
-                }
-            }
-            match found {
-                Some((c, _)) => Ok(c),
-                None => place(x, r, above).map(|y| [x, y]),
-            }
-        };
-        let mut bodies = [
-            Cylinder::new(seat(-s2, rs, false)?, rs, kb),
-            Cylinder::new(seat(s2, rs, false)?, rs, kb),
-            Cylinder::new(seat(0.0, rp, true)?, rp, kb),
-        ];
+        let relax_steps =
+            relax_to_rest(&mut particles, &mut contacts, &law, &mut integrator, &spec)?;
+        let mut bodies = place_bodies(&particles, &spec, kb)?;
         bodies
             .iter_mut()
             .for_each(|b| b.update_candidates(&particles, &contacts));
@@ -906,6 +850,8 @@ const LIMIT: usize = 1 << 32;
 
 impl BeamTest {
     /// Write the whole state (bit patterns): [`BeamTest::read_checkpoint`] resumes exactly.
+    /// The sections in order: the spec, the law, the particles, the contacts, the bodies, the
+    /// gauges, the control, the ledger, the last step's state.
     pub fn write_checkpoint(&self, w: &mut impl Write) -> Result<()> {
         let mut e = Encoder::new(w);
         e.tag(CHECKPOINT_TAG)?;
@@ -913,20 +859,60 @@ impl BeamTest {
         e.tag("law")?;
         e.f64s(&self.law.parameters())?;
         write_particles(&mut e, &self.particles)?;
-        e.tag("contacts")?;
-        let c = &self.contacts;
-        e.u64(c.pairs.len() as u64)?;
-        for ([i, j], h) in c.pairs.iter().zip(&c.history) {
-            e.u64(*i as u64)?;
-            e.u64(*j as u64)?;
-            e.bool(h.bonded)?;
-            for v in [h.kappa, h.shear, h.slip, h.dissipated] {
-                e.f64(v)?;
-            }
-        }
-        e.f64(c.skin())?;
-        e.points(c.built_at())?;
-        e.u64(c.builds())?;
+        write_contacts(&mut e, &self.contacts)?;
+        self.write_bodies(&mut e)?;
+        self.write_gauges(&mut e)?;
+        self.write_control(&mut e)?;
+        self.write_ledger(&mut e)?;
+        self.write_last_step(&mut e)?;
+        e.tag("end")
+    }
+
+    /// Read a checkpoint written by [`BeamTest::write_checkpoint`].
+    pub fn read_checkpoint(r: &mut impl Read) -> Result<Self> {
+        let mut d = Decoder::new(r);
+        d.tag(CHECKPOINT_TAG)?;
+        let spec = read_spec(&mut d)?;
+        let law = read_law(&mut d)?;
+        let particles = read_particles(&mut d)?;
+        let n = particles.len();
+        let contacts = read_contacts(&mut d, n)?;
+        let placed = read_bodies(&mut d, n)?;
+        let (gauges, reference) = read_gauges(&mut d, n)?;
+        let (integrator, servo_time, control) = read_control(&mut d)?;
+        let progress = read_ledger(&mut d, n)?;
+        let (last, forces, breakages) = read_last_step(&mut d, n)?;
+        d.tag("end")?;
+        Ok(BeamTest {
+            particles,
+            contacts,
+            law,
+            spec,
+            integrator,
+            bodies: placed.bodies,
+            pin_start: placed.pin_start,
+            body_previous: placed.previous,
+            body_force_previous: placed.force_previous,
+            anchor: placed.anchor,
+            gauges,
+            reference,
+            servo_time,
+            control,
+            ledger: progress.ledger,
+            time: progress.time,
+            steps: progress.steps,
+            relax_steps: progress.relax_steps,
+            locked_in: progress.locked_in,
+            locked: progress.locked,
+            last,
+            forces,
+            breakages,
+        })
+    }
+
+    /// The `bodies` section: each cylinder's parts, the pin's start, each body's previous
+    /// centre and force, the anchor.
+    fn write_bodies<W: Write>(&self, e: &mut Encoder<'_, W>) -> Result<()> {
         e.tag("bodies")?;
         for b in &self.bodies {
             let (centre, radius, stiffness, candidates, at, builds) = b.parts();
@@ -939,19 +925,28 @@ impl BeamTest {
         e.points(&[self.pin_start])?;
         e.points(&self.body_previous)?;
         e.points(&self.body_force_previous)?;
-        e.u64(self.anchor as u64)?;
+        e.u64(self.anchor as u64)
+    }
+
+    /// The `gauges` section: the two mouth groups, the three neutral-axis groups, x_ref.
+    fn write_gauges<W: Write>(&self, e: &mut Encoder<'_, W>) -> Result<()> {
         e.tag("gauges")?;
         for g in self.gauges.mouths.iter().chain(&self.gauges.neutral_axis) {
             e.indices(g)?;
         }
-        e.points(&self.reference)?;
+        e.points(&self.reference)
+    }
+
+    /// The `control` section: Δt and α, τ, the pin velocity, the commanded CMOD, the
+    /// schedule's state, the servo (zeros when it has not taken over).
+    fn write_control<W: Write>(&self, e: &mut Encoder<'_, W>) -> Result<()> {
         e.tag("control")?;
         e.f64(self.integrator.dt)?;
         e.f64(self.integrator.damping)?;
         e.f64(self.servo_time)?;
         e.f64(self.control.pin_velocity)?;
         e.f64(self.control.target)?;
-        self.control.schedule.write(&mut e)?;
+        self.control.schedule.write(e)?;
         e.bool(self.control.servo.is_some())?;
         let servo = self
             .control
@@ -966,6 +961,12 @@ impl BeamTest {
         ] {
             e.f64(v)?;
         }
+        Ok(())
+    }
+
+    /// The `ledger` section: the running sums and t, the broken bonds, the step counts, U_0,
+    /// the disks whose rotation is held.
+    fn write_ledger<W: Write>(&self, e: &mut Encoder<'_, W>) -> Result<()> {
         e.tag("ledger")?;
         let l = &self.ledger;
         for v in [l.softening, l.friction, l.damping, l.external, self.time] {
@@ -977,9 +978,14 @@ impl BeamTest {
         e.u64(self.steps)?;
         e.u64(self.relax_steps)?;
         e.f64(self.locked_in)?;
-        e.indices(&self.locked)?;
+        e.indices(&self.locked)
+    }
+
+    /// The `state` section: the last step's state, its contact forces, the breakages not
+    /// yet taken.
+    fn write_last_step<W: Write>(&self, e: &mut Encoder<'_, W>) -> Result<()> {
         e.tag("state")?;
-        write_state(&mut e, &self.last)?;
+        write_state(e, &self.last)?;
         e.points(&self.forces)?;
         e.u64(self.breakages.len() as u64)?;
         for b in &self.breakages {
@@ -990,164 +996,225 @@ impl BeamTest {
             e.points(&[b.position])?;
             e.bool(b.mode == Failure::Shear)?;
         }
-        e.tag("end")
+        Ok(())
     }
+}
 
-    /// Read a checkpoint written by [`BeamTest::write_checkpoint`].
-    pub fn read_checkpoint(r: &mut impl Read) -> Result<Self> {
-        let mut d = Decoder::new(r);
-        d.tag(CHECKPOINT_TAG)?;
-        let spec = read_spec(&mut d)?;
-        d.tag("law")?;
-        let q = d.f64s(6)?;
-        if q.len() != 6 {
-            return Err(d.error("the law needs 6 parameters"));
-        }
-        let law = ContactLaw::new(q[0], q[1], q[2], q[3], q[4], q[5]).map_err(|m| d.error(&m))?;
-        let particles = read_particles(&mut d)?;
-        let n = particles.len();
-        d.tag("contacts")?;
-        let m = d.len(LIMIT)?;
-        let mut pairs = Vec::with_capacity(m);
-        let mut history = Vec::with_capacity(m);
-        for _ in 0..m {
-            let (i, j) = (d.u64()?, d.u64()?);
-            if i >= j || j >= n as u64 {
-                return Err(d.error(&format!("the pair ({i}, {j}) for {n} particles")));
-            }
-            pairs.push([i as u32, j as u32]);
-            history.push(ContactHistory {
-                bonded: d.bool()?,
-                kappa: d.f64()?,
-                shear: d.f64()?,
-                slip: d.f64()?,
-                dissipated: d.f64()?,
-            });
-        }
-        let skin = d.f64()?;
-        let built_at = d.points(LIMIT)?;
-        if built_at.len() != n {
-            return Err(d.error("the contact list was built for another particle count"));
-        }
-        let builds = d.u64()?;
-        let contacts = ContactList::from_parts(pairs, history, skin, built_at, builds, n);
-        d.tag("bodies")?;
-        let mut bodies = Vec::with_capacity(3);
-        for _ in 0..3 {
-            let c = d.points(2)?;
-            if c.len() != 2 {
-                return Err(d.error("a body needs its centre and collection centre"));
-            }
-            let (radius, stiffness) = (d.f64()?, d.f64()?);
-            let candidates = d.indices(n, n)?;
-            let builds = d.u64()?;
-            bodies.push(Cylinder::from_parts(
-                c[0], radius, stiffness, candidates, c[1], builds,
-            ));
-        }
-        let pin_start = d.points(1)?;
-        let body_previous = d.points(3)?;
-        let body_force_previous = d.points(3)?;
-        if pin_start.len() != 1 || body_previous.len() != 3 || body_force_previous.len() != 3 {
-            return Err(d.error("the pin's start and the bodies' previous centres are missing"));
-        }
-        let anchor = d.u64()?;
-        if anchor >= n as u64 {
-            return Err(d.error(&format!("the anchor {anchor} for {n} particles")));
-        }
-        d.tag("gauges")?;
-        let mut groups = Vec::with_capacity(5);
-        for _ in 0..5 {
-            groups.push(d.indices(n, n)?);
-        }
-        let gauges = Gauges {
-            neutral_axis: [groups[2].clone(), groups[3].clone(), groups[4].clone()],
-            mouths: [groups[0].clone(), groups[1].clone()],
-        };
-        let reference = d.points(LIMIT)?;
-        if reference.len() != n {
-            return Err(d.error("the reference positions differ in count from the particles"));
-        }
-        d.tag("control")?;
-        let integrator = Integrator::new(d.f64()?, d.f64()?)?;
-        let servo_time = d.f64()?;
-        let pin_velocity = d.f64()?;
-        let target = d.f64()?;
-        let schedule = ScheduleState::read(&mut d)?;
-        let has_servo = d.bool()?;
-        let mut servo = CmodServo::new(d.f64()?, d.f64()?, d.f64()?);
-        servo.integral = d.f64()?;
-        let control = Control {
-            pin_velocity,
-            target,
-            servo: has_servo.then_some(servo),
-            schedule,
-        };
-        d.tag("ledger")?;
-        let (softening, friction, damping, external, time) =
-            (d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?);
-        let ledger = Ledger {
-            softening,
-            friction,
-            damping,
-            external,
-            broken: [d.u64()? as usize, d.u64()? as usize],
-        };
-        let steps = d.u64()?;
-        let relax_steps = d.u64()?;
-        let locked_in = d.f64()?;
-        let locked = d.indices(n, n)?;
-        d.tag("state")?;
-        let last = read_state(&mut d)?;
-        let forces = d.points(LIMIT)?;
-        let count = d.len(LIMIT)?;
-        let mut breakages = Vec::with_capacity(count);
-        for _ in 0..count {
-            let (step, contact, i, j) = (d.u64()?, d.u64()?, d.u64()?, d.u64()?);
-            let position = d.points(1)?;
-            if position.len() != 1 || i >= n as u64 || j >= n as u64 {
-                return Err(d.error("a breakage record is malformed"));
-            }
-            breakages.push(Breakage {
-                step,
-                contact: contact as usize,
-                particles: [i as usize, j as usize],
-                position: position[0],
-                mode: if d.bool()? {
-                    Failure::Shear
-                } else {
-                    Failure::Tensile
-                },
-            });
-        }
-        d.tag("end")?;
-        let bodies: [Cylinder; 3] = bodies.try_into().expect("three bodies read");
-        Ok(BeamTest {
-            particles,
-            contacts,
-            law,
-            spec,
-            integrator,
-            bodies,
-            pin_start: pin_start[0],
-            body_previous: body_previous.try_into().expect("three read"),
-            body_force_previous: body_force_previous.try_into().expect("three read"),
-            anchor: anchor as usize,
-            gauges,
-            reference,
-            servo_time,
-            control,
-            ledger,
-            time,
-            steps,
-            relax_steps,
-            locked_in,
-            locked,
-            last,
-            forces,
-            breakages,
-        })
+/// The `law` section: the contact law from its 6 parameters.
+fn read_law<R: Read>(d: &mut Decoder<'_, R>) -> Result<ContactLaw> {
+    d.tag("law")?;
+    let q = d.f64s(6)?;
+    if q.len() != 6 {
+        return Err(d.error("the law needs 6 parameters"));
     }
+    ContactLaw::new(q[0], q[1], q[2], q[3], q[4], q[5]).map_err(|m| d.error(&m))
+}
+
+/// The contact list, in the checkpoint's `contacts` section: the pairs with their histories,
+/// the skin, the positions and count of the last build.
+fn write_contacts<W: Write>(e: &mut Encoder<'_, W>, c: &ContactList) -> Result<()> {
+    e.tag("contacts")?;
+    e.u64(c.pairs.len() as u64)?;
+    for ([i, j], h) in c.pairs.iter().zip(&c.history) {
+        e.u64(*i as u64)?;
+        e.u64(*j as u64)?;
+        e.bool(h.bonded)?;
+        for v in [h.kappa, h.shear, h.slip, h.dissipated] {
+            e.f64(v)?;
+        }
+    }
+    e.f64(c.skin())?;
+    e.points(c.built_at())?;
+    e.u64(c.builds())
+}
+
+/// The contact list of `n` particles from the `contacts` section; an error for a pair out of
+/// order or range, or a build for another particle count.
+fn read_contacts<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<ContactList> {
+    d.tag("contacts")?;
+    let m = d.len(LIMIT)?;
+    let mut pairs = Vec::with_capacity(m);
+    let mut history = Vec::with_capacity(m);
+    for _ in 0..m {
+        let (i, j) = (d.u64()?, d.u64()?);
+        if i >= j || j >= n as u64 {
+            return Err(d.error(&format!("the pair ({i}, {j}) for {n} particles")));
+        }
+        pairs.push([i as u32, j as u32]);
+        history.push(ContactHistory {
+            bonded: d.bool()?,
+            kappa: d.f64()?,
+            shear: d.f64()?,
+            slip: d.f64()?,
+            dissipated: d.f64()?,
+        });
+    }
+    let skin = d.f64()?;
+    let built_at = d.points(LIMIT)?;
+    if built_at.len() != n {
+        return Err(d.error("the contact list was built for another particle count"));
+    }
+    let builds = d.u64()?;
+    Ok(ContactList::from_parts(
+        pairs, history, skin, built_at, builds, n,
+    ))
+}
+
+/// The bodies as the `bodies` section holds them.
+struct PlacedBodies {
+    bodies: [Cylinder; 3],
+    pin_start: [f64; 2],
+    /// Each body's centre and force G at the previous force evaluation.
+    previous: [[f64; 2]; 3],
+    force_previous: [[f64; 2]; 3],
+    anchor: usize,
+}
+
+/// The bodies for `n` particles from the `bodies` section.
+fn read_bodies<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<PlacedBodies> {
+    d.tag("bodies")?;
+    let mut bodies = Vec::with_capacity(3);
+    for _ in 0..3 {
+        bodies.push(read_cylinder(d, n)?);
+    }
+    let pin_start = d.points(1)?;
+    let previous = d.points(3)?;
+    let force_previous = d.points(3)?;
+    if pin_start.len() != 1 || previous.len() != 3 || force_previous.len() != 3 {
+        return Err(d.error("the pin's start and the bodies' previous centres are missing"));
+    }
+    let anchor = d.u64()?;
+    if anchor >= n as u64 {
+        return Err(d.error(&format!("the anchor {anchor} for {n} particles")));
+    }
+    Ok(PlacedBodies {
+        bodies: bodies.try_into().expect("three bodies read"),
+        pin_start: pin_start[0],
+        previous: previous.try_into().expect("three read"),
+        force_previous: force_previous.try_into().expect("three read"),
+        anchor: anchor as usize,
+    })
+}
+
+/// One body's parts (as [`Cylinder::parts`] gives them) for `n` particles.
+fn read_cylinder<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<Cylinder> {
+    let c = d.points(2)?;
+    if c.len() != 2 {
+        return Err(d.error("a body needs its centre and collection centre"));
+    }
+    let (radius, stiffness) = (d.f64()?, d.f64()?);
+    let candidates = d.indices(n, n)?;
+    let builds = d.u64()?;
+    Ok(Cylinder::from_parts(
+        c[0], radius, stiffness, candidates, c[1], builds,
+    ))
+}
+
+/// The gauges and x_ref for `n` particles from the `gauges` section.
+fn read_gauges<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<(Gauges, Vec<[f64; 2]>)> {
+    d.tag("gauges")?;
+    let mut groups = Vec::with_capacity(5);
+    for _ in 0..5 {
+        groups.push(d.indices(n, n)?);
+    }
+    let gauges = Gauges {
+        neutral_axis: [groups[2].clone(), groups[3].clone(), groups[4].clone()],
+        mouths: [groups[0].clone(), groups[1].clone()],
+    };
+    let reference = d.points(LIMIT)?;
+    if reference.len() != n {
+        return Err(d.error("the reference positions differ in count from the particles"));
+    }
+    Ok((gauges, reference))
+}
+
+/// The integrator, τ and the control's state from the `control` section.
+fn read_control<R: Read>(d: &mut Decoder<'_, R>) -> Result<(Integrator, f64, Control)> {
+    d.tag("control")?;
+    let integrator = Integrator::new(d.f64()?, d.f64()?)?;
+    let servo_time = d.f64()?;
+    let pin_velocity = d.f64()?;
+    let target = d.f64()?;
+    let schedule = ScheduleState::read(d)?;
+    let has_servo = d.bool()?;
+    let mut servo = CmodServo::new(d.f64()?, d.f64()?, d.f64()?);
+    servo.integral = d.f64()?;
+    let control = Control {
+        pin_velocity,
+        target,
+        servo: has_servo.then_some(servo),
+        schedule,
+    };
+    Ok((integrator, servo_time, control))
+}
+
+/// The test's running totals as the `ledger` section holds them.
+struct Progress {
+    ledger: Ledger,
+    time: f64,
+    steps: u64,
+    relax_steps: u64,
+    locked_in: f64,
+    locked: Vec<usize>,
+}
+
+/// The running totals for `n` particles from the `ledger` section.
+fn read_ledger<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<Progress> {
+    d.tag("ledger")?;
+    let (softening, friction, damping, external, time) =
+        (d.f64()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?);
+    let ledger = Ledger {
+        softening,
+        friction,
+        damping,
+        external,
+        broken: [d.u64()? as usize, d.u64()? as usize],
+    };
+    Ok(Progress {
+        ledger,
+        time,
+        steps: d.u64()?,
+        relax_steps: d.u64()?,
+        locked_in: d.f64()?,
+        locked: d.indices(n, n)?,
+    })
+}
+
+/// The last step's state, its contact forces and the breakages not yet taken, for `n`
+/// particles, from the `state` section.
+fn read_last_step<R: Read>(
+    d: &mut Decoder<'_, R>,
+    n: usize,
+) -> Result<(BeamState, Vec<[f64; 2]>, Vec<Breakage>)> {
+    d.tag("state")?;
+    let last = read_state(d)?;
+    let forces = d.points(LIMIT)?;
+    let count = d.len(LIMIT)?;
+    let mut breakages = Vec::with_capacity(count);
+    for _ in 0..count {
+        breakages.push(read_breakage(d, n)?);
+    }
+    Ok((last, forces, breakages))
+}
+
+/// One breakage record for `n` particles.
+fn read_breakage<R: Read>(d: &mut Decoder<'_, R>, n: usize) -> Result<Breakage> {
+    let (step, contact, i, j) = (d.u64()?, d.u64()?, d.u64()?, d.u64()?);
+    let position = d.points(1)?;
+    if position.len() != 1 || i >= n as u64 || j >= n as u64 {
+        return Err(d.error("a breakage record is malformed"));
+    }
+    Ok(Breakage {
+        step,
+        contact: contact as usize,
+        particles: [i as usize, j as usize],
+        position: position[0],
+        mode: if d.bool()? {
+            Failure::Shear
+        } else {
+            Failure::Tensile
+        },
+    })
 }
 
 /// The loading's parameters, in the checkpoint's `spec` section.
@@ -1417,4 +1484,106 @@ fn relax(
             )));
         }
     }
+}
+
+/// Density scaling: every mass and moment of inertia multiplied by `factor`.
+fn scale_masses(particles: &mut Particles, factor: f64) {
+    particles.mass.iter_mut().for_each(|m| *m *= factor);
+    particles.inertia.iter_mut().for_each(|i| *i *= factor);
+}
+
+/// Δt = factor × Δt_crit of the loading: the critical step with one body contact of stiffness
+/// `kb` on every particle within 2 r_max of the top or bottom face (where the bodies touch).
+fn loading_time_step(
+    particles: &Particles,
+    contacts: &ContactList,
+    law: &ContactLaw,
+    spec: &LoadingSpec,
+    kb: f64,
+) -> Result<f64> {
+    let h = spec.height;
+    let reach = 2.0 * particles.max_radius();
+    let extra: Vec<(usize, f64)> = (0..particles.len())
+        .filter(|&p| {
+            let y = particles.x[p][1];
+            y < reach || y > h - reach
+        })
+        .map(|p| (p, kb))
+        .collect();
+    Ok(spec.time_step_factor * critical_time_step_with(particles, contacts, law, &extra)?)
+}
+
+/// Relax the specimen ([`relax`]) with α = max(α, [`DEFAULT_DAMPING`]), then restore α and
+/// set every disk at rest; the steps taken.
+fn relax_to_rest(
+    particles: &mut Particles,
+    contacts: &mut ContactList,
+    law: &ContactLaw,
+    integrator: &mut Integrator,
+    spec: &LoadingSpec,
+) -> Result<u64> {
+    integrator.damping = spec.damping.max(DEFAULT_DAMPING);
+    let steps = relax(particles, contacts, law, integrator, spec)?;
+    integrator.damping = spec.damping;
+    particles.v.iter_mut().for_each(|v| *v = [0.0; 2]);
+    particles.omega.iter_mut().for_each(|w| *w = 0.0);
+    Ok(steps)
+}
+
+/// The left support, the right support (x = ∓S/2, below the beam) and the pin (x = 0, above
+/// it), each seated on the relaxed beam ([`seat`]), of penalty stiffness `kb`.
+fn place_bodies(particles: &Particles, spec: &LoadingSpec, kb: f64) -> Result<[Cylinder; 3]> {
+    let s2 = 0.5 * spec.span;
+    let (rs, rp) = (spec.support_radius, spec.pin_radius);
+    Ok([
+        Cylinder::new(seat(particles, spec, -s2, rs, false)?, rs, kb),
+        Cylinder::new(seat(particles, spec, s2, rs, false)?, rs, kb),
+        Cylinder::new(seat(particles, spec, 0.0, rp, true)?, rp, kb),
+    ])
+}
+
+/// The centre of a body of radius `r` placed at nominal `x` above (`above`) or below the
+/// beam: in the nearest valley within ±2 r_max (a disk's diameter) of x whose normals have
+/// |n_x| ≤ [`STEEP_SEAT`] (seated: touching two disks), else the flattest; for a support,
+/// where the face layer has a hole there (every valley with max |n_x| > STEEP_SEAT), within
+/// ±4, then ±8 r_max (the pin stays within ±2 r_max of the notch); else at x, touching the
+/// beam ([`touching_place`]).
+fn seat(
+    particles: &Particles,
+    spec: &LoadingSpec,
+    x: f64,
+    r: f64,
+    above: bool,
+) -> Result<[f64; 2]> {
+    let mut found = None;
+    let reaches: &[f64] = if above { &[2.0] } else { &[2.0, 4.0, 8.0] };
+    for &reach in reaches {
+        let range = reach * particles.max_radius();
+        found = seated_place(particles, x, r, above, range, STEEP_SEAT).or(found);
+        if found.is_some_and(|(_, slope)| slope <= STEEP_SEAT) {
+            break;
+        }
+    }
+    match found {
+        Some((c, _)) => Ok(c),
+        None => touching_place(particles, spec.span, x, r, above),
+    }
+}
+
+/// The centre [x, y] of a body of radius `r` at `x` that just touches the beam from above
+/// (`above`) or below; an input error naming x and the `span` when no particle is there.
+fn touching_place(
+    particles: &Particles,
+    span: f64,
+    x: f64,
+    r: f64,
+    above: bool,
+) -> Result<[f64; 2]> {
+    touching_height(particles, x, r, above)
+        .map(|y| [x, y])
+        .ok_or_else(|| {
+            Error::input(format!(
+                "bpm beam test: no particle under the body at x = {x} mm (span {span} mm)"
+            ))
+        })
 }
