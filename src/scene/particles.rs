@@ -592,24 +592,47 @@ impl ParticleScene {
         Ok(Some(settings))
     }
 
-    /// Value checks, each naming the file and the key. The contact law's own checks (through
-    /// `bpm::contact::ContactLaw::new`) run when the run is planned.
+    /// Value checks, each naming the file and the key, in this order (the first that fails is
+    /// reported). The contact law's own checks (through `bpm::contact::ContactLaw::new`) run
+    /// when the run is planned.
     fn check(&self) -> Result<()> {
-        let origin = &self.origin;
-        let bad = |m: String| Err(Error::input(format!("{origin}: {m}")));
-        let positive = |key: &str, v: f64| -> Result<()> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::input(format!(
-                    "{origin}: {key} must be > 0, got {v}"
-                )))
-            }
-        };
+        self.check_positive_keys()?;
+        self.check_radius_range()?;
+        self.check_non_negative_keys()?;
+        self.check_beam_proportions()?;
+        self.check_genesis_tolerance()?;
+        self.check_counts()?;
+        self.check_loading_ranges()?;
+        self.check_schedule()?;
+        self.static_settings()?;
+        if self.analysis.relax_steps == 0 {
+            return self.invalid("analysis.relax_steps must be ≥ 1, got 0".into());
+        }
+        Ok(())
+    }
+
+    /// An input error naming the scene: "<origin>: <message>".
+    fn invalid(&self, message: String) -> Result<()> {
+        Err(Error::input(format!("{}: {message}", self.origin)))
+    }
+
+    /// An input error naming `key` unless v > 0 (and finite).
+    fn require_positive(&self, key: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::input(format!(
+                "{}: {key} must be > 0, got {v}",
+                self.origin
+            )))
+        }
+    }
+
+    /// The lengths, moduli, strengths and tolerances that must be > 0.
+    fn check_positive_keys(&self) -> Result<()> {
         let p = &self.particles;
         let g = p.beam.geometry();
         let law = &p.law;
-        let gen = &p.genesis;
         let a = &self.analysis;
         for (key, v) in [
             ("thickness", self.thickness.0),
@@ -621,7 +644,7 @@ impl ParticleScene {
             ("particles.beam.span", g.span),
             ("particles.beam.pin_radius", g.pin_radius),
             ("particles.beam.support_radius", g.support_radius),
-            ("particles.genesis.pressure", gen.pressure.0),
+            ("particles.genesis.pressure", p.genesis.pressure.0),
             ("particles.law.kn", law.kn.0),
             ("particles.law.ks", law.ks.0),
             ("particles.law.nb", law.nb.0),
@@ -635,94 +658,128 @@ impl ParticleScene {
             ("analysis.max_force_imbalance", a.max_force_imbalance),
             ("analysis.max_kinetic_ratio", a.max_kinetic_ratio),
         ] {
-            positive(key, v)?;
+            self.require_positive(key, v)?;
         }
+        Ok(())
+    }
+
+    /// r_max ≥ r_min.
+    fn check_radius_range(&self) -> Result<()> {
+        let p = &self.particles;
         if p.r_max.0 < p.r_min.0 {
-            return bad(format!(
+            return self.invalid(format!(
                 "particles.r_max ({} mm) must be ≥ particles.r_min ({} mm)",
                 p.r_max.0, p.r_min.0
             ));
         }
+        Ok(())
+    }
+
+    /// The notch's sizes, the friction coefficients and the bond gap tolerance: ≥ 0.
+    fn check_non_negative_keys(&self) -> Result<()> {
+        let p = &self.particles;
+        let g = p.beam.geometry();
         for (key, v) in [
             ("particles.beam.notch_length", g.notch_length),
             ("particles.beam.notch_width", g.notch_width),
-            ("particles.genesis.friction", gen.friction),
-            ("particles.law.friction", law.friction),
+            ("particles.genesis.friction", p.genesis.friction),
+            ("particles.law.friction", p.law.friction),
             ("particles.genesis.gap_tolerance", self.gap_tolerance()),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return bad(format!("{key} must be ≥ 0, got {v}"));
+                return self.invalid(format!("{key} must be ≥ 0, got {v}"));
             }
         }
+        Ok(())
+    }
+
+    /// The notch smaller than the beam, the span shorter than it, a disk's diameter 2 r_max
+    /// below its smaller side.
+    fn check_beam_proportions(&self) -> Result<()> {
+        let p = &self.particles;
+        let g = p.beam.geometry();
         if g.notch_length >= g.height || g.notch_width >= g.length {
-            return bad(format!(
+            return self.invalid(format!(
                 "particles.beam: the notch ({} × {} mm) must be smaller than the beam ({} × {} mm)",
                 g.notch_width, g.notch_length, g.length, g.height
             ));
         }
         if g.span >= g.length {
-            return bad(format!(
+            return self.invalid(format!(
                 "particles.beam.span ({} mm) must be shorter than the beam ({} mm)",
                 g.span, g.length
             ));
         }
         if 2.0 * p.r_max.0 >= g.height.min(g.length) {
-            return bad(format!(
+            return self.invalid(format!(
                 "particles.r_max ({} mm) is too large for the {} × {} mm beam",
                 p.r_max.0, g.length, g.height
             ));
         }
-        if !(gen.tolerance > 0.0 && gen.tolerance < 1.0) {
-            return bad(format!(
-                "particles.genesis.tolerance must be in (0, 1), got {}",
-                gen.tolerance
+        Ok(())
+    }
+
+    /// The genesis pressure's relative tolerance in (0, 1).
+    fn check_genesis_tolerance(&self) -> Result<()> {
+        let tolerance = self.particles.genesis.tolerance;
+        if !(tolerance > 0.0 && tolerance < 1.0) {
+            return self.invalid(format!(
+                "particles.genesis.tolerance must be in (0, 1), got {tolerance}"
             ));
         }
+        Ok(())
+    }
+
+    /// The counts of disks, contacts, steps and rows, each at least its least value.
+    fn check_counts(&self) -> Result<()> {
+        let gen = &self.particles.genesis;
         for (key, v, least) in [
             ("particles.genesis.cell_particles", gen.cell_particles, 2),
             ("particles.genesis.min_contacts", gen.min_contacts, 1),
             ("particles.genesis.max_steps", gen.max_steps, 1),
-            ("analysis.max_steps", a.max_steps, 1),
+            ("analysis.max_steps", self.analysis.max_steps, 1),
             ("output.record_every", self.output.record_every, 1),
         ] {
             if v < least {
-                return bad(format!("{key} must be ≥ {least}, got {v}"));
+                return self.invalid(format!("{key} must be ≥ {least}, got {v}"));
             }
         }
+        Ok(())
+    }
+
+    /// The loading's ranges: the stop fraction and α in [0, 1), the time step factor ≤ 1,
+    /// max_cmod and the bodies' stiffness > 0 when given, mass_scale ≥ 1.
+    fn check_loading_ranges(&self) -> Result<()> {
+        let a = &self.analysis;
         if !(0.0..1.0).contains(&a.stop_load_fraction) {
-            return bad(format!(
+            return self.invalid(format!(
                 "analysis.stop_load_fraction must be in [0, 1), got {}",
                 a.stop_load_fraction
             ));
         }
         if !(0.0..1.0).contains(&a.damping) {
-            return bad(format!(
+            return self.invalid(format!(
                 "analysis.damping must be in [0, 1), got {}",
                 a.damping
             ));
         }
         if a.time_step_factor > 1.0 {
-            return bad(format!(
+            return self.invalid(format!(
                 "analysis.time_step_factor must be ≤ 1 (a fraction of the critical time step), got {}",
                 a.time_step_factor
             ));
         }
         if let Some(m) = a.max_cmod {
-            positive("analysis.max_cmod", m.0)?;
+            self.require_positive("analysis.max_cmod", m.0)?;
         }
-        if let Some(k) = g.body_stiffness {
-            positive("particles.beam.body_stiffness", k)?;
+        if let Some(k) = self.particles.beam.geometry().body_stiffness {
+            self.require_positive("particles.beam.body_stiffness", k)?;
         }
         if !(a.mass_scale.is_finite() && a.mass_scale >= 1.0) {
-            return bad(format!(
+            return self.invalid(format!(
                 "analysis.mass_scale must be ≥ 1, got {}",
                 a.mass_scale
             ));
-        }
-        self.check_schedule()?;
-        self.static_settings()?;
-        if a.relax_steps == 0 {
-            return bad("analysis.relax_steps must be ≥ 1, got 0".into());
         }
         Ok(())
     }
