@@ -45,7 +45,7 @@ use self::summary::{
 use super::summary::{FinalSummary, PeakSummary};
 use super::RunOutcome;
 use crate::bpm::beam_test::{
-    check_quasi_static, BeamState, BeamTest, BpmControl, LoadingSpec, QuasiStaticLimits,
+    check_quasi_static, BeamState, BeamTest, BpmControl, Breakage, LoadingSpec, QuasiStaticLimits,
 };
 use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
 use crate::bpm::genesis::pack_cell;
@@ -373,6 +373,9 @@ fn fast_stage_peak(test: &BeamTest, last: &Sample, peak: &Sample) -> String {
     )
 }
 
+/// How the loading ended: `Ok(why it stopped)` or `Err(why it failed)` (a numerical failure).
+type Status = std::result::Result<String, String>;
+
 /// The loading loop, the summary and the report.
 fn execute(
     scene: &ParticleScene,
@@ -384,13 +387,12 @@ fn execute(
     resumed: Option<Recorded>,
 ) -> Result<RunOutcome> {
     let Built {
-        mut test,
-        mut solver,
+        test,
+        solver,
         genesis,
         genesis_s,
     } = built;
-    let porosity = genesis.porosity;
-    let mut recorder = Recorder::new(
+    let recorder = Recorder::new(
         out,
         scene.analysis.control,
         scene.output.vtk_every,
@@ -398,93 +400,27 @@ fn execute(
         genesis.clone(),
         resumed,
     );
-    let limits = QuasiStaticLimits {
-        force_imbalance: scene.analysis.max_force_imbalance,
-        kinetic_ratio: scene.analysis.max_kinetic_ratio,
+    let mut loading = Loading {
+        scene,
+        plan,
+        out,
+        test,
+        solver,
+        recorder,
+        porosity: genesis.porosity,
     };
     let t_loading = Instant::now();
-    let (mut last, mut peak) = match (recorder.last(), recorder.peak()) {
-        (Some(l), Some(p)) => (l.clone(), p.clone()),
-        _ => {
-            // Row 0: the relaxed specimen on the rig, unloaded.
-            let state = test.advance(0)?;
-            let crack = bond_crack_state(&test, plan, recorder.broken());
-            let row = sample(0, None, &state, crack);
-            let live = Live {
-                test: &test,
-                solver: solver.as_ref(),
-                porosity,
-            };
-            recorder.record(row.clone(), &[], &live)?;
-            (row.clone(), row)
-        }
-    };
+    let (last, peak) = loading.first_rows()?;
     let first_step = last.integrator_step;
-    let mut stage = test.schedule_state().stage;
-    let status: std::result::Result<String, String> = loop {
-        if let Some(why) = stop_reason(scene, &last, &peak) {
-            // The load has fallen from the peak for good: the peak row must be a result.
-            if fell_from_peak(scene, &last, &peak) {
-                if peak_in_fast_stage(&test, &peak) {
-                    break Err(fast_stage_peak(&test, &last, &peak));
-                }
-                if let Err(e) = peak_check(&peak, &limits) {
-                    break Err(format!("at the peak: {e}"));
-                }
-            }
-            break Ok(why);
-        }
-        // A row: `record_every` integrator steps, or one static increment.
-        let advanced = match &mut solver {
-            Some(s) => test.advance_static(s),
-            None => test.advance(
-                (scene.output.record_every).min(scene.analysis.max_steps - last.integrator_step),
-            ),
-        };
-        let state = match advanced {
-            Ok(state) => state,
-            Err(Error::Numerical(why)) => break Err(why),
-            Err(e) => return Err(e),
-        };
-        if test.schedule_state().stage != stage {
-            stage = test.schedule_state().stage;
-            write_schedule(out, &test)?;
-        }
-        // The fast stage of the schedule is not quasi-static and is not claimed to be: the
-        // check applies from the switch to the nominal rate on.
-        if stage != Stage::Fast && near_peak(&state, &peak) {
-            if let Err(e) = check_quasi_static(&state, &limits) {
-                break Err(e.to_string());
-            }
-        }
-        let breakages: Vec<(usize, BrokenBond)> = test
-            .take_breakages()
-            .iter()
-            .map(|b| {
-                let bond = BrokenBond {
-                    particles: [b.particles[0] as u32, b.particles[1] as u32],
-                    point: b.position,
-                    mode: b.mode,
-                };
-                (b.step as usize, bond)
-            })
-            .collect();
-        let mut broken = recorder.broken().to_vec();
-        broken.extend(breakages.iter().map(|(_, b)| *b));
-        let crack = bond_crack_state(&test, plan, &broken);
-        let row = sample(last.step + 1, Some(&last), &state, crack);
-        let live = Live {
-            test: &test,
-            solver: solver.as_ref(),
-            porosity,
-        };
-        recorder.record(row.clone(), &breakages, &live)?;
-        if row.load.abs() > peak.load.abs() {
-            peak = row.clone();
-        }
-        last = row;
-    };
+    let (status, last) = loading.run_to_stop(last, peak)?;
     let loading_s = t_loading.elapsed().as_secs_f64();
+    let Loading {
+        test,
+        solver,
+        recorder,
+        porosity,
+        ..
+    } = loading;
     let live = Live {
         test: &test,
         solver: solver.as_ref(),
@@ -515,12 +451,143 @@ fn execute(
     })
 }
 
+/// The bending test under load, its static solver and the recorder of its rows.
+struct Loading<'a> {
+    scene: &'a ParticleScene,
+    plan: &'a Plan,
+    out: &'a Path,
+    test: BeamTest,
+    /// The static solver (solver = "static").
+    solver: Option<StaticSolver>,
+    recorder: Recorder<'a>,
+    porosity: f64,
+}
+
+impl Loading<'_> {
+    /// The last and the peak row so far: a resumed run's, else row 0 (the relaxed specimen on
+    /// the rig, unloaded), recorded.
+    fn first_rows(&mut self) -> Result<(Sample, Sample)> {
+        if let (Some(l), Some(p)) = (self.recorder.last(), self.recorder.peak()) {
+            return Ok((l.clone(), p.clone()));
+        }
+        let state = self.test.advance(0)?;
+        let crack = bond_crack_state(&self.test, self.plan, self.recorder.broken());
+        let row = sample(0, None, &state, crack);
+        self.record(row.clone(), &[])?;
+        Ok((row.clone(), row))
+    }
+
+    /// Rows after `last` (the peak so far `peak`) until a stop rule or a numerical failure:
+    /// the status and the last row recorded. Schedule switches rewrite `schedule.csv`; rows
+    /// near the peak past the fast stage must pass the quasi-static check.
+    fn run_to_stop(&mut self, mut last: Sample, mut peak: Sample) -> Result<(Status, Sample)> {
+        let limits = QuasiStaticLimits {
+            force_imbalance: self.scene.analysis.max_force_imbalance,
+            kinetic_ratio: self.scene.analysis.max_kinetic_ratio,
+        };
+        let mut stage = self.test.schedule_state().stage;
+        let status = loop {
+            if let Some(status) = self.stop(&last, &peak, &limits) {
+                break status;
+            }
+            let state = match self.advance_row(&last) {
+                Ok(state) => state,
+                Err(Error::Numerical(why)) => break Err(why),
+                Err(e) => return Err(e),
+            };
+            if self.test.schedule_state().stage != stage {
+                stage = self.test.schedule_state().stage;
+                write_schedule(self.out, &self.test)?;
+            }
+            // The fast stage of the schedule is not quasi-static and is not claimed to be: the
+            // check applies from the switch to the nominal rate on.
+            if stage != Stage::Fast && near_peak(&state, &peak) {
+                if let Err(e) = check_quasi_static(&state, &limits) {
+                    break Err(e.to_string());
+                }
+            }
+            let row = self.record_row(&last, &state)?;
+            if row.load.abs() > peak.load.abs() {
+                peak = row.clone();
+            }
+            last = row;
+        };
+        Ok((status, last))
+    }
+
+    /// The status if the run stops after `last`: completed with the stop rule's reason, or
+    /// failed when the load has fallen from a peak that is no result (reached in the fast
+    /// stage, or not quasi-static).
+    fn stop(&self, last: &Sample, peak: &Sample, limits: &QuasiStaticLimits) -> Option<Status> {
+        let why = stop_reason(self.scene, last, peak)?;
+        // The load has fallen from the peak for good: the peak row must be a result.
+        if fell_from_peak(self.scene, last, peak) {
+            if peak_in_fast_stage(&self.test, peak) {
+                return Some(Err(fast_stage_peak(&self.test, last, peak)));
+            }
+            if let Err(e) = peak_check(peak, limits) {
+                return Some(Err(format!("at the peak: {e}")));
+            }
+        }
+        Some(Ok(why))
+    }
+
+    /// The state after the next row's steps: `record_every` integrator steps (at most up to
+    /// `max_steps`), or one static increment.
+    fn advance_row(&mut self, last: &Sample) -> Result<BeamState> {
+        match &mut self.solver {
+            Some(s) => self.test.advance_static(s),
+            None => self.test.advance(
+                (self.scene.output.record_every)
+                    .min(self.scene.analysis.max_steps - last.integrator_step),
+            ),
+        }
+    }
+
+    /// The row after `last` at `state`, with the bonds broken in its steps and the crack state
+    /// they give, recorded.
+    fn record_row(&mut self, last: &Sample, state: &BeamState) -> Result<Sample> {
+        let breakages = broken_bonds(&self.test.take_breakages());
+        let mut broken = self.recorder.broken().to_vec();
+        broken.extend(breakages.iter().map(|(_, b)| *b));
+        let crack = bond_crack_state(&self.test, self.plan, &broken);
+        let row = sample(last.step + 1, Some(last), state, crack);
+        self.record(row.clone(), &breakages)?;
+        Ok(row)
+    }
+
+    /// Record `row` and the breakages of its steps (`(step, bond)`).
+    fn record(&mut self, row: Sample, breakages: &[(usize, BrokenBond)]) -> Result<()> {
+        let live = Live {
+            test: &self.test,
+            solver: self.solver.as_ref(),
+            porosity: self.porosity,
+        };
+        self.recorder.record(row, breakages, &live)
+    }
+}
+
+/// The test's breakages as the recorder takes them: (step, bond).
+fn broken_bonds(breakages: &[Breakage]) -> Vec<(usize, BrokenBond)> {
+    breakages
+        .iter()
+        .map(|b| {
+            let bond = BrokenBond {
+                particles: [b.particles[0] as u32, b.particles[1] as u32],
+                point: b.position,
+                mode: b.mode,
+            };
+            (b.step as usize, bond)
+        })
+        .collect()
+}
+
 fn particle_summary(
     scene: &ParticleScene,
     plan: &Plan,
     genesis: GenesisSummary,
     recording: &Recording,
-    status: &std::result::Result<String, String>,
+    status: &Status,
     solver: ParticleSolver,
 ) -> ParticleSummary {
     let control = scene.analysis.control;
