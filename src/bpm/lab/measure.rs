@@ -9,12 +9,14 @@
 //!   equilibrium; a low kinetic energy alone does not show it (damping can hold a load up).
 //! * Love's average stress of a set S of disks over an area A (Love 1927; Christoffersen,
 //!   Mehrabadi & Nemat-Nasser 1981): σ = (1/A) Σ_{p∈S} Σ_c (x_c − x_p) ⊗ F_{c,p}, x_c the
-//!   contact point, the middle of the overlap x_i + (r_i + u_n/2) n. At equilibrium it equals
-//!   (1/A) Σ x_c ⊗ F over the contacts with disks outside S (the boundary tractions).
+//!   contact point, the middle of the overlap x_i + (r_i + u_n/2) n
+//!   ([`crate::bpm::crack_state::contact_point`]). At equilibrium it equals (1/A) Σ x_c ⊗ F
+//!   over the contacts with disks outside S (the boundary tractions).
 //! * Affine strain: the least-squares fit u = a + G X of the displacements u = x − X of a set of
 //!   disks against their reference centres X; ε = ½ (G + Gᵀ).
 
 use crate::bpm::contact::ContactLaw;
+use crate::bpm::crack_state::contact_point;
 use crate::bpm::neighbours::{gap, ContactList};
 use crate::bpm::particles::Particles;
 use rayon::prelude::*;
@@ -137,15 +139,6 @@ pub fn love_stress(
         }
     }
     s.map(|row| row.map(|v| v / area))
-}
-
-/// The contact point of a pair: the middle of the overlap, x_i + (r_i + u_n/2) n.
-pub fn contact_point(p: &Particles, pair: [u32; 2]) -> [f64; 2] {
-    let (i, j) = (pair[0] as usize, pair[1] as usize);
-    let d = [p.x[j][0] - p.x[i][0], p.x[j][1] - p.x[i][1]];
-    let len = d[0].hypot(d[1]);
-    let a = (p.radius[i] + 0.5 * (len - p.radius[i] - p.radius[j])) / len;
-    [p.x[i][0] + a * d[0], p.x[i][1] + a * d[1]]
 }
 
 /// The least-squares affine fit u = a + G X of the displacements of the chosen particles

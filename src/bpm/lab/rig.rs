@@ -21,11 +21,12 @@
 //!   checked every `CHECK_EVERY` steps (forces below 10⁻⁹ K_n r̄ count as none).
 
 use super::measure::{
-    contact_forces, contact_point, displacement_gradient, force_floor, love_stress, resultants,
-    unbalanced_ratio, Tensor,
+    contact_forces, displacement_gradient, force_floor, love_stress, resultants, unbalanced_ratio,
+    Tensor,
 };
 use super::{Grips, LabPoint, LabSample, LabSpec};
 use crate::bpm::contact::ContactLaw;
+use crate::bpm::crack_state::contact_point;
 use crate::bpm::integrator::{critical_time_step, Integrator};
 use crate::bpm::neighbours::ContactList;
 use crate::bpm::particles::Particles;
