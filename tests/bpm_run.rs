@@ -431,16 +431,76 @@ fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
 }
 
 /// The small scene with solver = "static": CMOD increments of 0.2 µm, `max_steps` of them,
-/// on the packing of seed 1 (seed 7's first increment does not converge: the pin, touching
-/// at zero load, lifts off as the relaxed beam settles — docs/BPM.md, "The static step").
+/// on the packing of seed 1, whose first increment converges at the full step in at most 3
+/// iterations (the settling scene below cuts Newton to 3). The small beam's own packing,
+/// seed 7, is run statically by
+/// `the_seed_7_beam_whose_pin_starts_on_a_single_disk_runs_statically`.
 fn static_scene(max_steps: usize) -> String {
+    seed_7_static_scene(max_steps).replace("seed = 7\n", "seed = 1\n")
+}
+
+/// The small scene with solver = "static", CMOD increments of 0.2 µm, `max_steps` of them.
+fn seed_7_static_scene(max_steps: usize) -> String {
     let text = scene("1 mm/s", max_steps, 5);
     assert_eq!(text.matches("[analysis]\n").count(), 1);
     assert_eq!(text.matches("seed = 7\n").count(), 1);
-    text.replace("seed = 7\n", "seed = 1\n").replace(
+    text.replace(
         "[analysis]\n",
         "[analysis]\nsolver = \"static\"\nstep = \"0.2 um\"\n",
     )
+}
+
+/// The small beam of seed 7 statically: its pin, placed at the notch where the face has no
+/// valley within reach, rests on the flank of a single proud disk, and the relaxed beam is
+/// at the relaxation's unbalanced-force ratio (1e-3), not the static step's (1e-8). The
+/// static step seats the pin and starts from there (docs/BPM.md, "The static step"): every
+/// increment is then in equilibrium — no kinetic energy, the pin force equal to the support
+/// reactions within 1e-4 max(P, 1 N), the bound of the equilibrium tolerance (a disk's mean
+/// unbalanced force at most 1e-8 of the mean contact force) — the CMOD opens by the
+/// increments the step-size rule commands (the first halved once per cutback, then grown by
+/// 1.5 up to the step), no settling is needed, and W = U + D within 1e-3 W.
+#[test]
+fn the_seed_7_beam_whose_pin_starts_on_a_single_disk_runs_statically() {
+    let dir = scratch_dir("static-seed-7");
+    solve_ok(&dir, &seed_7_static_scene(30), "out", false);
+    let out = dir.join("out");
+    let s = summary(&out);
+    let st = &s["solver"]["static"];
+    assert_eq!(st["increments"], 30, "{s}");
+    assert_eq!(st["settles"], 0, "{s}");
+    let table = read(&out.join("quasi_static.csv"));
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (load, sum, kinetic) = (col("load_N"), col("reaction_sum_N"), col("kinetic_J"));
+    let at_rest = rows(&table);
+    assert_eq!(at_rest.len(), 31);
+    for row in at_rest.iter().skip(1) {
+        assert_eq!(row[kinetic], 0.0, "{row:?}");
+        assert!(
+            (row[load] - row[sum]).abs() <= 1e-4 * row[load].abs().max(1.0),
+            "{row:?}"
+        );
+        assert!(row[load] > 0.0, "{row:?}");
+    }
+    // The commanded increments: every cutback halves the first (the only increment from
+    // the relaxed specimen), each easy increment grows the next by 1.5, up to the step.
+    let step = 2e-4;
+    let cutbacks = st["cutbacks"].as_u64().unwrap() as i32;
+    let mut commanded = step / 2f64.powi(cutbacks);
+    let curve = rows(&read(&out.join("curve.csv")));
+    assert_eq!(curve.len(), 31);
+    for w in curve.windows(2) {
+        assert!(
+            (w[1][2] - w[0][2] - commanded).abs() <= 1e-10,
+            "{w:?} {commanded:e}"
+        );
+        commanded = (1.5 * commanded).min(step);
+    }
+    let work = s["energy"]["external_work_J"].as_f64().unwrap();
+    let error = s["energy"]["balance_error_J"].as_f64().unwrap();
+    eprintln!("seed 7 static: W {work:.4e} J, W − U − D {error:.3e} J; {st}");
+    assert!(work > 0.0, "{s}");
+    assert!(error.abs() <= 1e-3 * work, "{s}");
 }
 
 /// solver = "static": every row is an increment in equilibrium (no kinetic energy, the pin

@@ -45,6 +45,13 @@
 //! sends it round a 2-cycle) or diverges, so that a hopeless increment costs few
 //! factorizations.
 //!
+//! **The start.** Before the first increment the pin slides down the face to a seat at zero
+//! load (`BeamTest::seat_pin_at_rest`: where the face has no valley near the notch,
+//! `BeamTest::new` leaves it on a single disk's flank, where a frictionless pin has no
+//! equilibrium), and the first increment's energy balance is judged, and U_0 corrected, for
+//! what the relaxed specimen's unbalanced forces (at `relax_tolerance`) store as it settles,
+//! ½ R₀ᵀΔ (`Trial::settling`).
+//!
 //! **Jumps.** A converged increment may lie on another branch of the path (a body sliding
 //! into another seat of the ragged face, bonds breaking at once): its own energy balance
 //! ΔW − ΔU − ΔD is then off by about its work, where a smooth one is off by < 1e-3 of it. Such
@@ -70,9 +77,11 @@
 
 use super::beam_test::{BeamState, BeamTest, BpmControl};
 use super::checkpoint::{Decoder, Encoder};
+use super::particles::Particles;
 use super::static_lattice::{
     BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
+use super::supports::touching_height;
 use crate::error::{Error, Result};
 use crate::sparse::{gmres, Method, SparseSolver, Structure};
 use std::io::{Read, Write};
@@ -203,6 +212,12 @@ struct Trial {
     iterations: usize,
     unbalanced: f64,
     breaks: usize,
+    /// ½ R₀ᵀΔ (N·mm/mm), R₀ the committed state's residual: what its unbalanced forces add
+    /// to ΔU + ΔD beside the pin's work as it comes to equilibrium. With f_int ≈ f₀ + KΔ,
+    /// f₀ = λ₀ q + R₀ and KΔ = (λ₁ − λ₀) q − R₀ at convergence, ΔU + ΔD = f₀ᵀΔ + ½ ΔᵀKΔ =
+    /// ½ (λ₀ + λ₁) qᵀΔ + ½ R₀ᵀΔ = W + ½ R₀ᵀΔ. Negligible from a converged state (R₀ at the
+    /// tolerance); not from the relaxed specimen ([`BeamTest::advance_static`]).
+    settling: f64,
 }
 
 impl StaticSolver {
@@ -281,6 +296,36 @@ impl StaticSolver {
 }
 
 impl BeamTest {
+    /// Before the first increment: the pin, lowered onto the relaxed beam at zero load, slides
+    /// down the face to its rest place ([`downhill_seat`]), and the pin's travel is counted
+    /// from there (`pin_start`). `BeamTest::new` puts the pin in a valley of the face within
+    /// ±2 r_max of the notch when there is one; where there is none (a face disk standing
+    /// proud of its neighbours), the pin rests on a single disk's flank, where a frictionless
+    /// pin has no equilibrium under any load: the horizontal force k δ n_x ≠ 0 for every
+    /// overlap δ > 0. The explicit step's over-damped seating slides it off as the servo
+    /// pushes; a static increment cannot (measured, the small beam of seed 7: the pin on the
+    /// flank of disk 424, n = (−0.216, −0.976), its other candidates 0.43–0.72 mm away; each
+    /// Newton correction slid the pin along the flank by the trust region while the disks did
+    /// not move, the unbalanced-force ratio 5.1e-4 for 12 iterations, until the pin fell into
+    /// the valley 0.97 mm to the right, 0.47 mm lower, with overlaps of 0.008 and 0.031 mm:
+    /// diverged at every step size). Seated so, the pin does no work (it touches the face
+    /// with zero overlap all the way) and stores nothing. A pin already in a valley stays.
+    fn seat_pin_at_rest(&mut self) -> Result<()> {
+        let pin = &self.bodies[2];
+        let reach = 4.0 * self.particles.max_radius();
+        let Some(centre) = downhill_seat(&self.particles, pin.centre, pin.radius, reach) else {
+            return Err(Error::Numerical(format!(
+                "bpm static step: the pin at x = {:.4} mm finds no seat on the beam's top face \
+                 within {reach:.3} mm (the face falls away from it)",
+                pin.centre[0]
+            )));
+        };
+        self.bodies[2].centre = centre;
+        self.pin_start = centre;
+        self.body_previous[2] = centre;
+        Ok(())
+    }
+
     /// Before an increment: the contact list and the bodies' candidates renewed where the
     /// disks moved, the rotation of the disks the bodies touch held, and the pattern (and its
     /// symbolic factorization) rebuilt when these changed it.
@@ -340,6 +385,9 @@ impl BeamTest {
     /// One converged static increment (halved as needed, see the module documentation); the
     /// state after it.
     pub fn advance_static(&mut self, solver: &mut StaticSolver) -> Result<BeamState> {
+        if self.steps == 0 {
+            self.seat_pin_at_rest()?;
+        }
         self.prepare_static(solver)?;
         let settings = solver.settings;
         loop {
@@ -350,7 +398,17 @@ impl BeamTest {
                 attempt = self.static_attempt(solver, s, Matrix::Tangent);
             }
             if let Ok(trial) = &attempt {
-                let (work, error) = self.increment_balance(solver, trial);
+                let (work, mut error) = self.increment_balance(solver, trial);
+                if self.steps == 0 {
+                    // The first increment starts from the relaxed specimen, at the relaxation's
+                    // unbalanced-force ratio (`relax_tolerance`, 1e-3), not the static
+                    // tolerance: what its unbalanced forces store as it settles, ½ R₀ᵀΔ
+                    // (`Trial::settling`), is no jump. Measured, the small beam of seed 7:
+                    // ΔW − ΔU − ΔD = −5.5e-7 N·mm/mm against a work of 5.5e-6 at 0.1 µm, and
+                    // still −1.1e-7 against 9.9e-7 at min_step (refused as jumps at every
+                    // size); less ½ R₀ᵀΔ, −2.3e-8 and −6.2e-9 (0.4 %, 0.6 % of the work).
+                    error += trial.settling;
+                }
                 if error.abs() > JUMP * work.abs().max(JUMP_FLOOR * self.ledger.external) {
                     // Converged, but not to the continuation of the path: a snap (a body
                     // sliding into another seat, bonds breaking at once) released energy the
@@ -389,6 +447,12 @@ impl BeamTest {
             };
             if accepted {
                 let trial = attempt.expect("accepted");
+                if self.steps == 0 {
+                    // U_0, the relaxed specimen's stored energy, takes what its settling
+                    // stores (above): U counts the loading's energy, W = U + D holds from the
+                    // first row.
+                    self.locked_in += trial.settling;
+                }
                 let easy = trial.iterations <= EASY_ITERATIONS;
                 let travel_before = self.last.pin_displacement;
                 let state = self.commit_static(solver, s, trial);
@@ -500,6 +564,8 @@ impl BeamTest {
         let mut previous_unbalanced = f64::NAN;
         // The least unbalanced-force ratio since the first correction, and its iteration.
         let mut best = (f64::INFINITY, 1);
+        // R₀, the committed state's residual (at the tolerance, but for the relaxed specimen).
+        let mut start_residual: Option<Vec<f64>> = None;
         loop {
             let t = Instant::now();
             let evaluation = lattice.evaluate(&frame, &parts, &delta, matrix);
@@ -514,7 +580,9 @@ impl BeamTest {
                 let breaks = (evaluation.responses.iter())
                     .filter(|r| r.failure.is_some())
                     .count();
+                let r0 = start_residual.as_deref().unwrap_or(&residual);
                 return Ok(Trial {
+                    settling: 0.5 * dot(r0, &delta),
                     delta,
                     lambda,
                     evaluation,
@@ -525,6 +593,9 @@ impl BeamTest {
                 });
             }
             start_unbalanced.get_or_insert(unbalanced);
+            if start_residual.is_none() {
+                start_residual = Some(residual.clone());
+            }
             let previous = previous_unbalanced;
             previous_unbalanced = unbalanced;
             let diverged = unbalanced
@@ -689,6 +760,64 @@ impl BeamTest {
         };
         self.last
     }
+}
+
+/// Where a frictionless cylinder of radius R resting on the particles from above at x_0 comes
+/// to rest at zero load: it slides down its touching height h(x) ([`touching_height`], the
+/// upper envelope of the caps y_p + √((R + r_p)² − (x − x_p)²)) to the nearest local minimum
+/// on the side where h falls (a crossing of two caps: the cylinder touches two particles, a
+/// stable seat). The centre (x, h(x)); `centre` itself when h rises on both sides of x_0
+/// (a valley already, or the top of a single particle: an equilibrium too); `None` when h
+/// keeps falling for `reach` (mm).
+fn downhill_seat(
+    particles: &Particles,
+    centre: [f64; 2],
+    radius: f64,
+    reach: f64,
+) -> Option<[f64; 2]> {
+    let h = |x: f64| touching_height(particles, x, radius, true);
+    let x_0 = centre[0];
+    let here = h(x_0)?;
+    // The side where h falls (the pin's horizontal force points there).
+    let probe = 1e-6 * particles.max_radius();
+    let (left, right) = (h(x_0 - probe)?, h(x_0 + probe)?);
+    let side = if right < here && right <= left {
+        1.0
+    } else if left < here {
+        -1.0
+    } else {
+        return Some(centre);
+    };
+    // March downhill in steps of r_max/100 until h rises; the minimum is then within the last
+    // two steps, where golden-section search finds it (h is V-shaped at a crossing, so the
+    // search converges to rounding).
+    let step = 0.01 * particles.max_radius();
+    let (mut before, mut at, mut h_at) = (x_0, x_0, here);
+    let mut next = x_0 + side * step;
+    let mut h_next = h(next)?;
+    while h_next < h_at {
+        if (next - x_0).abs() > reach {
+            return None;
+        }
+        (before, at, h_at) = (at, next, h_next);
+        next += side * step;
+        h_next = h(next)?;
+    }
+    let (mut lo, mut hi) = (before.min(next), before.max(next));
+    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    for _ in 0..200 {
+        let (x1, x2) = (hi - GOLDEN * (hi - lo), lo + GOLDEN * (hi - lo));
+        if h(x1)? <= h(x2)? {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+        if hi - lo <= 1e-14 * (1.0 + x_0.abs()) {
+            break;
+        }
+    }
+    let x = 0.5 * (lo + hi);
+    Some([x, h(x)?])
 }
 
 /// Σ_p |Δx_p| over the disks (mm).
