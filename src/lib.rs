@@ -42,6 +42,10 @@
 //! | K_n, K_s (BPM) | `kn`, `ks` | contact stiffness per unit thickness | MPa |
 //! | n_b, s_b, K_np (BPM) | `bpm::contact` | bond strengths (N/mm) and softening slope (MPa) | – |
 //! | α, Δt (BPM) | `damping`, `dt` | local damping coefficient, time step | –, s |
+//! | K_sym (BPM) | `Matrix::SymmetricTangent` | the lattice tangent without the sliding contacts' coupling | N/mm |
+//! | B (multigrid) | `modes` | near-null space: the rigid motions, n × 3 | mm, rad |
+//! | P_tent, P | `aggregation::tentative`, `Level::p` | tentative and smoothed prolongator, P = (I − ω D⁻¹A) P_tent | – |
+//! | A_c, D, ρ | `Level::a`, `Smoother` | Galerkin operator Pᵀ A P; A's node-block diagonal; ρ(D⁻¹A) | – |
 //!
 //! The BPM's full glossary is in [`bpm`].
 //!

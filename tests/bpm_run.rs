@@ -604,3 +604,55 @@ fn a_static_run_settles_where_newton_fails_and_resumes_across_the_settlings() {
         &["curve.csv", "quasi_static.csv", "breakage.csv"],
     );
 }
+
+/// The static scene with the given linear-solver backend.
+fn backend_scene(max_steps: usize, backend: &str) -> String {
+    static_scene(max_steps).replace(
+        "[analysis]\n",
+        &format!("[analysis]\nlinear_solver = \"{backend}\"\n"),
+    )
+}
+
+/// The multigrid backend (GMRES on smoothed aggregation, `bpm::tangent_solver`) finds the
+/// equilibria the direct factorization finds: the same CMOD at every row and the load within
+/// 1e-6 of it (both to the equilibrium tolerance), every row at rest; the summary names the
+/// backend and its hierarchy (two levels or more); stopped and resumed it gives its own
+/// uninterrupted rows byte for byte (the hierarchy is rebuilt at every increment).
+#[test]
+fn the_multigrid_backend_finds_the_direct_equilibria_and_resumes() {
+    let dir = scratch_dir("multigrid");
+    solve_ok(&dir, &backend_scene(30, "direct"), "direct", false);
+    solve_ok(&dir, &backend_scene(30, "multigrid"), "multigrid", false);
+    let (direct, multigrid) = (dir.join("direct"), dir.join("multigrid"));
+    let s = summary(&multigrid);
+    assert_eq!(s["solver"]["linear_solver"]["name"], "multigrid", "{s}");
+    let levels = s["solver"]["linear_solver"]["multigrid"]["unknowns"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert!(levels >= 2, "{s}");
+    assert_eq!(
+        summary(&direct)["solver"]["linear_solver"]["name"],
+        "direct"
+    );
+    assert_rows_at_rest(&multigrid);
+    let (a, b) = (
+        rows(&read(&direct.join("curve.csv"))),
+        rows(&read(&multigrid.join("curve.csv"))),
+    );
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x[2] - y[2]).abs() <= 1e-10, "CMOD {x:?} {y:?}");
+        assert!(
+            (x[1] - y[1]).abs() <= 1e-6 * x[1].abs().max(1.0),
+            "load {x:?} {y:?}"
+        );
+    }
+    solve_ok(&dir, &backend_scene(12, "multigrid"), "parts", false);
+    solve_ok(&dir, &backend_scene(30, "multigrid"), "parts", true);
+    assert_same_files(
+        &multigrid,
+        &dir.join("parts"),
+        &["curve.csv", "crack_state.csv", "quasi_static.csv"],
+    );
+}

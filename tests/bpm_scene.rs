@@ -240,7 +240,8 @@ fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_ste
 }
 
 /// The static solver's keys: `step` is required with solver = "static" and belongs to it
-/// alone; the keys of the explicit dynamics are refused with it; a bad setting names its key.
+/// alone (as is `linear_solver`); the keys of the explicit dynamics are refused with it; a bad
+/// setting names its key.
 #[test]
 fn the_static_solver_keys_are_checked() {
     let static_solver = r#"control = "cmod"
@@ -269,6 +270,18 @@ solver = "static""#;
             r#"control = "cmod""#,
             "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nmin_step = \"2 um\"",
             "min_step",
+        ),
+        (
+            "explicit_linear_solver",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nlinear_solver = \"multigrid\"",
+            "analysis.linear_solver",
+        ),
+        (
+            "static_unknown_linear_solver",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nlinear_solver = \"cholesky\"",
+            "unknown variant `cholesky`, expected one of `auto`, `direct`, `multigrid`",
         ),
         (
             "static_tolerance",

@@ -47,6 +47,7 @@ fn settings(step: f64) -> StaticSettings {
         max_iterations: 40,
         tolerance: 1e-8,
         max_breaks: 5,
+        linear_solver: Default::default(),
     }
 }
 

@@ -97,3 +97,4 @@ pub mod specimen;
 pub mod static_lattice;
 pub mod static_step;
 pub mod supports;
+pub mod tangent_solver;

@@ -35,6 +35,8 @@ use super::contact::{ContactLaw, ContactResponse};
 use super::neighbours::ContactList;
 use super::particles::Particles;
 use super::supports::Cylinder;
+use crate::sparse::aggregation::Nodes;
+use crate::sparse::csr::CsrRef;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use rayon::prelude::*;
 
@@ -296,6 +298,67 @@ impl StaticLattice {
     /// The symbolic pattern (for the symbolic factorization).
     pub fn pattern(&self) -> faer::sparse::SymbolicSparseColMatRef<'_, usize> {
         self.symbolic.as_ref()
+    }
+
+    /// A symmetric K read by rows (its columns), for the multigrid backend.
+    pub fn rows<'a>(&'a self, values: &'a [f64]) -> CsrRef<'a, usize> {
+        CsrRef {
+            rows: self.n,
+            cols: self.n,
+            ptr: self.symbolic.col_ptr(),
+            idx: self.symbolic.row_idx(),
+            val: values,
+        }
+    }
+
+    /// The unknowns grouped by node (a disk's u_x, u_y, θ; a body's c_x, c_y: consecutive
+    /// equations) and the rigid motions over them (n × 3, row-major): the translations e_x,
+    /// e_y and the rotation about the disks' centroid x̄, which moves a point x by
+    /// (−(y − ȳ), x − x̄) and turns a disk by 1 (so a contact's u_n and u_s stay 0).
+    pub fn rigid_motions(
+        &self,
+        particles: &Particles,
+        bodies: &[Cylinder; 3],
+    ) -> (Nodes, Vec<f64>) {
+        let np = particles.len();
+        let centroid = particles
+            .x
+            .iter()
+            .fold([0.0; 2], |s, x| [s[0] + x[0], s[1] + x[1]]);
+        let centroid = centroid.map(|c| c / np.max(1) as f64);
+        let mut modes = vec![0.0; 3 * self.n];
+        let mut ptr = vec![0];
+        let mut add_node = |eqs: &[usize], x: [f64; 2]| {
+            let (dx, dy) = (x[0] - centroid[0], x[1] - centroid[1]);
+            let mut any = false;
+            for (k, &e) in eqs.iter().enumerate() {
+                if e >= self.n {
+                    continue;
+                }
+                let row = match k {
+                    0 => [1.0, 0.0, -dy],
+                    1 => [0.0, 1.0, dx],
+                    _ => [0.0, 0.0, 1.0],
+                };
+                modes[3 * e..3 * e + 3].copy_from_slice(&row);
+                any = true;
+            }
+            if any {
+                let last = eqs
+                    .iter()
+                    .filter(|&&e| e < self.n)
+                    .max()
+                    .expect("a free dof");
+                ptr.push(last + 1);
+            }
+        };
+        for p in 0..np {
+            add_node(&self.eq[3 * p..3 * p + 3], particles.x[p]);
+        }
+        for (b, body) in bodies.iter().enumerate() {
+            add_node(&self.body_eq[b], body.centre);
+        }
+        (Nodes { ptr }, modes)
     }
 
     /// K as a matrix.

@@ -82,8 +82,8 @@ use super::static_lattice::{
     BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
 use super::supports::touching_height;
+use super::tangent_solver::{solve_bordered, LinearSolverKind, TangentSolver};
 use crate::error::{Error, Result};
-use crate::sparse::{gmres, Method, SparseSolver, Structure};
 use std::io::{Read, Write};
 use std::time::Instant;
 
@@ -130,6 +130,8 @@ pub struct StaticSettings {
     pub tolerance: f64,
     /// The most bonds one increment may break before it is halved (above `min_step`).
     pub max_breaks: usize,
+    /// The backend of the linear solves (`tangent_solver`).
+    pub linear_solver: LinearSolverKind,
 }
 
 impl StaticSettings {
@@ -233,6 +235,25 @@ impl StaticSolver {
             collected_at: None,
             settles_in_a_row: 0,
             travel_rate: 0.0,
+        })
+    }
+}
+
+/// The linear solves' backend in use and, for multigrid, its last hierarchy (`None` before
+/// the first increment).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LinearBackend {
+    pub name: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multigrid: Option<crate::sparse::amg::Summary>,
+}
+
+impl StaticSolver {
+    pub fn linear_backend(&self) -> Option<LinearBackend> {
+        let (lattice, linear) = self.system.as_ref()?;
+        Some(LinearBackend {
+            name: linear.name(),
+            multigrid: linear.hierarchy(lattice),
         })
     }
 }
@@ -372,10 +393,8 @@ impl BeamTest {
                 held,
                 &self.locked,
             );
-            let linear = TangentSolver {
-                factor: SparseSolver::new(lattice.pattern(), solver.threads)?,
-                unsymmetric: None,
-            };
+            let linear =
+                TangentSolver::new(&lattice, solver.settings.linear_solver, solver.threads)?;
             solver.system = Some((lattice, linear));
             solver.stats.patterns += 1;
         }
@@ -628,6 +647,7 @@ impl BeamTest {
             });
             solve_bordered(
                 lattice,
+                &parts,
                 linear,
                 &evaluation,
                 symmetric.as_deref(),
@@ -828,135 +848,6 @@ fn total_disk_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 
             d[0].hypot(d[1])
         })
         .sum()
-}
-
-/// GMRES on the factored symmetric part: its relative tolerance, restart length and most
-/// iterations before the unsymmetric K is factored by LU instead.
-const GMRES_TOLERANCE: f64 = 1e-11;
-const GMRES_RESTART: usize = 30;
-const GMRES_ITERATIONS: usize = 60;
-
-/// The linear solves of Newton's iterations. K is factored by LLᵀ while no bond softens,
-/// LDLᵀ once one does; where contacts slide, K is unsymmetric, and its symmetric part
-/// (`Matrix::SymmetricTangent`, K without the sliding coupling) is factored instead and K
-/// solved by GMRES preconditioned with it (`sparse::gmres`: K − K_sym has the rank of the
-/// sliding contacts, so a few iterations; an LU of K took 7× an LDLᵀ on the scaled CN5-1).
-/// LU remains the fallback.
-struct TangentSolver {
-    factor: SparseSolver,
-    /// K's values while `factor` holds its symmetric part (solves by GMRES).
-    unsymmetric: Option<Vec<f64>>,
-}
-
-impl TangentSolver {
-    /// Factor K (`evaluation`); `symmetric` gives K_sym's values when K is unsymmetric. The
-    /// order: LLᵀ (no bond softening), LDLᵀ, LU (`SparseSolver::factor`).
-    fn factor(
-        &mut self,
-        lattice: &StaticLattice,
-        evaluation: &Evaluation,
-        symmetric: Option<&[f64]>,
-        stats: &mut StaticStats,
-    ) -> Result<()> {
-        let structure = if evaluation.indefinite {
-            Structure::Symmetric
-        } else {
-            Structure::Spd
-        };
-        let mut factor_symmetric = |values: &[f64]| {
-            let k = lattice.matrix(values);
-            (self.factor.factor(k, structure))
-                .or_else(|_| self.factor.factor(k, Structure::Symmetric))
-        };
-        self.unsymmetric = None;
-        match symmetric {
-            Some(values) if evaluation.unsymmetric => {
-                factor_symmetric(values)?;
-                if self.factor.method() == Some(Method::Lu) {
-                    // K_sym has a zero pivot: an LU of K then, not GMRES on an LU of K_sym.
-                    self.factor_lu(lattice, evaluation)?;
-                } else {
-                    self.unsymmetric = Some(evaluation.values.clone());
-                }
-            }
-            _ if evaluation.unsymmetric => self.factor_lu(lattice, evaluation)?,
-            _ => {
-                factor_symmetric(&evaluation.values)?;
-            }
-        }
-        if self.factor.method() == Some(Method::Lu) {
-            stats.lu_factorizations += 1;
-        }
-        Ok(())
-    }
-
-    fn factor_lu(&mut self, lattice: &StaticLattice, evaluation: &Evaluation) -> Result<()> {
-        self.unsymmetric = None;
-        (self.factor)
-            .factor(lattice.matrix(&evaluation.values), Structure::General)
-            .map(|_| ())
-    }
-
-    /// x = K⁻¹ x. A GMRES solve that does not converge refactors K by LU (`evaluation` is the
-    /// iteration's whose K was factored).
-    fn solve(
-        &mut self,
-        lattice: &StaticLattice,
-        evaluation: &Evaluation,
-        x: &mut [f64],
-        stats: &mut StaticStats,
-    ) -> Result<()> {
-        if let Some(values) = &self.unsymmetric {
-            let factor = &self.factor;
-            let rhs = x.to_vec();
-            let solved = gmres::solve(
-                lattice.matrix(values),
-                |v| factor.solve_in_place(v, 1),
-                &rhs,
-                x,
-                GMRES_TOLERANCE,
-                GMRES_RESTART,
-                GMRES_ITERATIONS,
-            );
-            match solved {
-                Ok(s) => {
-                    stats.gmres_iterations += s.iterations as u64;
-                    return Ok(());
-                }
-                Err(_) => {
-                    x.copy_from_slice(&rhs);
-                    self.factor_lu(lattice, evaluation)?;
-                    stats.lu_factorizations += 1;
-                }
-            }
-        }
-        self.factor.solve_in_place(x, 1)
-    }
-}
-
-/// Modified Newton's linear solves of one iteration: with `refactor`, K is factored and
-/// b = K⁻¹ q goes to `rhs[n..]`; then a = −K⁻¹ R to `rhs[..n]` (b kept from the last
-/// factorization otherwise).
-#[allow(clippy::too_many_arguments)]
-fn solve_bordered(
-    lattice: &StaticLattice,
-    linear: &mut TangentSolver,
-    evaluation: &Evaluation,
-    symmetric: Option<&[f64]>,
-    residual: &[f64],
-    q: &[f64],
-    rhs: &mut [f64],
-    refactor: bool,
-    stats: &mut StaticStats,
-) -> Result<()> {
-    let n = lattice.n;
-    if refactor {
-        linear.factor(lattice, evaluation, symmetric, stats)?;
-        rhs[n..].copy_from_slice(q);
-        linear.solve(lattice, evaluation, &mut rhs[n..], stats)?;
-    }
-    rhs[..n].iter_mut().zip(residual).for_each(|(a, r)| *a = -r);
-    linear.solve(lattice, evaluation, &mut rhs[..n], stats)
 }
 
 /// The pin's smallest gap to a candidate disk (mm; < 0 an overlap).

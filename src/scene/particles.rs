@@ -59,6 +59,9 @@
 //! equilibrium_tolerance = 1e-8   # static: the largest unbalanced-force ratio
 //! max_iterations = 30            # static: Newton iterations per attempt
 //! max_breaks = 10                # static: bonds one increment may break before it is halved
+//! linear_solver = "auto"         # static: "direct" (sparse factorization), "multigrid"
+//!                                # (GMRES on smoothed aggregation), or "auto" (direct below
+//!                                # 500 000 unknowns)
 //!
 //! [output]
 //! record_every = 200             # integrator steps between rows of curve.csv
@@ -304,6 +307,9 @@ pub struct ParticleAnalysisSpec {
     pub max_iterations: usize,
     #[serde(default = "max_breaks")]
     pub max_breaks: usize,
+    /// Static: the linear solves' backend (default auto: direct below
+    /// `bpm::tangent_solver::AUTO_MULTIGRID` unknowns, multigrid above).
+    pub linear_solver: Option<crate::bpm::tangent_solver::LinearSolverKind>,
     /// Quasi-static near the peak: |P − ΣR|/P at most this …
     #[serde(default = "quasi_static_limit")]
     pub max_force_imbalance: f64,
@@ -543,6 +549,7 @@ impl ParticleScene {
             for (key, given) in [
                 ("analysis.step", a.step.is_some()),
                 ("analysis.min_step", a.min_step.is_some()),
+                ("analysis.linear_solver", a.linear_solver.is_some()),
             ] {
                 if given {
                     return Err(Error::input(format!(
@@ -585,6 +592,7 @@ impl ParticleScene {
             max_iterations: a.max_iterations,
             tolerance: a.equilibrium_tolerance,
             max_breaks: a.max_breaks,
+            linear_solver: a.linear_solver.unwrap_or_default(),
         };
         settings
             .check()

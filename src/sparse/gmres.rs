@@ -7,6 +7,7 @@
 //! Arnoldi by modified Gram–Schmidt, the small least-squares problem by Givens rotations;
 //! restarted every `restart` iterations (the basis is `restart` vectors of length n).
 
+use super::csr::dot;
 use crate::error::{Error, Result};
 use faer::sparse::SparseColMatRef;
 
@@ -21,6 +22,9 @@ pub fn multiply(a: SparseColMatRef<'_, usize, f64>, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// A restart cycle must reduce the residual below this fraction of its start.
+const STAGNATION: f64 = 0.5;
+
 /// What a converged solve took.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solved {
@@ -29,17 +33,36 @@ pub struct Solved {
     pub relative_residual: f64,
 }
 
-/// Solve A x = b for x (from x = 0) to ‖b − A x‖ ≤ `tolerance` ‖b‖; `precondition` applies M⁻¹
-/// in place. A numerical error when `max_iterations` did not get there.
+/// When a solve stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Converged at ‖b − A x‖ ≤ tolerance ‖b‖.
+    pub tolerance: f64,
+    /// A solve that stagnates (a restart cycle that does not halve the residual) is returned
+    /// as it is when its residual is at most accept ‖b‖ (the accuracy rounding leaves in an
+    /// ill-conditioned system).
+    pub accept: f64,
+    /// The basis' length between restarts, and the most iterations in all.
+    pub restart: usize,
+    pub max_iterations: usize,
+}
+
+/// Solve A x = b for x (from x = 0) as `settings` say; `a(x, y)` sets y = A x, `precondition`
+/// applies M⁻¹ in place. A solve that neither converges nor stagnates at an accepted residual
+/// within `max_iterations` is a numerical error.
 pub fn solve(
-    a: SparseColMatRef<'_, usize, f64>,
+    a: impl Fn(&[f64], &mut [f64]),
     precondition: impl Fn(&mut [f64]) -> Result<()>,
     b: &[f64],
     x: &mut [f64],
-    tolerance: f64,
-    restart: usize,
-    max_iterations: usize,
+    settings: Settings,
 ) -> Result<Solved> {
+    let Settings {
+        tolerance,
+        accept,
+        restart,
+        max_iterations,
+    } = settings;
     let n = b.len();
     x.iter_mut().for_each(|v| *v = 0.0);
     let norm_b = norm(b);
@@ -59,9 +82,10 @@ pub fn solve(
     let mut w = vec![0.0; n];
     let mut z = vec![0.0; n];
     let mut iterations = 0;
+    let mut previous_beta: Option<f64> = None;
     loop {
         // r = b − A x.
-        multiply(a, x, &mut w);
+        a(x, &mut w);
         r.iter_mut()
             .zip(b)
             .zip(&w)
@@ -73,7 +97,18 @@ pub fn solve(
                 relative_residual: beta / norm_b,
             });
         }
-        if iterations >= max_iterations {
+        // A restart cycle that did not halve the residual has stagnated (rounding: the true
+        // residual of an ill-conditioned system stops near ε κ; measured at 1e-10 on a
+        // 1.4 M-unknown lattice tangent).
+        let stagnated = previous_beta.is_some_and(|p| beta > STAGNATION * p);
+        previous_beta = Some(beta);
+        if stagnated && beta <= accept * norm_b {
+            return Ok(Solved {
+                iterations,
+                relative_residual: beta / norm_b,
+            });
+        }
+        if iterations >= max_iterations || stagnated {
             return Err(Error::Numerical(format!(
                 "GMRES: relative residual {:.2e} after {iterations} iterations (tolerance {tolerance:.1e})",
                 beta / norm_b
@@ -88,7 +123,7 @@ pub fn solve(
             // w = A M⁻¹ v_k, orthogonalized against v_0 … v_k.
             z.copy_from_slice(&basis[k]);
             precondition(&mut z)?;
-            multiply(a, &z, &mut w);
+            a(&z, &mut w);
             for (i, v) in basis.iter().enumerate() {
                 let hik = dot(&w, v);
                 h[k][i] = hik;
@@ -138,10 +173,6 @@ pub fn solve(
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
 }
@@ -184,7 +215,19 @@ mod tests {
         };
         let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
         let mut x = vec![0.0; n];
-        let solved = solve(a.as_ref(), precondition, &b, &mut x, 1e-12, 20, 20).unwrap();
+        let solved = solve(
+            |x, y| multiply(a.as_ref(), x, y),
+            precondition,
+            &b,
+            &mut x,
+            Settings {
+                tolerance: 1e-12,
+                accept: 1e-12,
+                restart: 20,
+                max_iterations: 20,
+            },
+        )
+        .unwrap();
         assert!(solved.iterations <= 3, "{solved:?}");
         let mut ax = vec![0.0; n];
         multiply(a.as_ref(), &x, &mut ax);

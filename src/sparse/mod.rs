@@ -19,6 +19,9 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 
+pub mod aggregation;
+pub mod amg;
+pub mod csr;
 pub mod gmres;
 
 /// Which factorization the last `factor` call used.

@@ -100,16 +100,20 @@ pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOu
     pool.install(|| execute(scene, &plan, built, out, threads, t0, Some(ck.recorded)))
 }
 
-/// The scene's values a resumed run must share with the stopped one: all but the stop rules.
+/// The scene's values a resumed run must share with the stopped one: all but the stop rules
+/// and the static step's linear-solver backend (a way of computing the same equilibria: a
+/// run that outgrew the direct backend's memory may go on with the multigrid one).
 fn fingerprint(scene: &ParticleScene) -> String {
     let mut a = scene.analysis.clone();
     a.stop_load_fraction = 0.0;
     a.max_cmod = None;
     a.max_steps = 0;
+    a.linear_solver = None;
     format!(
         "{:?}|{:?}|{:?}|{}",
         scene.particles, scene.thickness.0, a, scene.output.record_every
     )
+    .replace(", linear_solver: None", "")
 }
 
 /// A pool of `threads` threads (0: all cores): the integrator's parallel loops run in it.
@@ -440,6 +444,7 @@ fn execute(
         wall_s: t0.elapsed().as_secs_f64(),
         method: scene.analysis.solver,
         static_steps: solver.as_ref().map(|s| s.stats),
+        linear_solver: solver.as_ref().and_then(|s| s.linear_backend()),
     };
     let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
     let summary = super::summary::write(out, &summary)?;

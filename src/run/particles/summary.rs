@@ -216,4 +216,8 @@ pub struct ParticleSolver {
     /// factorizations, halvings, symbolic analyses, seconds factoring and assembling.
     #[serde(rename = "static", skip_serializing_if = "Option::is_none")]
     pub static_steps: Option<StaticStats>,
+    /// The static step's linear solves: "direct" or "multigrid" (with the last hierarchy's
+    /// unknowns per level, operator complexity and bytes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linear_solver: Option<crate::bpm::static_step::LinearBackend>,
 }
