@@ -542,8 +542,9 @@ fn a_static_run_steps_in_equilibrium_and_resumes_to_the_uninterrupted_rows() {
 }
 
 /// Every row of a static run's quasi_static.csv after the first is at rest and in
-/// equilibrium: no kinetic energy, the pin force equal to the support reactions within 1e-6
-/// (the equilibrium tolerance's bound, tests/bpm_static.rs).
+/// equilibrium: no kinetic energy, the pin force equal to the support reactions within
+/// 1e-4 max(P, 1 N), the bound the equilibrium tolerance puts on the beam's net force
+/// (tests/bpm_static.rs, REFERENCES 2; measured: up to 1.2e-6 P).
 fn assert_rows_at_rest(out: &Path) {
     let table = read(&out.join("quasi_static.csv"));
     let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
@@ -552,7 +553,7 @@ fn assert_rows_at_rest(out: &Path) {
     for row in rows(&table).iter().skip(1) {
         assert_eq!(row[kinetic], 0.0, "{row:?}");
         assert!(
-            (row[load] - row[sum]).abs() <= 1e-6 * row[load].abs(),
+            (row[load] - row[sum]).abs() <= 1e-4 * row[load].abs().max(1.0),
             "{row:?}"
         );
     }

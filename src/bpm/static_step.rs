@@ -641,10 +641,11 @@ impl BeamTest {
             if refactor {
                 solver.stats.factorizations += 1;
             }
-            // K_sym beside an unsymmetric K, for GMRES (`TangentSolver`).
-            let symmetric = (refactor && evaluation.unsymmetric).then(|| {
-                (lattice.evaluate(&frame, &parts, &delta, Matrix::SymmetricTangent)).values
-            });
+            // K_sym beside an unsymmetric K, for the direct backend's GMRES (`TangentSolver`).
+            let symmetric = (refactor && evaluation.unsymmetric && linear.factors_symmetric_part())
+                .then(|| {
+                    (lattice.evaluate(&frame, &parts, &delta, Matrix::SymmetricTangent)).values
+                });
             solve_bordered(
                 lattice,
                 &parts,

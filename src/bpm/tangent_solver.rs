@@ -8,7 +8,7 @@
 //! sliding contacts, so a few iterations; an LU of K took 7× an LDLᵀ on the scaled CN5-1).
 //! LU remains the fallback.
 //!
-//! **Multigrid** (`sparse::amg`). The smoothed-aggregation hierarchy of K_sym, with the
+//! **Multigrid** (`sparse::amg`). The smoothed-aggregation hierarchy of K, with the
 //! rigid motions of the disks and bodies as its near-null space
 //! (`StaticLattice::rigid_motions`), built when Newton refactors, preconditions GMRES on
 //! each iteration's own K (so Newton is not a modified Newton here: the hierarchy lags, the
@@ -34,7 +34,8 @@ const DIRECT_GMRES: gmres::Settings = gmres::Settings {
 /// GMRES on the multigrid preconditioner. Newton's own test, on the unbalanced-force ratio,
 /// decides convergence, so an inexact correction costs at most an iteration more; a solve
 /// that stagnates by rounding (between 1e-8 and 1e-6 on the scaled CN5-1's lattice tangents)
-/// is accepted up to 1e-6.
+/// is accepted up to 1e-6. The basis is 30 vectors (330 MB on the seed's beam); with 20 the
+/// small beam of the tests had an increment halved where the direct backend had none.
 const MULTIGRID_GMRES: gmres::Settings = gmres::Settings {
     tolerance: 1e-8,
     accept: 1e-6,
@@ -97,6 +98,12 @@ impl TangentSolver {
         }
     }
 
+    /// Whether [`TangentSolver::factor`] takes K_sym beside an unsymmetric K (the direct
+    /// backend: GMRES on its factor); the multigrid backend builds its hierarchy from K.
+    pub fn factors_symmetric_part(&self) -> bool {
+        matches!(self.backend, Backend::Direct { .. })
+    }
+
     /// The multigrid hierarchy's levels and size (`None` for the direct backend).
     pub fn hierarchy(&self, lattice: &StaticLattice) -> Option<Summary> {
         match &self.backend {
@@ -121,12 +128,12 @@ impl TangentSolver {
                 unsymmetric,
             } => factor_direct(factor, unsymmetric, lattice, evaluation, symmetric, stats),
             Backend::Multigrid { hierarchy } => {
+                // From K read by rows (Kᵀ where contacts slide: K − Kᵀ has the rank of the
+                // sliding contacts, and a preconditioner need only be near K⁻¹).
                 *hierarchy = None;
-                let values = symmetric
-                    .filter(|_| evaluation.unsymmetric)
-                    .unwrap_or(&evaluation.values);
                 let (nodes, modes) = lattice.rigid_motions(parts.particles, parts.bodies);
-                *hierarchy = Some(Amg::new(lattice.rows(values), nodes, &modes, 3)?);
+                let k = lattice.rows(&evaluation.values);
+                *hierarchy = Some(Amg::new(k, nodes, &modes, 3)?);
                 Ok(())
             }
         }
