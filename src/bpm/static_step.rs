@@ -222,6 +222,42 @@ struct Trial {
     settling: f64,
 }
 
+/// The unbalanced-force ratios of one attempt's Newton iterations, to abandon it early.
+struct NewtonProgress {
+    start: Option<f64>,
+    previous: f64,
+    /// The least ratio since the first correction, and its iteration.
+    best: (f64, usize),
+}
+
+impl Default for NewtonProgress {
+    fn default() -> Self {
+        NewtonProgress {
+            start: None,
+            previous: f64::NAN,
+            best: (f64::INFINITY, 1),
+        }
+    }
+}
+
+impl NewtonProgress {
+    /// Record iteration `iterations`'s ratio; whether Newton diverged (beyond [`DIVERGENCE`]
+    /// times its start, or [`DIVERGENCE_FLOOR`]) or stalled: no new least residual in
+    /// [`STALL`] iterations (a bond or contact switching between two branches sends Newton
+    /// round a 2-cycle), counted from the first correction (before it the residual is the
+    /// last increment's, at the tolerance).
+    fn hopeless(&mut self, unbalanced: f64, iterations: usize) -> bool {
+        let start = *self.start.get_or_insert(unbalanced);
+        self.previous = unbalanced;
+        if iterations > 0 && unbalanced < self.best.0 {
+            self.best = (unbalanced, iterations);
+        }
+        let diverged = unbalanced > DIVERGENCE * start.max(DIVERGENCE_FLOOR);
+        let stalled = iterations > 0 && iterations >= self.best.1 + STALL;
+        diverged || stalled
+    }
+}
+
 impl StaticSolver {
     /// A solver with these settings (checked), its linear solves on `threads` threads.
     pub fn new(settings: StaticSettings, threads: usize) -> Result<Self> {
@@ -579,10 +615,7 @@ impl BeamTest {
         seat(&mut delta, [0.0; 3], -1.0)?;
         let mut rhs = vec![0.0; 2 * n];
         let mut iterations = 0;
-        let mut start_unbalanced: Option<f64> = None;
-        let mut previous_unbalanced = f64::NAN;
-        // The least unbalanced-force ratio since the first correction, and its iteration.
-        let mut best = (f64::INFINITY, 1);
+        let mut progress = NewtonProgress::default();
         // R₀, the committed state's residual (at the tolerance, but for the relaxed specimen).
         let mut start_residual: Option<Vec<f64>> = None;
         loop {
@@ -611,22 +644,12 @@ impl BeamTest {
                     breaks,
                 });
             }
-            start_unbalanced.get_or_insert(unbalanced);
             if start_residual.is_none() {
                 start_residual = Some(residual.clone());
             }
-            let previous = previous_unbalanced;
-            previous_unbalanced = unbalanced;
-            let diverged = unbalanced
-                > DIVERGENCE * start_unbalanced.unwrap_or(unbalanced).max(DIVERGENCE_FLOOR);
-            // Stalled: no new least residual in STALL iterations (a bond or contact switching
-            // between two branches sends Newton round a 2-cycle). Counted from the first
-            // correction: before it the residual is the last increment's, at the tolerance.
-            if iterations > 0 && unbalanced < best.0 {
-                best = (unbalanced, iterations);
-            }
-            let stalled = iterations > 0 && iterations >= best.1 + STALL;
-            if iterations == settings.max_iterations || diverged || stalled {
+            let previous = progress.previous;
+            let hopeless = progress.hopeless(unbalanced, iterations);
+            if iterations == settings.max_iterations || hopeless {
                 return Err(Error::Numerical(format!(
                     "not converged in {iterations} iterations (unbalanced-force ratio \
                      {unbalanced:.2e}, tolerance {:.1e})",

@@ -155,15 +155,8 @@ pub fn solve(
             }
             basis.push(w.iter().map(|v| v / next).collect());
         }
-        // y from the triangle R y = g, then x += M⁻¹ V y.
-        let mut y = vec![0.0; k];
-        for i in (0..k).rev() {
-            let mut s = g[i];
-            for (j, yj) in y.iter().enumerate().skip(i + 1) {
-                s -= h[j][i] * yj;
-            }
-            y[i] = s / h[i][i];
-        }
+        let y = back_substitute(&h, &g, k);
+        // x += M⁻¹ V y.
         z.iter_mut().for_each(|v| *v = 0.0);
         for (v, yi) in basis.iter().zip(&y) {
             z.iter_mut().zip(v).for_each(|(z, v)| *z += yi * v);
@@ -171,6 +164,19 @@ pub fn solve(
         precondition(&mut z)?;
         x.iter_mut().zip(&z).for_each(|(x, z)| *x += z);
     }
+}
+
+/// y with R y = g over the first k columns of the rotated H (upper triangular, by columns).
+fn back_substitute(h: &[Vec<f64>], g: &[f64], k: usize) -> Vec<f64> {
+    let mut y = vec![0.0; k];
+    for i in (0..k).rev() {
+        let mut s = g[i];
+        for (j, yj) in y.iter().enumerate().skip(i + 1) {
+            s -= h[j][i] * yj;
+        }
+        y[i] = s / h[i][i];
+    }
+    y
 }
 
 fn norm(a: &[f64]) -> f64 {
