@@ -145,6 +145,34 @@ pub struct Evaluation {
     pub indefinite: bool,
 }
 
+/// The equation numbers: each disk's free u_x, u_y, θ in disk order, then each body's
+/// unknown c_x, c_y ([`FIXED`] where held); and their count.
+fn number_unknowns(
+    particles: &Particles,
+    body_dofs: [[BodyDof; 2]; 3],
+) -> (Vec<usize>, [[usize; 2]; 3], usize) {
+    let mut eq = vec![FIXED; 3 * particles.len()];
+    let mut n = 0;
+    for (p, fixed) in particles.fixed.iter().enumerate() {
+        for k in 0..3 {
+            if !fixed[k] {
+                eq[3 * p + k] = n;
+                n += 1;
+            }
+        }
+    }
+    let mut body_eq = [[FIXED; 2]; 3];
+    for (b, dofs) in body_dofs.iter().enumerate() {
+        for k in 0..2 {
+            if dofs[k] != BodyDof::Held {
+                body_eq[b][k] = n;
+                n += 1;
+            }
+        }
+    }
+    (eq, body_eq, n)
+}
+
 impl StaticLattice {
     /// The unknowns of `particles` (their `fixed` flags) and of the bodies (`body_fixed`), and
     /// the pattern of `contacts` and the bodies' candidates; `held` lists the rotation-held
@@ -157,27 +185,8 @@ impl StaticLattice {
         held: &[usize],
     ) -> Self {
         let np = particles.len();
-        let mut eq = vec![FIXED; 3 * np];
-        let mut n = 0;
-        for p in 0..np {
-            for k in 0..3 {
-                if !particles.fixed[p][k] {
-                    eq[3 * p + k] = n;
-                    n += 1;
-                }
-            }
-        }
-        let mut body_eq = [[FIXED; 2]; 3];
-        let mut seated = [false; 3];
-        for (b, dofs) in body_dofs.iter().enumerate() {
-            for k in 0..2 {
-                if dofs[k] != BodyDof::Held {
-                    body_eq[b][k] = n;
-                    n += 1;
-                }
-            }
-            seated[b] = dofs[0] == BodyDof::Seated;
-        }
+        let (eq, body_eq, n) = number_unknowns(particles, body_dofs);
+        let seated = body_dofs.map(|dofs| dofs[0] == BodyDof::Seated);
         let body_pairs: Vec<(usize, usize)> = (0..3)
             .flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)))
             .collect();
