@@ -84,6 +84,7 @@ use super::static_lattice::{
 use super::supports::touching_height;
 use super::tangent_solver::{solve_bordered, LinearSolverKind, TangentSolver};
 use crate::error::{Error, Result};
+use crate::sparse::csr::dot;
 use std::io::{Read, Write};
 use std::time::Instant;
 
@@ -880,11 +881,6 @@ fn pin_gap(lattice: &StaticLattice, evaluation: &Evaluation) -> f64 {
         .filter(|((b, _), _)| *b == 2)
         .map(|(_, o)| -o)
         .fold(f64::INFINITY, f64::min)
-}
-
-/// aᵀb, summed in index order.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// The largest |Δx| of a disk or a body in `delta` (mm).

@@ -69,29 +69,6 @@ impl Csr {
     pub fn bytes(&self) -> usize {
         8 * self.ptr.len() + 4 * self.idx.len() + 8 * self.val.len()
     }
-
-    /// Assembled from rows given as (column, value) lists with ascending columns.
-    #[cfg(test)]
-    fn from_rows(rows: usize, cols: usize, each: Vec<Vec<(u32, f64)>>) -> Csr {
-        let mut ptr = Vec::with_capacity(rows + 1);
-        ptr.push(0);
-        let total = each.iter().map(Vec::len).sum();
-        let (mut idx, mut val) = (Vec::with_capacity(total), Vec::with_capacity(total));
-        for row in each {
-            for (j, v) in row {
-                idx.push(j);
-                val.push(v);
-            }
-            ptr.push(idx.len());
-        }
-        Csr {
-            rows,
-            cols,
-            ptr,
-            idx,
-            val,
-        }
-    }
 }
 
 impl<'a, I: Index> CsrRef<'a, I> {
@@ -263,6 +240,28 @@ mod tests {
         d
     }
 
+    /// Assembled from rows given as (column, value) lists with ascending columns.
+    fn from_rows(rows: usize, cols: usize, each: Vec<Vec<(u32, f64)>>) -> Csr {
+        let mut ptr = Vec::with_capacity(rows + 1);
+        ptr.push(0);
+        let total = each.iter().map(Vec::len).sum();
+        let (mut idx, mut val) = (Vec::with_capacity(total), Vec::with_capacity(total));
+        for row in each {
+            for (j, v) in row {
+                idx.push(j);
+                val.push(v);
+            }
+            ptr.push(idx.len());
+        }
+        Csr {
+            rows,
+            cols,
+            ptr,
+            idx,
+            val,
+        }
+    }
+
     fn from_dense(d: &[Vec<f64>]) -> Csr {
         let rows = d
             .iter()
@@ -273,7 +272,7 @@ mod tests {
                     .collect()
             })
             .collect();
-        Csr::from_rows(d.len(), d[0].len(), rows)
+        from_rows(d.len(), d[0].len(), rows)
     }
 
     /// A B, Aᵀ and A x against the dense products of two small matrices.
