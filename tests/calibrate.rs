@@ -48,6 +48,7 @@ fn options(target: Target, fix: Option<Assumption>) -> Options {
         step: None,
         max_iterations: 12,
         threads: 2,
+        free_young: false,
     }
 }
 
@@ -71,6 +72,7 @@ fn recovers_ft_and_gf_from_a_curve_fpz_produced() {
     let target = Target {
         peak_n: None,
         curve: Some((measured, "curve.csv".into())),
+        ..Default::default()
     };
     let mut o = options(target, None);
     o.step = Some(0.002); // uniform CMOD steps of the forward runs (mm)
@@ -94,7 +96,7 @@ fn peak_alone_states_the_assumption_and_reproduces_the_target() {
     let start = scene(2.0, 52.0);
     let target = Target {
         peak_n: Some(target_peak),
-        curve: None,
+        ..Default::default()
     };
     let cal = calibrate(&start, &options(target.clone(), None)).unwrap();
     assert!(
@@ -150,7 +152,7 @@ fn bad_input_is_a_clear_error() {
     let mut o = options(
         Target {
             peak_n: Some(1473.0),
-            curve: None,
+            ..Default::default()
         },
         None,
     );

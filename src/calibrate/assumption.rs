@@ -12,6 +12,9 @@
 //!
 //! Fitted parameters are log-transformed (x = ln f_t, ln G_F): both stay positive and a step
 //! in x is a relative change.
+//!
+//! Young's modulus E is fixed at the scene's value unless the user frees it ([`Parameters`]:
+//! then x gains ln(E/E⁰) last, a factor on every material's E).
 
 use crate::error::{Error, Result};
 
@@ -91,5 +94,50 @@ impl Assumption {
             Assumption::Gf(g) => format!("G_F fixed at {:.4} N/m (--fix); f_t fitted", 1e3 * g),
             Assumption::Ft(f) => format!("f_t fixed at {f:.4} MPa (--fix); G_F fitted"),
         }
+    }
+}
+
+/// The parameter vector of a fit: the (f_t, G_F) part the assumption leaves free, and
+/// ln(E/E⁰) last when E is freed.
+#[derive(Clone, Copy, Debug)]
+pub struct Parameters {
+    pub assumption: Assumption,
+    pub free_young: bool,
+    /// The scene's (f_t⁰, G_F⁰).
+    pub start: (f64, f64),
+}
+
+impl Parameters {
+    /// x0: the scene's values.
+    pub fn x0(&self) -> Vec<f64> {
+        let mut x = self.assumption.start(self.start.0, self.start.1);
+        if self.free_young {
+            x.push(0.0);
+        }
+        x
+    }
+
+    /// (f_t, G_F, E/E⁰) of x.
+    pub fn values(&self, x: &[f64]) -> (f64, f64, f64) {
+        let (ft, gf) = self.assumption.params(x, self.start.0, self.start.1);
+        let e = if self.free_young {
+            x[x.len() - 1].exp()
+        } else {
+            1.0
+        };
+        (ft, gf, e)
+    }
+
+    /// The names of the entries of x.
+    pub fn names(&self) -> Vec<String> {
+        let mut n: Vec<String> = match self.assumption {
+            Assumption::None => vec!["f_t".into(), "G_F".into()],
+            Assumption::CharacteristicLength | Assumption::Gf(_) => vec!["f_t".into()],
+            Assumption::Ft(_) => vec!["G_F".into()],
+        };
+        if self.free_young {
+            n.push("E".into());
+        }
+        n
     }
 }

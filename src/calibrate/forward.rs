@@ -6,13 +6,27 @@
 //! Steps are uniform in CMOD (max_step = step), so that the sampled curve — and the peak and
 //! the interpolated loads derived from it — depend smoothly on the parameters, which the
 //! finite-difference Jacobian of the optimizer needs.
+//!
+//! With a [`FieldProbe`], a run also records the displacement at the measured points of every
+//! step (the whole field is recovered for that, one sparse solve per step under the condensed
+//! solver). Where Young's modulus is fitted too, [`Forward::set_young_factor`] rebuilds the
+//! model with every material's E scaled by one factor; the penalty K_n stays the first
+//! build's.
 
+use crate::calibrate::fields::FieldProbe;
 use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::scene::{AnalysisSpec, Control, Scene};
 use crate::solver::{corrector, path};
 use crate::units::Quantity;
+
+/// A forward run: its curve and, when probed, the model's displacement at the measured points
+/// at each point of the curve (`fields[k]` at `curve.points[k]`).
+pub struct ModelRun {
+    pub curve: ModelCurve,
+    pub fields: Vec<Vec<[f64; 2]>>,
+}
 
 /// A computed load–CMOD curve: (CMOD mm, load N) per converged step, CMOD increasing.
 #[derive(Clone, Debug)]
@@ -85,6 +99,9 @@ pub struct Extent {
 
 pub struct Forward {
     model: Model,
+    /// The scene the model was built from, and the factor on its materials' E.
+    scene: Scene,
+    young_factor: f64,
     penalty: f64,
     analysis: AnalysisSpec,
     threads: usize,
@@ -132,6 +149,8 @@ impl Forward {
         });
         Ok(Forward {
             model,
+            scene: scene.clone(),
+            young_factor: 1.0,
             penalty,
             analysis,
             threads,
@@ -146,13 +165,46 @@ impl Forward {
         self.analysis.step.unwrap_or(0.0)
     }
 
+    /// The model's mesh (the measured points are located in it).
+    pub fn mesh(&self) -> &crate::mesh::Mesh {
+        &self.model.mesh
+    }
+
     /// The model's Young's modulus (first material), for l_ch = E G_F / f_t².
     pub fn young(&self) -> f64 {
         self.model.materials.first().map_or(f64::NAN, |m| m.e)
     }
 
+    /// Scale every material's Young's modulus by `factor` (relative to the scene's), rebuilding
+    /// the model if it changes.
+    pub fn set_young_factor(&mut self, factor: f64) -> Result<()> {
+        if factor == self.young_factor {
+            return Ok(());
+        }
+        let mut scene = self.scene.clone();
+        for m in &mut scene.materials {
+            m.e = Quantity(m.e.0 * factor);
+        }
+        let law = self.model.law.take();
+        self.model = Model::build(&scene, self.threads)?;
+        self.model.law = law;
+        self.young_factor = factor;
+        Ok(())
+    }
+
     /// Run the law `spec` with (f_t, G_F) and return its load–CMOD curve.
     pub fn curve(&mut self, spec: &LawSpec, extent: Extent) -> Result<ModelCurve> {
+        Ok(self.run(spec, extent, None)?.curve)
+    }
+
+    /// Run the law `spec`: its load–CMOD curve and, with a probe, the field at the measured
+    /// points of every step.
+    pub fn run(
+        &mut self,
+        spec: &LawSpec,
+        extent: Extent,
+        probe: Option<&FieldProbe>,
+    ) -> Result<ModelRun> {
         let law = spec
             .build(self.penalty)
             .map_err(|e| Error::input(format!("calibrate: law {}: {e}", spec.name())))?;
@@ -161,12 +213,19 @@ impl Forward {
         a.stop_load_fraction = extent.stop_load_fraction;
         a.max_cmod = extent.max_cmod.map(Quantity);
         let mut points = Vec::new();
+        let mut fields = Vec::new();
         let scale = self.scale;
-        // Only the load–CMOD points are needed: the states stay pending (no field recovery).
-        let mut corrector = corrector::select(&self.model, &a, self.threads)?;
-        let stats = path::run_resumable(&self.model, &a, corrector.as_mut(), None, |step| {
+        let model = &self.model;
+        // Without a probe only the load–CMOD points are needed: the states stay pending.
+        let mut corrector = corrector::select(model, &a, self.threads)?;
+        let mut u_full = vec![0.0; model.dofs.n_total()];
+        let stats = path::run_resumable(model, &a, corrector.as_mut(), None, |step| {
             if let Some(c) = step.rec.cmod {
                 points.push((c, step.rec.lambda.abs() * scale));
+                if let Some(probe) = probe {
+                    model.expand(&step.whole()?.u, &mut u_full);
+                    fields.push(probe.sample(&u_full));
+                }
             }
             Ok(())
         })?;
@@ -183,6 +242,9 @@ impl Forward {
                 points.len()
             )));
         }
-        Ok(ModelCurve { points, status })
+        Ok(ModelRun {
+            curve: ModelCurve { points, status },
+            fields,
+        })
     }
 }

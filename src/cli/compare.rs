@@ -1,11 +1,10 @@
 //! `fpz compare RUN_DIR --measured FILE…`: a finished run against measured displacement
 //! fields; the report's JSON on stdout.
 
+use super::measured_args::ImportArgs;
 use super::run_dir_args::{default_states, range};
-use fpz::error::{Error, Result};
+use fpz::error::Result;
 use fpz::results::compare::{run_compare, CompareOptions};
-use fpz::results::measured::table::parse_unit;
-use fpz::results::measured::ImportOptions;
 use fpz::results::profiles::parse_values;
 use std::path::PathBuf;
 
@@ -44,39 +43,17 @@ pub struct CompareArgs {
     /// Only measured points with x in lo,hi (mm, model frame).
     #[arg(long, allow_hyphen_values = true)]
     xrange: Option<String>,
-    /// Millimetres per pixel for pixel data (the seed: 0.030).
-    #[arg(long)]
-    px_size: Option<f64>,
-    /// Unit of columns whose header names none: mm, px, m, um.
-    #[arg(long, default_value = "mm")]
-    units: String,
-    /// Where the model origin (mid-span, bottom face) lies in the file's coordinates: X0,Y0.
-    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
-    origin: String,
-    /// The file's y axis points down (image rows).
-    #[arg(long)]
-    flip_y: bool,
+    #[command(flatten)]
+    import: ImportArgs,
 }
 
 pub fn execute(a: CompareArgs) -> Result<()> {
     let (f, t) = default_states(&a.run_dir);
-    let origin = parse_values(&a.origin, ' ')?;
-    let [x0, y0] = origin[..] else {
-        return Err(Error::input(format!(
-            "--origin `{}`: expected X0,Y0",
-            a.origin
-        )));
-    };
     let o = CompareOptions {
         from: a.from.unwrap_or_else(|| f.into()),
         to: a.to.unwrap_or_else(|| t.into()),
         sources: a.measured,
-        import: ImportOptions {
-            px_size: a.px_size,
-            origin: [x0, y0],
-            flip_y: a.flip_y,
-            unit: parse_unit(&a.units)?,
-        },
+        import: a.import.options()?,
         rigid: a.rigid,
         lines: a
             .lines

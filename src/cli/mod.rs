@@ -6,6 +6,7 @@ mod calibrate;
 mod check;
 mod compare;
 mod dic;
+mod measured_args;
 mod mesh;
 mod profile;
 mod run_dir_args;
@@ -41,7 +42,8 @@ enum Command {
     Dic(Box<dic::DicArgs>),
     /// Validate a scene (and its mesh), a mesh file or a measured-data table without solving.
     Check(check::CheckArgs),
-    /// Fit the cohesive law (f_t, G_F, shape) to a peak load and/or a measured load–CMOD curve.
+    /// Fit the cohesive law (f_t, G_F, shape; E if freed) to a peak load, a measured load–CMOD
+    /// curve and/or measured displacement fields.
     Calibrate(calibrate::CalibrateArgs),
     /// Generate a mesh.
     Mesh(mesh::MeshArgs),

@@ -287,6 +287,26 @@ impl<'a> Sampler<'a> {
         }))
     }
 
+    /// The weights w_k of the value at a measured point, f(p) = Σ_k w_k f_k over nodes k, or
+    /// `None` outside the mesh. Off the interface line they are the shape functions of the
+    /// cell on the point's side; a point on the line takes the mean of the two faces,
+    /// w = ½ (N⁻ + N⁺) (one face if the other has no cell there).
+    pub fn point_weights(&self, p: [f64; 2]) -> Option<Vec<(usize, f64)>> {
+        let face = |side: Side| {
+            self.locate(p, side).map(|(c, n)| {
+                let nodes = &self.mesh.cells[c].nodes;
+                nodes.iter().copied().zip(n).collect::<Vec<_>>()
+            })
+        };
+        if !self.on_interface(p[0]) {
+            return face(self.side_of(p[0]));
+        }
+        match (face(Side::Minus), face(Side::Plus)) {
+            (Some(m), Some(q)) => Some(m.into_iter().chain(q).map(|(k, w)| (k, 0.5 * w)).collect()),
+            (m, q) => m.or(q),
+        }
+    }
+
     /// The interface cell whose y-range holds `y`, with the local coordinate t ∈ [0, 1] from
     /// node 0 to node 1: (cell, [m0, m1], [p0, p1], t).
     pub fn interface_at(&self, y: f64) -> Option<(usize, [usize; 2], [usize; 2], f64)> {

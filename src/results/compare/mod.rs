@@ -48,6 +48,8 @@ pub mod fit;
 pub mod jump;
 mod source;
 
+pub use source::{group_lines, load as load_source};
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

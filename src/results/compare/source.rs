@@ -83,17 +83,11 @@ impl Model<'_> {
                     continue;
                 }
             }
-            let v = if sampler.on_interface(p[0]) {
-                match (
-                    sampler.sample(du, p, Side::Minus),
-                    sampler.sample(du, p, Side::Plus),
-                ) {
-                    (Some(m), Some(q)) => Some([0.5 * (m[0] + q[0]), 0.5 * (m[1] + q[1])]),
-                    (m, q) => m.or(q),
-                }
-            } else {
-                sampler.sample(du, p, sampler.side_of(p[0]))
-            };
+            let v = sampler.point_weights(p).map(|w| {
+                w.iter().fold([0.0, 0.0], |s, &(k, w)| {
+                    [s[0] + w * du[k][0], s[1] + w * du[k][1]]
+                })
+            });
             if let Some(v) = v {
                 model[i] = v;
                 keep.push(i);
@@ -210,8 +204,10 @@ fn measured_line(
     report
 }
 
-/// Groups of point indices by line: (line y, indices).
-fn group_lines(
+/// Groups of point indices by line: (line y, indices). With `lines` given, a line takes the
+/// points within `tol` of it (default half the median spacing of the distinct rows); without,
+/// every distinct row is a line.
+pub fn group_lines(
     xy: &[[f64; 2]],
     keep: &[usize],
     lines: Option<&[f64]>,
