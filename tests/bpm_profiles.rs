@@ -330,3 +330,92 @@ fn profile_finds_a_crack_off_the_centre_line() {
         assert!(svg.contains(&label), "y = {y}: no `{label}`");
     }
 }
+
+/// `fpz dic synth --from-run` renders a particle run's state: every pixel moves with the disk
+/// its material point lies on. DIC of the rendered pair (no noise) recovers the rigid halves'
+/// field of the peak state at grid points clear of the crack, to the accuracy of DIC itself
+/// (0.01 px; a 31 px subset averages the disks' piecewise-constant translations, whose mean
+/// is the affine field at the subset's centre to first order).
+#[test]
+fn synthetic_images_of_a_particle_run_show_its_displacement() {
+    let run = bpm_run("synth_run", u);
+    let (m, w) = (0.05, 300usize);
+    let centre = [0.0, 20.0];
+    let run_fpz = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_fpz"))
+            .current_dir(&run)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (mm, ws) = (m.to_string(), w.to_string());
+    run_fpz(&[
+        "dic",
+        "synth",
+        "--from-run",
+        ".",
+        "--step",
+        "peak",
+        "--mm-per-px",
+        &mm,
+        "--centre-mm",
+        "0,20",
+        "--width",
+        &ws,
+        "--height",
+        &ws,
+        "--ref",
+        "r.png",
+        "--cur",
+        "c.png",
+    ]);
+    // The model position of pixel (0, 0)'s centre.
+    let half = 0.5 * (w as f64 - 1.0) * m;
+    let origin = format!("{},{}", centre[0] - half, centre[1] + half);
+    run_fpz(&[
+        "dic",
+        "r.png",
+        "c.png",
+        "--subset",
+        "31",
+        "--step",
+        "20",
+        "--mm-per-px",
+        &mm,
+        "--origin-mm",
+        &origin,
+        "-o",
+        "dic.csv",
+    ]);
+    let text = std::fs::read_to_string(run.join("dic.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (ix, iy, iu, iv, is) = (
+        col("x_mm"),
+        col("y_mm"),
+        col("u_mm"),
+        col("v_mm"),
+        col("status"),
+    );
+    let mut checked = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let n = |i: usize| f[i].parse::<f64>().unwrap();
+        let (x, y) = (n(ix), n(iy));
+        if f[is] != "ok" || x.abs() < 1.5 {
+            continue;
+        }
+        let e = u(2, [x, y]);
+        let (du, dv) = ((n(iu) - e[0]) / m, (n(iv) - e[1]) / m);
+        assert!(
+            du.abs() < 0.01 && dv.abs() < 0.01,
+            "({x}, {y}): DIC ({}, {}) vs {e:?}: error ({du}, {dv}) px",
+            n(iu),
+            n(iv)
+        );
+        checked += 1;
+    }
+    assert!(checked >= 100, "{checked} points");
+}

@@ -145,12 +145,12 @@ struct SynthArgs {
     /// Crack "x_line,y_tip,opening" (px): vertical, from the tip down to the bottom edge.
     #[arg(long, allow_hyphen_values = true)]
     crack: Option<String>,
-    /// An fpz run directory: the field of RUN_DIR/steps/step_NNNNN.vtu.
+    /// An fpz run directory (FE or bonded particle model): the field of one of its states.
     #[arg(long)]
     from_run: Option<PathBuf>,
-    /// The step of --from-run.
-    #[arg(long, default_value_t = 0)]
-    step: usize,
+    /// The state of --from-run: a step number, or peak, 0.9pre, 0.8post, final, step:N.
+    #[arg(long, visible_alias = "state", default_value = "0")]
+    step: String,
     /// Magnification for --from-run (mm per px); the seed's camera: 0.03.
     #[arg(long, default_value_t = 0.03)]
     mm_per_px: f64,
@@ -203,7 +203,7 @@ fn synth(a: SynthArgs) -> Result<()> {
         bits: a.bits,
         supersample: a.supersample,
         from_run: a.from_run,
-        step: a.step,
+        state: a.step,
         mm_per_px: a.mm_per_px,
         scale: a.scale,
     };

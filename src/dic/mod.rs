@@ -43,6 +43,7 @@ pub mod fft_search;
 pub mod icgn;
 pub mod image_io;
 pub mod output;
+pub mod particle_field;
 pub mod peak_fit;
 pub mod propagate;
 pub mod quality;

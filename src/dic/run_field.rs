@@ -6,12 +6,17 @@
 //! [`crate::results::field_sampler::Sampler`], on the side of the interface the point lies on, so
 //! the crack opening stays a jump) becomes `u = u_x / M`, `v = −u_y / M` px, times `scale`.
 //! Points outside the mesh (the notch, beyond the beam) do not move.
+//!
+//! A bonded particle model run's state is rendered by [`crate::dic::particle_field`].
 
 use std::path::Path;
 
 use crate::dic::synth_field::DisplacementField;
 use crate::error::{Error, Result};
 use crate::results::field_sampler::{Sampler, Side};
+use crate::results::particle_run::{choose_state, ParticleStep};
+use crate::results::run_dir::RunDir;
+use crate::results::states::choose;
 use crate::results::step_field::StepField;
 
 /// The camera's view of the model.
@@ -26,6 +31,14 @@ pub struct ModelView {
 }
 
 impl ModelView {
+    /// A positive magnification.
+    pub fn check(&self) -> Result<()> {
+        if self.mm_per_px.is_nan() || self.mm_per_px <= 0.0 {
+            return Err(Error::input("--mm-per-px must be positive"));
+        }
+        Ok(())
+    }
+
     pub fn to_model(&self, p: [f64; 2]) -> [f64; 2] {
         [
             self.centre_mm[0] + self.mm_per_px * (p[0] - 0.5 * (self.width as f64 - 1.0)),
@@ -52,9 +65,43 @@ pub fn step_file(run_dir: &Path, step: usize) -> Result<std::path::PathBuf> {
     )))
 }
 
-/// Reads one step of a run.
-pub fn read_step(run_dir: &Path, step: usize) -> Result<StepField> {
-    StepField::read(&step_file(run_dir, step)?)
+/// The state of a run that a synthetic image shows: an FE step's mesh field or a BPM step's
+/// disks.
+pub enum RunState {
+    Mesh(StepField),
+    Particles(ParticleStep),
+}
+
+/// Reads the state `state` of a run: a step number, or a state named as `fpz profile` names
+/// them (`peak`, `0.9pre`, `0.8post`, `final`, `step:N`), picked on the run's own curve.
+pub fn read_state(run_dir: &Path, state: &str) -> Result<RunState> {
+    if let Ok(step) = state.trim().parse::<usize>() {
+        let p = run_dir
+            .join("steps")
+            .join(format!("particles_{step:05}.vtu"));
+        if p.is_file() {
+            return Ok(RunState::Particles(ParticleStep::read(&p)?));
+        }
+        return Ok(RunState::Mesh(StepField::read(&step_file(run_dir, step)?)?));
+    }
+    let run = RunDir::open(run_dir)?;
+    let chosen = if run.is_particle_run() {
+        choose_state(&run, state)?
+    } else {
+        choose(&run, state.parse()?, state)?
+    };
+    let file = chosen.file.ok_or_else(|| {
+        Error::input(format!(
+            "{}: state `{state}` is the unloaded state: it has no field to render (the \
+             reference image is that state)",
+            run_dir.display()
+        ))
+    })?;
+    Ok(if run.is_particle_run() {
+        RunState::Particles(ParticleStep::read(&file)?)
+    } else {
+        RunState::Mesh(StepField::read(&file)?)
+    })
 }
 
 /// A run step's displacement as a [`DisplacementField`] in px.
@@ -66,9 +113,7 @@ pub struct RunField<'a> {
 
 impl<'a> RunField<'a> {
     pub fn new(field: &'a StepField, view: ModelView) -> Result<Self> {
-        if view.mm_per_px.is_nan() || view.mm_per_px <= 0.0 {
-            return Err(Error::input("--mm-per-px must be positive"));
-        }
+        view.check()?;
         Ok(RunField {
             sampler: Sampler::new(&field.mesh)?,
             field,

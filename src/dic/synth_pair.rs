@@ -1,12 +1,14 @@
 //! A synthetic image pair: a reference and a deformed speckle image rendered with an exactly
 //! known displacement — the sum of analytic fields (translation, uniform strain, crack), or
-//! the displacement of a finished fpz run's step.
+//! the displacement of a finished fpz run's state (an FE run's field, or a bonded particle
+//! model run's disks).
 
 use std::path::PathBuf;
 
 use crate::dic::image_io::{check_extension, write_grey};
+use crate::dic::particle_field::ParticleField;
 use crate::dic::render::{pattern_for, render, Camera};
-use crate::dic::run_field::{read_step, ModelView, RunField};
+use crate::dic::run_field::{read_state, ModelView, RunField, RunState};
 use crate::dic::speckle::SpeckleSpec;
 use crate::dic::synth_field::{AnalyticField, DisplacementField};
 use crate::error::{Error, Result};
@@ -42,8 +44,8 @@ pub struct SynthOptions {
     /// An fpz run directory: the field of RUN_DIR/steps/step_NNNNN.vtu replaces the analytic
     /// fields.
     pub from_run: Option<PathBuf>,
-    /// The step of `from_run`.
-    pub step: usize,
+    /// The state of `from_run`: a step number or a state name (`peak`, `0.9pre`, …).
+    pub state: String,
     /// Magnification for `from_run` (mm per px).
     pub mm_per_px: f64,
     /// Model point (x, y) (mm) at the image centre for `from_run`.
@@ -122,8 +124,8 @@ pub fn synth_pair(a: &SynthOptions) -> Result<()> {
     cam.supersample = a.supersample;
     cam.noise = a.noise * cam.max_value();
     let analytic = analytic_fields(a);
-    let step_field = match &a.from_run {
-        Some(dir) => Some(read_step(dir, a.step)?),
+    let run_state = match &a.from_run {
+        Some(dir) => Some(read_state(dir, &a.state)?),
         None => None,
     };
     let view = ModelView {
@@ -133,13 +135,15 @@ pub fn synth_pair(a: &SynthOptions) -> Result<()> {
         height: a.height,
         scale: a.scale,
     };
-    let run_field = match &step_field {
-        Some(sf) => Some(RunField::new(sf, view)?),
-        None => None,
+    let (mesh_field, particle_field) = match &run_state {
+        Some(RunState::Mesh(sf)) => (Some(RunField::new(sf, view)?), None),
+        Some(RunState::Particles(ps)) => (None, Some(ParticleField::new(ps, view)?)),
+        None => (None, None),
     };
-    let field: &dyn DisplacementField = match &run_field {
-        Some(r) => r,
-        None => &analytic,
+    let field: &dyn DisplacementField = match (&mesh_field, &particle_field) {
+        (Some(r), _) => r,
+        (_, Some(p)) => p,
+        _ => &analytic,
     };
     // Largest displacement on the image border and centre → pattern margin.
     let mut umax: f64 = 0.0;

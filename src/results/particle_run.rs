@@ -56,17 +56,19 @@ const CENTRE_X: f64 = 0.0;
 /// The jump of a line's profile, as `profile.json` states it.
 const JUMP_DEFINITION: &str = "Δu_x(right) − Δu_x(left) across the crack at x = jump_x_mm: straight-line fits of the binned points of each side over 0 < |x − jump_x_mm| ≤ jump_band_mm, extrapolated to jump_x_mm; jump_x_mm is the least-squares split between bin centres within jump_window_mm of x = 0, kept if its t beats the Bonferroni bound of the candidate splits (jump_scan), else x = 0 (jump_at_centre_*: the jump at x = 0)";
 
-/// One state of a BPM run: the disks' reference centres, displacements and radii.
+/// One state of a BPM run: the disks' reference centres, displacements, radii and rotations
+/// (rad, counter-clockwise; None if the file has no `rotation` array).
 #[derive(Clone, Debug)]
 pub struct ParticleStep {
     pub reference: Vec<[f64; 2]>,
     pub displacement: Vec<[f64; 2]>,
     pub radius: Vec<f64>,
+    pub rotation: Option<Vec<f64>>,
 }
 
 impl ParticleStep {
     /// Reads a particle `.vtu`: points (current centres) and the point arrays `displacement`
-    /// and `radius`.
+    /// and `radius` (and `rotation` where present).
     pub fn read(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         let a = read_arrays(path, &bytes)?;
@@ -90,6 +92,10 @@ impl ParticleStep {
             .map(|c| [c[0], c[1]])
             .collect();
         let radius = array("radius", 1)?.values.clone();
+        let rotation = match a.point_array(&["rotation"]) {
+            Some(_) => Some(array("rotation", 1)?.values.clone()),
+            None => None,
+        };
         let reference = a
             .points
             .iter()
@@ -100,6 +106,7 @@ impl ParticleStep {
             reference,
             displacement,
             radius,
+            rotation,
         })
     }
 
