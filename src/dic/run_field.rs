@@ -65,6 +65,11 @@ pub fn step_file(run_dir: &Path, step: usize) -> Result<std::path::PathBuf> {
     )))
 }
 
+/// Reads one step of an FE run.
+pub fn read_step(run_dir: &Path, step: usize) -> Result<StepField> {
+    StepField::read(&step_file(run_dir, step)?)
+}
+
 /// The state of a run that a synthetic image shows: an FE step's mesh field or a BPM step's
 /// disks.
 pub enum RunState {
@@ -82,7 +87,7 @@ pub fn read_state(run_dir: &Path, state: &str) -> Result<RunState> {
         if p.is_file() {
             return Ok(RunState::Particles(ParticleStep::read(&p)?));
         }
-        return Ok(RunState::Mesh(StepField::read(&step_file(run_dir, step)?)?));
+        return Ok(RunState::Mesh(read_step(run_dir, step)?));
     }
     let run = RunDir::open(run_dir)?;
     let chosen = if run.is_particle_run() {
