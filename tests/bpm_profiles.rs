@@ -331,11 +331,12 @@ fn profile_finds_a_crack_off_the_centre_line() {
     }
 }
 
-/// `fpz dic synth --from-run` renders a particle run's state: every pixel moves with the disk
-/// its material point lies on. DIC of the rendered pair (no noise) recovers the rigid halves'
-/// field of the peak state at grid points clear of the crack, to the accuracy of DIC itself
-/// (0.01 px; a 31 px subset averages the disks' piecewise-constant translations, whose mean
-/// is the affine field at the subset's centre to first order).
+/// `fpz dic synth --from-run` renders a particle run's states: every pixel moves with the
+/// disk its material point lies on. DIC of the rendered images (no noise) recovers the rigid
+/// halves' field of each state at grid points clear of the crack, to the accuracy of DIC itself
+/// (0.01 px; a 31 px subset averages the disks' piecewise-constant translations, whose mean is
+/// the affine field at the subset's centre to first order). Two states rendered in one call
+/// share the reference image.
 #[test]
 fn synthetic_images_of_a_particle_run_show_its_displacement() {
     let run = bpm_run("synth_run", u);
@@ -356,7 +357,7 @@ fn synthetic_images_of_a_particle_run_show_its_displacement() {
         "--from-run",
         ".",
         "--step",
-        "peak",
+        "0.9pre,peak",
         "--mm-per-px",
         &mm,
         "--centre-mm",
@@ -368,54 +369,58 @@ fn synthetic_images_of_a_particle_run_show_its_displacement() {
         "--ref",
         "r.png",
         "--cur",
-        "c.png",
+        "pre.png,peak.png",
     ]);
     // The model position of pixel (0, 0)'s centre.
     let half = 0.5 * (w as f64 - 1.0) * m;
     let origin = format!("{},{}", centre[0] - half, centre[1] + half);
-    run_fpz(&[
-        "dic",
-        "r.png",
-        "c.png",
-        "--subset",
-        "31",
-        "--step",
-        "20",
-        "--mm-per-px",
-        &mm,
-        "--origin-mm",
-        &origin,
-        "-o",
-        "dic.csv",
-    ]);
-    let text = std::fs::read_to_string(run.join("dic.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
-    let (ix, iy, iu, iv, is) = (
-        col("x_mm"),
-        col("y_mm"),
-        col("u_mm"),
-        col("v_mm"),
-        col("status"),
-    );
-    let mut checked = 0;
-    for l in lines {
-        let f: Vec<&str> = l.split(',').collect();
-        let n = |i: usize| f[i].parse::<f64>().unwrap();
-        let (x, y) = (n(ix), n(iy));
-        if f[is] != "ok" || x.abs() < 1.5 {
-            continue;
-        }
-        let e = u(2, [x, y]);
-        let (du, dv) = ((n(iu) - e[0]) / m, (n(iv) - e[1]) / m);
-        assert!(
-            du.abs() < 0.01 && dv.abs() < 0.01,
-            "({x}, {y}): DIC ({}, {}) vs {e:?}: error ({du}, {dv}) px",
-            n(iu),
-            n(iv)
+    // 0.9pre is the run's step 2 (k = 1), the peak its step 3 (k = 2).
+    for (image, k) in [("pre", 1), ("peak", 2)] {
+        let (cur, csv) = (format!("{image}.png"), format!("{image}.csv"));
+        run_fpz(&[
+            "dic",
+            "r.png",
+            &cur,
+            "--subset",
+            "31",
+            "--step",
+            "20",
+            "--mm-per-px",
+            &mm,
+            "--origin-mm",
+            &origin,
+            "-o",
+            &csv,
+        ]);
+        let text = std::fs::read_to_string(run.join(&csv)).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+        let (ix, iy, iu, iv, is) = (
+            col("x_mm"),
+            col("y_mm"),
+            col("u_mm"),
+            col("v_mm"),
+            col("status"),
         );
-        checked += 1;
+        let mut checked = 0;
+        for l in lines {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |i: usize| f[i].parse::<f64>().unwrap();
+            let (x, y) = (n(ix), n(iy));
+            if f[is] != "ok" || x.abs() < 1.5 {
+                continue;
+            }
+            let e = u(k, [x, y]);
+            let (du, dv) = ((n(iu) - e[0]) / m, (n(iv) - e[1]) / m);
+            assert!(
+                du.abs() < 0.01 && dv.abs() < 0.01,
+                "{image} ({x}, {y}): DIC ({}, {}) vs {e:?}: error ({du}, {dv}) px",
+                n(iu),
+                n(iv)
+            );
+            checked += 1;
+        }
+        assert!(checked >= 100, "{image}: {checked} points");
     }
-    assert!(checked >= 100, "{checked} points");
 }

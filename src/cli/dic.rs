@@ -106,9 +106,9 @@ struct SynthArgs {
     /// Output reference image (.png / .tif).
     #[arg(long = "ref")]
     reference: PathBuf,
-    /// Output deformed image (.png / .tif).
-    #[arg(long = "cur")]
-    current: PathBuf,
+    /// Output deformed image(s) (.png / .tif): one per state of --step, comma separated.
+    #[arg(long = "cur", value_delimiter = ',', required = true)]
+    current: Vec<PathBuf>,
     /// Image width (px; default 1600, with --star 4000).
     #[arg(long)]
     width: Option<usize>,
@@ -148,9 +148,15 @@ struct SynthArgs {
     /// An fpz run directory (FE or bonded particle model): the field of one of its states.
     #[arg(long)]
     from_run: Option<PathBuf>,
-    /// The state of --from-run: a step number, or peak, 0.9pre, 0.8post, final, step:N.
-    #[arg(long, visible_alias = "state", default_value = "0")]
-    step: String,
+    /// The state(s) of --from-run, comma separated, one per --cur image: step numbers, or
+    /// peak, 0.9pre, 0.8post, final, step:N. All share the reference image.
+    #[arg(
+        long,
+        visible_alias = "state",
+        value_delimiter = ',',
+        default_value = "0"
+    )]
+    step: Vec<String>,
     /// Magnification for --from-run (mm per px); the seed's camera: 0.03.
     #[arg(long, default_value_t = 0.03)]
     mm_per_px: f64,
@@ -203,7 +209,7 @@ fn synth(a: SynthArgs) -> Result<()> {
         bits: a.bits,
         supersample: a.supersample,
         from_run: a.from_run,
-        state: a.step,
+        states: a.step,
         mm_per_px: a.mm_per_px,
         scale: a.scale,
     };
@@ -211,7 +217,11 @@ fn synth(a: SynthArgs) -> Result<()> {
     eprintln!(
         "fpz: wrote {} and {}",
         o.reference.display(),
-        o.current.display()
+        o.current
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }

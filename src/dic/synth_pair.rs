@@ -18,8 +18,8 @@ use crate::error::{Error, Result};
 pub struct SynthOptions {
     /// Output reference image (.png / .tif).
     pub reference: PathBuf,
-    /// Output deformed image (.png / .tif).
-    pub current: PathBuf,
+    /// Output deformed images (.png / .tif): one, or one per state of `from_run`.
+    pub current: Vec<PathBuf>,
     pub width: usize,
     pub height: usize,
     /// Speckle size (px; twice the 1/e radius of a spot).
@@ -44,8 +44,9 @@ pub struct SynthOptions {
     /// An fpz run directory: the field of RUN_DIR/steps/step_NNNNN.vtu replaces the analytic
     /// fields.
     pub from_run: Option<PathBuf>,
-    /// The state of `from_run`: a step number or a state name (`peak`, `0.9pre`, …).
-    pub state: String,
+    /// The states of `from_run`, one per current image: step numbers or state names (`peak`,
+    /// `0.9pre`, …).
+    pub states: Vec<String>,
     /// Magnification for `from_run` (mm per px).
     pub mm_per_px: f64,
     /// Model point (x, y) (mm) at the image centre for `from_run`.
@@ -106,7 +107,24 @@ pub fn star_field(width: usize, height: usize) -> AnalyticField {
     }
 }
 
-/// Render and write the reference and the deformed image.
+/// One run state's displacement as an image field.
+enum StateField<'a> {
+    Mesh(RunField<'a>),
+    Particles(ParticleField<'a>),
+}
+
+impl DisplacementField for StateField<'_> {
+    fn displacement(&self, p: [f64; 2]) -> [f64; 2] {
+        match self {
+            StateField::Mesh(f) => f.displacement(p),
+            StateField::Particles(f) => f.displacement(p),
+        }
+    }
+}
+
+/// Render and write the reference and the deformed images: one speckle pattern, so every
+/// current image of a sequence shares the reference; independent noise in each image (seeds
+/// 31 s + 1 for the reference, 31 s + 2 + k for current image k).
 pub fn synth_pair(a: &SynthOptions) -> Result<()> {
     if a.width < 8 || a.height < 8 || a.supersample == 0 || a.noise.is_nan() || a.noise < 0.0 {
         return Err(Error::input(
@@ -116,17 +134,35 @@ pub fn synth_pair(a: &SynthOptions) -> Result<()> {
     if a.bits != 8 && a.bits != 16 {
         return Err(Error::input("synth: --bits must be 8 or 16"));
     }
-    // Both outputs must be writable formats before anything is rendered or written.
+    let wanted = if a.from_run.is_some() {
+        a.states.len()
+    } else {
+        1
+    };
+    if a.current.len() != wanted {
+        return Err(Error::input(format!(
+            "synth: {} current image(s) given for {wanted} state(s): give one --cur per state \
+             of --step (comma separated)",
+            a.current.len()
+        )));
+    }
+    // Every output must be a writable format before anything is rendered or written.
     check_extension(&a.reference)?;
-    check_extension(&a.current)?;
+    for c in &a.current {
+        check_extension(c)?;
+    }
     let mut cam = Camera::new(a.width, a.height);
     cam.bits = a.bits;
     cam.supersample = a.supersample;
     cam.noise = a.noise * cam.max_value();
     let analytic = analytic_fields(a);
-    let run_state = match &a.from_run {
-        Some(dir) => Some(read_state(dir, &a.state)?),
-        None => None,
+    let run_states: Vec<RunState> = match &a.from_run {
+        Some(dir) => a
+            .states
+            .iter()
+            .map(|s| read_state(dir, s))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
     };
     let view = ModelView {
         mm_per_px: a.mm_per_px,
@@ -135,21 +171,27 @@ pub fn synth_pair(a: &SynthOptions) -> Result<()> {
         height: a.height,
         scale: a.scale,
     };
-    let (mesh_field, particle_field) = match &run_state {
-        Some(RunState::Mesh(sf)) => (Some(RunField::new(sf, view)?), None),
-        Some(RunState::Particles(ps)) => (None, Some(ParticleField::new(ps, view)?)),
-        None => (None, None),
-    };
-    let field: &dyn DisplacementField = match (&mesh_field, &particle_field) {
-        (Some(r), _) => r,
-        (_, Some(p)) => p,
-        _ => &analytic,
+    let state_fields: Vec<StateField> = (run_states.iter())
+        .map(|st| match st {
+            RunState::Mesh(sf) => RunField::new(sf, view).map(StateField::Mesh),
+            RunState::Particles(ps) => ParticleField::new(ps, view).map(StateField::Particles),
+        })
+        .collect::<Result<_>>()?;
+    let fields: Vec<&dyn DisplacementField> = if state_fields.is_empty() {
+        vec![&analytic]
+    } else {
+        state_fields
+            .iter()
+            .map(|f| f as &dyn DisplacementField)
+            .collect()
     };
     // Largest displacement on the image border and centre → pattern margin.
     let mut umax: f64 = 0.0;
-    for (x, y) in [(0.0, 0.0), (a.width as f64, 0.0), (0.0, a.height as f64)] {
-        let u = field.displacement([x, y]);
-        umax = umax.max(u[0].abs()).max(u[1].abs());
+    for field in &fields {
+        for (x, y) in [(0.0, 0.0), (a.width as f64, 0.0), (0.0, a.height as f64)] {
+            let u = field.displacement([x, y]);
+            umax = umax.max(u[0].abs()).max(u[1].abs());
+        }
     }
     let spec = SpeckleSpec {
         diameter: a.speckle,
@@ -159,8 +201,14 @@ pub fn synth_pair(a: &SynthOptions) -> Result<()> {
     let pat = pattern_for(&cam, &spec, 20.0 + 2.0 * umax);
     cam.noise_seed = a.seed.wrapping_mul(31).wrapping_add(1);
     let f = render(&pat, None, &cam);
-    cam.noise_seed = a.seed.wrapping_mul(31).wrapping_add(2);
-    let g = render(&pat, Some(field), &cam);
+    let mut images = Vec::new();
+    for (k, field) in fields.iter().enumerate() {
+        cam.noise_seed = a.seed.wrapping_mul(31).wrapping_add(2 + k as u64);
+        images.push(render(&pat, Some(*field), &cam));
+    }
     write_grey(&a.reference, &f, a.bits)?;
-    write_grey(&a.current, &g, a.bits)
+    for (path, g) in a.current.iter().zip(&images) {
+        write_grey(path, g, a.bits)?;
+    }
+    Ok(())
 }
