@@ -31,6 +31,7 @@
 //! | g | constraint | path constraint g(Δu, Δλ) = 0 | – |
 //! | B | `thickness` | out-of-plane thickness | mm |
 //! | CMOD | `cmod` | crack mouth opening: u_x(right mouth) − u_x(left mouth) | mm |
+//! | x*, P* | `PeakBetweenSteps` | the peak between steps: vertex of the parabola through the peak row and its neighbours of P(CMOD) (`post::peak_between_steps`) | mm, N |
 //! | I, B | `dofs`, rest | interface dofs (of the cohesive cells) and the others | – |
 //! | K_e | `k_elastic` | undamaged interface tangent (penalty branch) | N/mm |
 //! | K₀ | `k0` | K_bulk + K_e, factored once by the condensed solver | N/mm |

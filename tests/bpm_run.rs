@@ -176,6 +176,26 @@ fn a_solve_writes_every_output_with_the_fe_layout() {
         (peak["load_N"].as_f64().unwrap() / max_load - 1.0).abs() < 1e-9,
         "{s}"
     );
+    // The peak between steps (src/post/peak_between_steps.rs): the parabola's vertex lies
+    // between the neighbours' CMODs, at least as high as the peak row; the fall-back is the
+    // peak row itself.
+    let i = &peak["interpolated"];
+    let method = i["method"].as_str().unwrap_or_else(|| panic!("{s}"));
+    let (pk, xk) = (
+        peak["load_N"].as_f64().unwrap(),
+        peak["cmod_mm"].as_f64().unwrap(),
+    );
+    let (pi, xi) = (
+        i["load_N"].as_f64().unwrap(),
+        i["cmod_mm"].as_f64().unwrap(),
+    );
+    let k = peak["step"].as_u64().unwrap() as usize;
+    if method == "parabola" {
+        assert!(pi >= pk && c[k - 1][2] < xi && xi < c[k + 1][2], "{s}");
+    } else {
+        assert!(method.starts_with("step: "), "{s}");
+        assert_eq!((pi, xi), (pk, xk), "{s}");
+    }
     assert_eq!(s["final"]["step"], 6);
     assert_eq!(s["analysis"], "particles");
     assert!(s["status"]

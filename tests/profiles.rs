@@ -1,7 +1,7 @@
 //! TEST GOAL: `fpz profile` samples the incremental field inside the cell holding each point, so
 //! (a) a displacement jump across the interface is kept exactly and the field is linear inside
 //! cells, (b) at nodes the profile equals the nodal field, and the state picker takes the step
-//! whose load is closest to the asked fraction of the peak on the asked branch.
+//! whose load is closest to the asked fraction of the peak (between steps) on the asked branch.
 //!
 //! SETUP: (a) the generated CN5-1 beam at h_min = 2 (Q4 and T3), split along the ligament; a
 //! prescribed field u = a + B x (linear) on the minus side and u = a + B x + J on the plus side
@@ -223,8 +223,14 @@ fn state_picker_takes_the_closest_step_on_each_branch() {
     assert!(choose(&run, StateSpec::Step(3), "step:3").is_err());
     assert!("0.9sideways".parse::<StateSpec>().is_err());
     assert!("1.5pre".parse::<StateSpec>().is_err());
+    // Fractions are of the peak between steps: on rows equally spaced in CMOD the vertex of
+    // the parabola through (960, 1000, 850) is P_k + (P_{k+1} − P_{k−1})² / (8 (2P_k − P_{k−1}
+    // − P_{k+1})) = 1000 + 110² / 1520 N.
+    let between = 1000.0 + 110.0_f64.powi(2) / 1520.0;
     let c = choose(&run, StateSpec::Post(0.8), "0.8post").unwrap();
-    assert!((c.fraction_of_peak.unwrap() - 0.85).abs() < 1e-12);
+    assert!((c.fraction_of_peak.unwrap() - 850.0 / between).abs() < 1e-12);
+    let c = choose(&run, StateSpec::Peak, "peak").unwrap();
+    assert!((c.fraction_of_peak.unwrap() - 1000.0 / between).abs() < 1e-12);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

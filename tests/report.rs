@@ -46,6 +46,13 @@ fn a_run_writes_a_self_contained_report() {
     // The summary's peak load is in the table, and the VTK collection is linked.
     let peak = outcome.summary["peak"]["load_N"].as_f64().unwrap();
     assert!(html.contains(&format!("{peak:.6}")), "peak {peak}");
+    // The peak between steps is stated beside the step peak.
+    let between = outcome.summary["peak"]["interpolated"]["load_N"]
+        .as_f64()
+        .unwrap();
+    assert!(between >= peak);
+    assert!(html.contains("Peak between steps"));
+    assert!(html.contains(&format!("{between:.1} N")), "{between}");
     assert!(html.contains("href=\"fields.pvd\""));
     assert!(html.contains("href=\"steps/step_00020.vtu\""));
     let _ = std::fs::remove_dir_all(&out);

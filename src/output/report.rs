@@ -195,9 +195,10 @@ fn peak_paragraphs(page: &mut Page, summary: &Value) {
         let f = |k: &str| p.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
         let free = p.get("cohesionless_crack").and_then(Value::as_bool);
         page.paragraph(&format!(
-            "Peak load {:.1} N at CMOD {:.4} mm. At the peak the process zone is {:.2} mm long; traction-free (cohesionless) crack: {} ({:.2} mm).",
+            "Peak load {:.1} N at CMOD {:.4} mm (the peak step, {}: the largest load of the steps). At the peak the process zone is {:.2} mm long; traction-free (cohesionless) crack: {} ({:.2} mm).",
             f("load_N"),
             f("cmod_mm"),
+            p.get("step").map_or("–".to_string(), |s| s.to_string()),
             f("process_zone_length_mm"),
             match free {
                 Some(true) => "yes",
@@ -206,7 +207,37 @@ fn peak_paragraphs(page: &mut Page, summary: &Value) {
             },
             f("traction_free_length_mm"),
         ));
+        if let Some(text) = between_steps_sentence(p) {
+            page.paragraph(&text);
+        }
     }
+}
+
+/// The sentence on the peak between steps (`peak.interpolated` of the summary's `peak`),
+/// beside the step peak: the parabola's vertex and how far the step peak is from it, or the
+/// step peak and why.
+fn between_steps_sentence(peak: &Value) -> Option<String> {
+    let i = peak.get("interpolated")?;
+    let method = i.get("method")?.as_str()?;
+    let load = i.get("load_N")?.as_f64()?;
+    let cmod = i.get("cmod_mm").and_then(Value::as_f64);
+    let at = cmod.map_or(String::new(), |c| format!(" at CMOD {c:.4} mm"));
+    if let Some(why) = method.strip_prefix("step: ") {
+        return Some(format!(
+            "Peak between steps: the peak step itself ({load:.1} N{at}), since {why}."
+        ));
+    }
+    let percent = |step: Option<f64>, between: Option<f64>| match (step, between) {
+        (Some(s), Some(b)) if b != 0.0 => format!("{:+.2} %", 100.0 * (s - b) / b),
+        _ => "–".to_string(),
+    };
+    let step_load = peak.get("load_N").and_then(Value::as_f64);
+    let step_cmod = peak.get("cmod_mm").and_then(Value::as_f64);
+    Some(format!(
+        "Peak between steps (the vertex of the parabola through the peak step and its two neighbours of the load–CMOD curve): {load:.1} N{at}; the peak step's load is {} and its CMOD {} from it.",
+        percent(step_load, Some(load)),
+        percent(step_cmod, cmod),
+    ))
 }
 
 /// The [`RUN_REPORT_FIGURES`] charts of a run: the load–CMOD curve (`curve.csv`) and the crack

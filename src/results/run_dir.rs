@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::post::peak_between_steps::{peak_between_steps, PeakBetweenSteps};
 
 /// One row of `curve.csv`.
 #[derive(Clone, Debug, PartialEq)]
@@ -109,6 +110,19 @@ impl RunDir {
                 Some(b) if b.load_n.abs() >= r.load_n.abs() => Some(b),
                 _ => Some(r),
             })
+    }
+
+    /// The peak between the curve's steps ([`crate::post::peak_between_steps`]): the vertex
+    /// of the parabola through the peak row and its neighbours (CMOD the path parameter), or
+    /// the peak row where there is none. From `curve.csv`, it is the summary's
+    /// `peak.interpolated` to the table's ten digits.
+    pub fn interpolated_peak(&self) -> Option<PeakBetweenSteps> {
+        let peak = self.peak()?.step;
+        let k = self.curve.iter().position(|r| r.step == peak)?;
+        let rows: Vec<(f64, f64)> = (self.curve.iter())
+            .map(|r| (r.cmod_mm.unwrap_or(f64::NAN), r.load_n.abs()))
+            .collect();
+        peak_between_steps(&rows, k)
     }
 
     /// The law's critical opening δ_c, tensile strength f_t and penalty K_n from `summary.json`

@@ -1,8 +1,15 @@
 //! The states of a finished run a user names — `zero` (u = 0), `peak`, `<f>pre` / `<f>post`
-//! (the step with fields whose load is closest to f × peak load on the branch before / after the
-//! peak, peak included), `step:N`, and `final` (the last step with fields; for a linear run its
-//! one solution) — and the increment Δu = u(B) − u(A) between two of them. No interpolation
-//! between steps: the chosen step and its load are reported.
+//! (the step with fields whose load is closest to f × the peak load on the branch before /
+//! after the peak step, the peak step included), `step:N`, and `final` (the last step with
+//! fields; for a linear run its one solution) — and the increment Δu = u(B) − u(A) between two
+//! of them.
+//!
+//! The peak load of `<f>pre` / `<f>post` and of `fraction_of_peak` is the peak between steps
+//! ([`RunDir::interpolated_peak`]: the vertex of the parabola through the peak row and its
+//! neighbours, the peak step's load where the curve gives none), not the peak step's load, so
+//! that f × peak does not depend on where the steps fell; the peak step's `fraction_of_peak`
+//! is then at most 1. The chosen state itself is always a stored step, and its load is that
+//! step's: no field is interpolated between steps.
 
 use std::path::PathBuf;
 
@@ -65,7 +72,7 @@ pub struct ChosenState {
     /// The step (None for `zero` and for a linear run's solution).
     pub step: Option<usize>,
     pub load_n: f64,
-    /// load / peak load (None without a curve).
+    /// load / the peak load between steps (None without a curve).
     pub fraction_of_peak: Option<f64>,
     #[serde(skip)]
     pub file: Option<PathBuf>,
@@ -128,10 +135,16 @@ pub fn choose(run: &RunDir, spec: StateSpec, text: &str) -> Result<ChosenState> 
             })
             .map(|r| (*r).clone())
     };
-    let p = peak.load_n.abs();
+    // The peak load the fractions refer to: the peak between steps (≥ the peak step's load).
+    let p = run
+        .interpolated_peak()
+        .map_or(peak.load_n.abs(), |i| i.load_n);
     let row = match spec {
         StateSpec::Zero => unreachable!(),
-        StateSpec::Peak => closest(with_fields.iter().collect(), p).filter(|r| r.step == peak.step),
+        StateSpec::Peak => with_fields
+            .iter()
+            .find(|r| r.step == peak.step)
+            .map(|r| (*r).clone()),
         StateSpec::Final => with_fields.last().map(|r| (*r).clone()),
         StateSpec::Step(n) => with_fields
             .iter()

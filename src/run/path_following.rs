@@ -141,7 +141,8 @@ fn path_summary(
         control: scene.analysis.control,
         mesh: MeshSummary::of(model),
         law: LawSummary::of(model, law),
-        peak: (recording.peak.as_ref()).map(|(r, cs)| PeakSummary::of(r, cs, load_scale)),
+        peak: (recording.peak.as_ref())
+            .map(|(r, cs)| PeakSummary::of(r, cs, load_scale, recording.interpolated)),
         energy: (recording.last.as_ref()).map(|r| EnergySummary::of(r, kj, model, law)),
         symmetry_half_model: model.symmetry,
         warnings: summary::under_resolution_warning(model, recording.peak.as_ref().map(|p| &p.1)),

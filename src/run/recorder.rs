@@ -1,6 +1,7 @@
 //! The recorder of a path-following run: what becomes of every converged state. Its rows go
 //! to `curve.csv` and `crack_state.csv`, its fields (every `output.vtk_every` steps) to
-//! `steps/step_NNNNN.vtu` listed in `fields.pvd`; it keeps the peak, shows progress and
+//! `steps/step_NNNNN.vtu` listed in `fields.pvd`; it keeps the peak (and locates it between
+//! the curve's rows at the end), shows progress and
 //! writes `checkpoint.bin` (at most once a second while running, and after the last step).
 
 use super::curve;
@@ -9,6 +10,7 @@ use crate::model::Model;
 use crate::output::vtk;
 use crate::post::crack_state::{crack_state, CrackState};
 use crate::post::fields::fields;
+use crate::post::peak_between_steps::PeakBetweenSteps;
 use crate::run::checkpoint::{self, Checkpoint, Recorded};
 use crate::run::progress::Progress;
 use crate::run::tables::{crack_state_row, Table, CRACK_STATE_HEADER};
@@ -48,6 +50,8 @@ pub struct Recorder<'a> {
 /// What the recorder kept for the summary.
 pub struct Recording {
     pub peak: Option<(StepRecord, CrackState)>,
+    /// The peak between steps of the curve's rows.
+    pub interpolated: Option<PeakBetweenSteps>,
     pub last: Option<StepRecord>,
 }
 
@@ -174,7 +178,10 @@ impl<'a> Recorder<'a> {
             self.pvd.dedup_by(|a, b| a.0 == b.0);
             vtk::write_pvd(&self.out.join("fields.pvd"), &self.pvd)?;
         }
+        let interpolated = (self.peak.as_ref())
+            .and_then(|(r, _, _)| curve::peak_between_steps(self.curve.text(), r, self.load_scale));
         Ok(Recording {
+            interpolated,
             peak: self.peak.map(|(r, cs, _)| (r, cs)),
             last: self.last.map(|(r, _)| r),
         })

@@ -9,6 +9,7 @@ use crate::cohesive::CohesiveLaw;
 use crate::error::Result;
 use crate::model::Model;
 use crate::post::crack_state::CrackState;
+use crate::post::peak_between_steps::PeakBetweenSteps;
 use crate::scene::Control;
 use crate::solver::condition::ConditionEstimate;
 use crate::solver::linear::Method;
@@ -110,7 +111,7 @@ pub struct LawSummary {
     pub strength_mpa: f64,
 }
 
-/// The step of the largest |load| and its crack state.
+/// The step of the largest |load| and its crack state, and the peak between steps.
 #[derive(Serialize)]
 pub struct PeakSummary {
     pub cmod_mm: Option<f64>,
@@ -120,6 +121,9 @@ pub struct PeakSummary {
     pub crack_tip_xy_mm: [f64; 2],
     pub ctod_mm: f64,
     pub deflection_mm: Option<f64>,
+    /// The vertex of the parabola through the peak row and its neighbours of the load–CMOD
+    /// curve, or the step peak where it has none (`method` says which and why).
+    pub interpolated: Option<PeakBetweenSteps>,
     #[serde(rename = "load_N")]
     pub load_n: f64,
     pub process_zone_length_mm: f64,
@@ -195,9 +199,16 @@ impl LawSummary {
 }
 
 impl PeakSummary {
-    /// `load_scale`: newtons per unit λ.
-    pub fn of(r: &StepRecord, cs: &CrackState, load_scale: f64) -> Self {
+    /// `load_scale`: newtons per unit λ; `interpolated`: the peak between steps
+    /// ([`crate::run::curve::peak_between_steps`]).
+    pub fn of(
+        r: &StepRecord,
+        cs: &CrackState,
+        load_scale: f64,
+        interpolated: Option<PeakBetweenSteps>,
+    ) -> Self {
         PeakSummary {
+            interpolated,
             load_n: r.lambda.abs() * load_scale,
             cmod_mm: r.cmod,
             deflection_mm: r.deflection,

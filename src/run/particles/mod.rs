@@ -608,7 +608,8 @@ fn particle_summary(
         last: (recording.last.as_ref()).map(|s| FinalSummary::of(&rec(s), 1.0)),
         genesis,
         law: ParticleLawSummary::of(scene, plan),
-        peak: (recording.peak.as_ref()).map(|s| PeakSummary::of(&rec(s), &s.crack, 1.0)),
+        peak: (recording.peak.as_ref())
+            .map(|s| PeakSummary::of(&rec(s), &s.crack, 1.0, recording.interpolated)),
         quasi_static: (recording.peak.as_ref())
             .map(|p| QuasiStaticSummary::of(p, &recording.quasi_static_csv)),
         solver,

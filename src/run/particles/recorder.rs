@@ -2,7 +2,8 @@
 //! `curve.csv`, `crack_state.csv` (the FE run's columns), `quasi_static.csv` and
 //! `breakage.csv`; its fields (every `output.vtk_every` rows, and the peak and the last row)
 //! to `steps/particles_NNNNN.vtu` and `steps/bonds_NNNNN.vtu` listed in `fields.pvd` and
-//! `bonds.pvd` (`output::particles_vtu`); it keeps the peak, shows progress and writes
+//! `bonds.pvd` (`output::particles_vtu`); it keeps the peak (and locates it between the
+//! curve's rows at the end), shows progress and writes
 //! `checkpoint.bin` (at most once a second while running, and the newest at the end).
 //!
 //! The checkpoint of every row is encoded when the row is recorded (an O(N) copy, small
@@ -16,6 +17,7 @@ use crate::bpm::crack_state::BrokenBond;
 use crate::error::Result;
 use crate::output::breakage_table::{breakage_row, BREAKAGE_HEADER};
 use crate::output::particles_vtu::{bond_file, particle_file, write_collections};
+use crate::post::peak_between_steps::PeakBetweenSteps;
 use crate::run::curve;
 use crate::run::progress::Progress;
 use crate::run::tables::{crack_state_row, Table, CRACK_STATE_HEADER};
@@ -59,6 +61,8 @@ pub struct Recorder<'a> {
 /// What the recorder kept for the summary.
 pub struct Recording {
     pub peak: Option<Sample>,
+    /// The peak between steps of the curve's rows.
+    pub interpolated: Option<PeakBetweenSteps>,
     pub last: Option<Sample>,
     pub quasi_static_csv: String,
 }
@@ -202,7 +206,11 @@ impl<'a> Recorder<'a> {
                 self.write_fields(state, step)?;
             }
         }
+        let interpolated = (self.peak.as_ref()).and_then(|p| {
+            curve::peak_between_steps(self.curve.text(), &p.step_record(self.control), 1.0)
+        });
         Ok(Recording {
+            interpolated,
             peak: self.peak,
             last: self.last,
             quasi_static_csv: self.quasi_static.text().to_string(),
