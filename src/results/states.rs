@@ -7,8 +7,8 @@
 //! The peak load of `<f>pre` / `<f>post` and of `fraction_of_peak` is the peak between steps
 //! ([`RunDir::interpolated_peak`]: the vertex of the parabola through the peak row and its
 //! neighbours, the peak step's load where the curve gives none), not the peak step's load, so
-//! that f × peak does not depend on where the steps fell; the peak step's `fraction_of_peak`
-//! is then at most 1. The chosen state itself is always a stored step, and its load is that
+//! that f × peak depends less on where the steps fell; the peak step's `fraction_of_peak` is
+//! then at most 1 (below 1 where the parabola was used). The chosen state itself is always a stored step, and its load is that
 //! step's: no field is interpolated between steps.
 
 use std::path::PathBuf;
