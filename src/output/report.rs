@@ -228,7 +228,14 @@ fn between_steps_sentence(peak: &Value) -> Option<String> {
         ));
     }
     let percent = |step: Option<f64>, between: Option<f64>| match (step, between) {
-        (Some(s), Some(b)) if b != 0.0 => format!("{:+.2} %", 100.0 * (s - b) / b),
+        (Some(s), Some(b)) if b != 0.0 => {
+            let pct = 100.0 * (s - b) / b;
+            if pct.abs() >= 0.01 || pct == 0.0 {
+                format!("{pct:+.2} %")
+            } else {
+                format!("{pct:+.1e} %")
+            }
+        }
         _ => "–".to_string(),
     };
     let step_load = peak.get("load_N").and_then(Value::as_f64);
