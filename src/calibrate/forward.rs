@@ -17,6 +17,7 @@ use crate::calibrate::fields::FieldProbe;
 use crate::cohesive::LawSpec;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::post::peak_between_steps::peak_between_steps;
 use crate::scene::{AnalysisSpec, Control, Scene};
 use crate::solver::{corrector, path};
 use crate::units::Quantity;
@@ -37,26 +38,18 @@ pub struct ModelCurve {
 }
 
 impl ModelCurve {
-    /// The peak (CMOD, load): the vertex of the parabola through the largest sampled load and
-    /// its two neighbours (P(c) = P₁ + s₁₂ (c − c₁) + a (c − c₁)(c − c₂), a the second divided
-    /// difference), or the largest sample itself at an end or if the parabola is not concave.
+    /// The peak (CMOD, load) between steps ([`peak_between_steps`]: the vertex of the parabola
+    /// through the largest sampled load and its two neighbours, or the largest sample itself at
+    /// an end or if the parabola is not concave).
     pub fn peak(&self) -> (f64, f64) {
         let p = &self.points;
         let k = (0..p.len())
             .max_by(|&a, &b| p[a].1.total_cmp(&p[b].1))
             .unwrap_or(0);
-        if k == 0 || k + 1 >= p.len() {
-            return p.get(k).copied().unwrap_or((0.0, 0.0));
+        match peak_between_steps(p, k) {
+            Some(v) => (v.cmod_mm.unwrap_or(p[k].0), v.load_n),
+            None => (0.0, 0.0),
         }
-        let ((c1, p1), (c2, p2), (c3, p3)) = (p[k - 1], p[k], p[k + 1]);
-        let (s12, s23) = ((p2 - p1) / (c2 - c1), (p3 - p2) / (c3 - c2));
-        let a = (s23 - s12) / (c3 - c1);
-        if !(a < 0.0 && a.is_finite() && s12.is_finite()) {
-            return p[k];
-        }
-        // dP/dc = s12 + a (2c − c1 − c2) = 0
-        let c = (0.5 * (c1 + c2) - 0.5 * s12 / a).clamp(c1, c3);
-        (c, p1 + s12 * (c - c1) + a * (c - c1) * (c - c2))
     }
 
     /// The load at a CMOD by linear interpolation between samples; beyond the computed range

@@ -15,8 +15,9 @@ use crate::error::Result;
 use crate::results::particle_run::ParticleStep;
 
 /// How far from a disk's centre, in units of the largest radius, a point still lies on the
-/// specimen: the widest pore of a packing of disks is well within 1.5 r_max of a centre.
-pub const REACH: f64 = 1.5;
+/// specimen: beyond the widest pore of a packing, and the hole a removed floater leaves (its
+/// centre is about 2 r from its former neighbours' centres).
+pub const REACH: f64 = 3.0;
 
 /// The disks of one state, on a bucket grid of cell size REACH r_max for the nearest-centre
 /// search.
@@ -137,8 +138,8 @@ mod tests {
             (u[0] - 0.01).abs() < 1e-15 && (u[1] - 4e-4).abs() < 1e-15,
             "{u:?}"
         );
-        // Beyond 1.5 r_max = 0.75 of both centres: off the specimen.
-        assert_eq!(f.nearest([2.8, 0.0]), None);
-        assert_eq!(f.nearest([1.7, 0.0]), Some(1));
+        // Beyond 3 r_max = 1.5 of both centres: off the specimen.
+        assert_eq!(f.nearest([2.6, 0.0]), None);
+        assert_eq!(f.nearest([2.4, 0.0]), Some(1));
     }
 }
