@@ -99,15 +99,27 @@ fn two_states_form_the_increment() {
     assert!(close(f.du[0][0], 0.003) && close(f.du[0][1], -0.001));
     assert!(close(f.du[1][0], 0.005) && close(f.du[1][1], 0.001));
     assert_eq!(f.total_b.as_ref().unwrap()[1], [0.007, 0.004]);
-    // Different points in the two states: rejected naming the line.
+    // A point measured in one state only (a subset flagged in the other image) is left out.
     std::fs::write(&b, "x,y,u,v\n0,4,0.004,0.001\n1.5,4,0.007,0.004\n").unwrap();
+    let f = load(
+        &format!("{},{}", a.display(), b.display()),
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(f.xy, vec![[0.0, 4.0]]);
+    assert!(close(f.du[0][0], 0.003) && close(f.du[0][1], -0.001));
+    // States on different grids: rejected naming both files.
+    std::fs::write(&b, "x,y,u,v\n5,4,0.004,0.001\n6,4,0.007,0.004\n").unwrap();
     let e = load(
         &format!("{},{}", a.display(), b.display()),
         &ImportOptions::default(),
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("b.csv:3:"), "{e}");
+    assert!(
+        e.contains("a.csv") && e.contains("b.csv") && e.contains("share only 0 points"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

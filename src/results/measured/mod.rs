@@ -122,7 +122,24 @@ pub fn to_model_frame(path: &Path, raw: &RawField, o: &ImportOptions) -> Result<
     })
 }
 
-/// Loads a source given as `[LABEL=]FILE` (an increment) or `[LABEL=]A,B` (two states).
+/// The points two states share, as index pairs (i in `a`, j in `b`) in `a`'s order: the same
+/// position to 1e-6 of the coordinates' size. A point measured in one state only (a DIC
+/// subset flagged in the other image) is left out.
+fn common_points(a: &RawField, b: &RawField) -> Vec<(usize, usize)> {
+    let size = (a.xy.iter().chain(&b.xy))
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .fold(1.0f64, f64::max);
+    let tol = 1e-6 * size;
+    let key = |p: [f64; 2]| ((p[0] / tol).round() as i64, (p[1] / tol).round() as i64);
+    let in_b: std::collections::HashMap<(i64, i64), usize> =
+        (b.xy.iter().enumerate()).map(|(j, &p)| (key(p), j)).collect();
+    (a.xy.iter().enumerate())
+        .filter_map(|(i, &p)| in_b.get(&key(p)).map(|&j| (i, j)))
+        .collect()
+}
+
+/// Loads a source given as `[LABEL=]FILE` (an increment) or `[LABEL=]A,B` (two states: the
+/// points both list, [`common_points`]).
 pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
     let (label, files) = match spec.split_once('=') {
         Some((l, f)) if !l.contains(['/', '\\', ',']) => (Some(l.to_string()), f),
@@ -155,47 +172,25 @@ pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
         });
     }
     let (a, b) = (&fields[0], &fields[1]);
-    if a.xy.len() != b.xy.len() {
+    let pairs = common_points(a, b);
+    if 2 * pairs.len() < a.xy.len().min(b.xy.len()) || pairs.is_empty() {
         return Err(Error::input(format!(
-            "{} has {} points but {} has {}: two states must be on the same points",
+            "{} ({} points) and {} ({} points) share only {} points: two states must be \
+             measured on the same grid",
             paths[0].display(),
             a.xy.len(),
             paths[1].display(),
-            b.xy.len()
+            b.xy.len(),
+            pairs.len()
         )));
-    }
-    let size =
-        a.xy.iter()
-            .flat_map(|p| [p[0].abs(), p[1].abs()])
-            .fold(1.0f64, f64::max);
-    for i in 0..a.xy.len() {
-        let (p, q) = (a.xy[i], b.xy[i]);
-        if (p[0] - q[0]).abs() + (p[1] - q[1]).abs() > 1e-9 * size {
-            return Err(Error::parse(
-                &paths[1],
-                b.line[i],
-                format!(
-                    "point ({}, {}) differs from the point ({}, {}) of {} at the same row: \
-                     two states must list the same points in the same order",
-                    q[0],
-                    q[1],
-                    p[0],
-                    p[1],
-                    paths[0].display()
-                ),
-            ));
-        }
     }
     Ok(MeasuredField {
         label,
         files: names,
-        xy: a.xy.clone(),
-        du: b
-            .uv
-            .iter()
-            .zip(&a.uv)
-            .map(|(ub, ua)| [ub[0] - ua[0], ub[1] - ua[1]])
+        xy: pairs.iter().map(|&(i, _)| a.xy[i]).collect(),
+        du: (pairs.iter())
+            .map(|&(i, j)| [b.uv[j][0] - a.uv[i][0], b.uv[j][1] - a.uv[i][1]])
             .collect(),
-        total_b: Some(b.uv.clone()),
+        total_b: Some(pairs.iter().map(|&(_, j)| b.uv[j]).collect()),
     })
 }
