@@ -4,8 +4,11 @@
 //! Minimizes S(x) = ½ ‖r(x)‖². Each iteration: J_ij ≈ (r_i(x + h e_j) − r_i(x)) / h (n extra
 //! evaluations), then the damped normal equations (JᵀJ + μ diag(JᵀJ)) δ = −Jᵀr. A step that
 //! lowers S is accepted and μ shrinks (÷3); otherwise μ grows (×4) and the step is retried with
-//! the same Jacobian (at most `max_retries` times). Stops when the accepted step is below `tol_x` in every component, when S
-//! falls below `tol_cost`, or after `max_iterations` Jacobians.
+//! the same Jacobian (at most `max_retries` times). A step longer than `max_step` in any
+//! component is scaled down to it (a trust region: where two parameters are nearly
+//! indistinguishable, JᵀJ is nearly singular and the undamped step can be huge). Stops when
+//! the accepted step is below `tol_x` in every component, when S falls below `tol_cost`, or
+//! after `max_iterations` Jacobians.
 
 use crate::error::{Error, Result};
 
@@ -18,6 +21,8 @@ pub struct Settings {
     pub tol_cost: f64,
     /// Damped steps tried per Jacobian before x is taken as a minimum within the noise.
     pub max_retries: usize,
+    /// The largest step in any component of x (for log-parameters: 0.5 is a factor 1.65).
+    pub max_step: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -105,29 +110,39 @@ pub fn minimize(
             }
         }
         // Damped steps until one lowers the cost (or none does: a minimum within the noise).
+        // Each refusal damps more (μ × 4) and halves the trust region.
         let mut accepted = false;
+        let mut radius = settings.max_step;
         for _ in 0..settings.max_retries {
             let mut a = jtj.clone();
             for (k, row) in a.iter_mut().enumerate() {
                 row[k] += mu * jtj[k][k].max(1e-12);
             }
-            let Some(delta) = solve(a, jtr.iter().map(|v| -v).collect()) else {
+            let Some(mut delta) = solve(a, jtr.iter().map(|v| -v).collect()) else {
                 mu *= 4.0;
                 continue;
             };
+            let longest = delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+            if longest > radius {
+                delta.iter_mut().for_each(|d| *d *= radius / longest);
+            }
+            let small = delta.iter().all(|d| d.abs() < settings.tol_x);
             let xt: Vec<f64> = x.iter().zip(&delta).map(|(a, d)| a + d).collect();
             let rt = residual(&xt)?;
             evaluations += 1;
             let st = cost(&rt);
             if st < s {
-                let small = delta.iter().all(|d| d.abs() < settings.tol_x);
                 (x, r, s) = (xt, rt, st);
                 mu = (mu / 3.0).max(1e-9);
                 accepted = true;
                 converged = small || s <= settings.tol_cost;
                 break;
             }
+            if small {
+                break;
+            }
             mu *= 4.0;
+            radius = 0.5 * radius.min(longest);
         }
         if !accepted {
             // No descent left along any damped step: x is a minimum to within the noise.
@@ -159,6 +174,7 @@ mod tests {
             tol_x: 1e-10,
             tol_cost: 1e-24,
             max_retries: 30,
+            max_step: 10.0,
         };
         let fit = minimize(&[0.0, 0.0], set, |x| {
             let (a, b) = (x[0].exp(), x[1].exp());

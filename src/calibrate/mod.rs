@@ -305,7 +305,8 @@ impl<'a> FitPlan<'a> {
                 None => 0.5 * n_residuals as f64 * (1e-4 * target.load_scale()).powi(2),
                 Some(_) => 0.0,
             },
-            max_retries: 4,
+            max_retries: 10,
+            max_step: 0.5,
         };
         FitPlan {
             target,
