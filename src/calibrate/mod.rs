@@ -95,7 +95,9 @@ pub struct LawFit {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct FieldFit {
     pub sources: Vec<SourceMisfit>,
-    /// The uncertainty from the Jacobian and the noise, or why there is none.
+    /// The uncertainty from the Jacobian and the noise, or why there is none (written as
+    /// `{"unavailable": reason}`).
+    #[serde(serialize_with = "uncertainty::serialize_or_reason")]
     pub uncertainty: std::result::Result<uncertainty::Uncertainty, String>,
     /// The parameters held fixed and at what.
     pub fixed: Vec<String>,

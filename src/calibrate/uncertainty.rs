@@ -97,6 +97,17 @@ pub fn from_jacobian(
     })
 }
 
+/// Serialize an uncertainty, or `{"unavailable": reason}` where there is none.
+pub fn serialize_or_reason<S: serde::Serializer>(
+    u: &Result<Uncertainty, String>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    match u {
+        Ok(u) => u.serialize(s),
+        Err(why) => serde_json::json!({ "unavailable": why }).serialize(s),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,126 @@
+"""The worked example's numbers (run.sh calls it; Python's standard library only).
+
+  numbers.py prepare               shell assignments SIGMA (mm), FROM (fraction), PEAK (N)
+  numbers.py scene SCENE CAL.json  SCENE with the calibrated law and E (TOML on stdout)
+  numbers.py summary               worked_example.json: what each system says at the peak
+"""
+import csv
+import json
+import math
+import re
+import sys
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def peak_load(summary):
+    p = summary["peak"]
+    return (p.get("interpolated") or {}).get("load_N") or p["load_N"]
+
+
+def noise_floor(path="dic/still.csv"):
+    """σ of one displacement component from two images of the unloaded specimen (mm): the RMS
+    about the mean of u and v, pooled."""
+    u, v = [], []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            if row["status"] == "ok":
+                u.append(float(row["u_mm"]))
+                v.append(float(row["v_mm"]))
+    def var(a):
+        m = sum(a) / len(a)
+        return sum((x - m) ** 2 for x in a) / (len(a) - 1)
+    return math.sqrt(0.5 * (var(u) + var(v))), len(u)
+
+
+def prepare():
+    sigma, _ = noise_floor()
+    states = load("bpm_profiles.json")
+    peak = peak_load(load("bpm/summary.json"))
+    print(f"SIGMA={sigma:.6e}")
+    print(f"FROM={states['from']['load_n'] / peak:.6f}")
+    print(f"PEAK={peak:.3f}")
+
+
+def best_fit(cal):
+    b = cal["best"]
+    return next(f for f in cal["fits"] if f["law"] == b["law"])
+
+
+def scene(scene_path, cal_path):
+    fit = best_fit(load(cal_path))
+    text = open(scene_path).read()
+    law = (f'law = {{ type = "{fit["law"]}", ft = "{fit["ft_MPa"]:.6f} MPa", '
+           f'gf = "{fit["gf_N_per_m"]:.6f} N/m" }}')
+    text, n = re.subn(r"^law = .*$", law, text, count=1, flags=re.M)
+    assert n == 1, "no law line"
+    e = 7000.0 * fit.get("young_factor", 1.0)
+    text, n = re.subn(r'^E = "7 GPa".*$', f'E = "{e:.3f} MPa"', text, count=1, flags=re.M)
+    assert n == 1, "no E line"
+    sys.stdout.write(text)
+
+
+def crack(summary):
+    p = summary["peak"]
+    keys = ["load_N", "cmod_mm", "traction_free_length_mm", "process_zone_length_mm",
+            "cohesionless_crack"]
+    out = {k: p.get(k) for k in keys}
+    out["interpolated"] = p.get("interpolated")
+    return out
+
+
+def calibration(path):
+    cal = load(path)
+    fit = best_fit(cal)
+    out = {"law": fit["law"], "ft_MPa": fit["ft_MPa"], "gf_N_per_m": fit["gf_N_per_m"],
+           "E_MPa": 7000.0 * fit.get("young_factor", 1.0), "peak": fit["peak"],
+           "model_runs": cal["model_runs"], "assumption": cal["assumption"]}
+    fields = fit.get("fields")
+    if fields:
+        u = fields["uncertainty"]
+        out["uncertainty"] = u
+        out["misfit"] = [{k: s[k] for k in ("label", "points", "rms_dux_mm", "rms_duy_mm",
+                                             "chi_square")} for s in fields["sources"]]
+        out["fixed"] = fields["fixed"]
+    return out
+
+
+def summary():
+    sigma, n_still = noise_floor()
+    compare = load("compare/compare.json")
+    lines = []
+    for src in compare["sources"]:
+        for ln in src["lines"]:
+            m = ln["measured"]
+            lines.append({"source": src["label"], "y_mm": ln["y_mm"],
+                          "rms_dux_mm": ln["rms_dux_mm"],
+                          "measured_jump_mm": m.get("jump_dux_mm"),
+                          "measured_jump_se_mm": m.get("jump_std_error_mm"),
+                          "measured_class": m.get("class"),
+                          "fe_jump_mm": ln["model"].get("jump_dux_mm"),
+                          "fe_class": ln["model"].get("class")})
+    out = {
+        "specimen (BPM)": crack(load("bpm/summary.json")),
+        "dic_noise_floor_mm": sigma,
+        "dic_noise_floor_points": n_still,
+        "states": load("bpm_profiles.json")["from"] | {"to": load("bpm_profiles.json")["to"]},
+        "calibration_peak_only": calibration("cal_peak/calibration.json"),
+        "calibration_fields_and_peak": calibration("cal_fields/calibration.json"),
+        "fe_peak_only": crack(load("fe_peak/summary.json")),
+        "fe_fields_and_peak": crack(load("fe_fields/summary.json")),
+        "compare_fe_fields_against_dic_and_bpm": lines,
+    }
+    try:
+        out["systems"] = load("systems/comparison.json").get("verdicts")
+    except FileNotFoundError:
+        out["systems"] = None
+    json.dump(out, sys.stdout, indent=1)
+    print()
+
+
+if __name__ == "__main__":
+    {"prepare": prepare, "scene": lambda: scene(sys.argv[2], sys.argv[3]),
+     "summary": summary}[sys.argv[1]]()

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The worked example, end to end, on a specimen whose truth is known:
+#   1. the bonded particle model run of CN5-1 plays the real beam;
+#   2. speckle images rendered from it are the experiment (the seed's camera: 1600 × 1200 px,
+#      30 µm/px, 1 % noise), with two images of the unloaded specimen for the noise floor;
+#   3. `fpz dic` measures them;
+#   4. FE is calibrated to the peak alone (the seed's practice) and to the measured fields and
+#      the peak together;
+#   5. the calibrated FE beam is run, and the three systems are compared.
+# Usage: validation/worked-example/run.sh [OUT]   (default validation/worked-example/out)
+# About 10 min on 2 idle cores (the BPM run 4–5 min of it); rerunning keeps the BPM run
+# (resumed if it was interrupted) and redoes the rest.
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+ROOT=$(cd "$HERE/../.." && pwd)
+OUT=${1:-$HERE/out}
+mkdir -p "$OUT/img" "$OUT/dic"
+cargo build --release -q --manifest-path "$ROOT/Cargo.toml"
+FPZ=$ROOT/target/release/fpz
+cd "$OUT"
+
+# 1. The specimen: the scaled CN5-1 BPM, fields every 5 rows (states near 0.9 of the peak).
+sed -e 's/^vtk_every = 25 .*/vtk_every = 5/' "$ROOT/scenes/cn5-1-bpm.toml" > specimen.toml
+grep -q '^vtk_every = 5$' specimen.toml
+if [[ ! -f bpm/summary.json ]]; then
+  if [[ -f bpm/checkpoint.bin ]]; then
+    "$FPZ" solve specimen.toml -o bpm --resume
+  else
+    "$FPZ" solve specimen.toml -o bpm
+  fi
+fi
+# The two states the camera records, as the BPM picks them on its curve.
+"$FPZ" profile bpm --from 0.9pre --to peak -o bpm_profiles > bpm_profiles.json
+
+# 2. The experiment: the images at 0.9 of the peak (before it) and at the peak, one speckle
+#    pattern; the camera centred 18 mm above the bottom face on the centre line.
+CAMERA=(--mm-per-px 0.03 --width 1600 --height 1200 --noise 0.01)
+"$FPZ" dic synth --from-run bpm --step 0.9pre,peak --centre-mm 0,18 "${CAMERA[@]}" --seed 1 \
+  --ref img/ref.png --cur img/pre.png,img/peak.png
+"$FPZ" dic synth "${CAMERA[@]}" --seed 2 --ref img/still0.png --cur img/still1.png
+
+# 3. DIC: 31 px subsets on a 31 px grid, so neighbouring points share no pixel (the
+#    calibration's standard errors assume independent noise). Pixel (0, 0)'s centre is at
+#    x = −799.5 × 0.03, y = 18 + 599.5 × 0.03 mm.
+DIC=(--subset 31 --step 31 --mm-per-px 0.03 --origin-mm -23.985,35.985)
+"$FPZ" dic img/ref.png img/pre.png "${DIC[@]}" -o dic/pre.csv
+"$FPZ" dic img/ref.png img/peak.png "${DIC[@]}" -o dic/peak.csv
+"$FPZ" dic img/still0.png img/still1.png "${DIC[@]}" -o dic/still.csv
+
+# 4. The noise floor σ, the first state's load fraction and the peak, then the calibrations.
+eval "$(python3 "$HERE/numbers.py" prepare)"
+"$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --target-peak "$PEAK" -o cal_peak > /dev/null
+"$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --measured DIC=dic/pre.csv,dic/peak.csv \
+  --from "${FROM}pre" --to peak --noise "$SIGMA" --target-peak "$PEAK" --free e \
+  -o cal_fields > /dev/null
+
+# 5. The FE beams with the fitted laws, and the comparison of the three systems.
+for c in peak fields; do
+  python3 "$HERE/numbers.py" scene "$ROOT/scenes/cn5-1.toml" "cal_$c/calibration.json" > "fe_$c.toml"
+  "$FPZ" solve "fe_$c.toml" -o "fe_$c" > /dev/null
+done
+"$FPZ" compare fe_fields --measured DIC=dic/pre.csv,dic/peak.csv --measured BPM=bpm \
+  --from 0.9pre --to peak --rigid -o compare > /dev/null
+if "$FPZ" systems --help > /dev/null 2>&1; then
+  "$FPZ" systems --fe fe_fields --bpm bpm --dic dic/pre.csv,dic/peak.csv -o systems > /dev/null
+fi
+python3 "$HERE/numbers.py" summary > worked_example.json
+cat worked_example.json
