@@ -32,6 +32,9 @@
 //! | B | `thickness` | out-of-plane thickness | mm |
 //! | CMOD | `cmod` | crack mouth opening: u_x(right mouth) − u_x(left mouth) | mm |
 //! | x*, P* | `PeakBetweenSteps` | the peak between steps: vertex of the parabola through the peak row and its neighbours of P(CMOD) (`post::peak_between_steps`) | mm, N |
+//! | σ, σ_P | `noise_mm`, `load_noise_n` | standard deviation of a measured displacement component and of a measured load (`calibrate::fields`, `calibrate::target`) | mm, N |
+//! | r, J, C (calibration) | `residuals`, `jac`, `cov` | noise-weighed residuals r = (model − measured)/σ, their Jacobian ∂r/∂x in the log-parameters, C = (JᵀJ)⁻¹ (`calibrate::uncertainty`) | – |
+//! | χ², ν | `chi_square`, `degrees_of_freedom` | Σ r² at the fit, and m − n | – |
 //! | I, B | `dofs`, rest | interface dofs (of the cohesive cells) and the others | – |
 //! | K_e | `k_elastic` | undamaged interface tangent (penalty branch) | N/mm |
 //! | K₀ | `k0` | K_bulk + K_e, factored once by the condensed solver | N/mm |
