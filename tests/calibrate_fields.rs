@@ -24,7 +24,7 @@
 //!     § 15.6): |x̂ − x| ≤ 3σ holds with probability 0.997 per parameter.
 //!   * χ² of m − n degrees of freedom has mean m − n and standard deviation √(2(m − n)).
 
-use fpz::calibrate::fields::FieldTargets;
+use fpz::calibrate::fields::{FieldTargets, Noise};
 use fpz::calibrate::{calibrate, Options, Target};
 use fpz::results::field_sampler::Sampler;
 use fpz::results::measured::MeasuredField;
@@ -119,6 +119,7 @@ fn synthetic_field() -> (MeasuredField, f64, f64, f64) {
         xy,
         du,
         total_b: None,
+        std: None,
     };
     (field, a.load_n / peak, b.load_n / peak, peak)
 }
@@ -128,7 +129,7 @@ fn targets(field: MeasuredField, fa: f64, fb: f64) -> FieldTargets {
         sources: vec![field],
         from: (format!("{fa}pre"), StateSpec::Pre(fa)),
         to: (format!("{fb}post"), StateSpec::Post(fb)),
-        noise_mm: NOISE_MM,
+        noise: Noise::Given(NOISE_MM),
         lines: LINES.to_vec(),
     }
 }
@@ -228,6 +229,7 @@ fn bad_field_targets_are_clear_input_errors() {
         xy: vec![[500.0, 3.9], [501.0, 3.9], [502.0, 3.9]],
         du: vec![[0.0, 0.0]; 3],
         total_b: None,
+        std: None,
     };
     let s = scene("2.0 MPa", "52 N/m", 1e-3, 0);
     let e = calibrate(&s, &options(targets(field.clone(), 0.9, 0.95)))
@@ -241,8 +243,12 @@ fn bad_field_targets_are_clear_input_errors() {
     t.to = ("step:3".into(), StateSpec::Step(3));
     let e = calibrate(&s, &options(t)).err().unwrap();
     assert!(e.to_string().contains("matched by load fraction"), "{e}");
+    let mut t = targets(field.clone(), 0.9, 0.95);
+    t.noise = Noise::Predicted;
+    let e = calibrate(&s, &options(t)).err().unwrap();
+    assert!(e.to_string().contains("has no `std` column"), "{e}");
     let mut t = targets(field, 0.9, 0.95);
-    t.noise_mm = 0.0;
+    t.noise = Noise::Given(0.0);
     let e = calibrate(&s, &options(t)).err().unwrap();
     assert!(
         e.to_string().contains("--noise must be a positive length"),

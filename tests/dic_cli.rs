@@ -138,3 +138,60 @@ fn bad_shape_and_too_small_image_exit_2_and_write_nothing() {
     assert_eq!(names, ["c.png", "r.png"]);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// The `std` column predicts the scatter of the measured displacement: two images of a still
+/// specimen with 1 % noise (independent in each image), 31 px subsets on a 31 px grid (no
+/// shared pixels): the RMS of the predicted std and the measured std of u and v agree within
+/// 10 % (the sample std of n ≈ 300 values is itself uncertain by 1/√(2n) ≈ 4 %).
+#[test]
+fn the_predicted_std_matches_the_scatter_of_a_still_pair() {
+    let d = scratch_dir("still");
+    let o = fpz(
+        &[
+            "dic", "synth", "--width", "600", "--height", "500", "--noise", "0.01", "--ref",
+            "a.png", "--cur", "b.png",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = fpz(
+        &[
+            "dic",
+            "a.png",
+            "b.png",
+            "--subset",
+            "31",
+            "--step",
+            "31",
+            "-o",
+            "still.csv",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(d.join("still.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (iu, iv, is, ist) = (col("u"), col("v"), col("std"), col("status"));
+    let (mut u, mut v, mut s) = (Vec::new(), Vec::new(), Vec::new());
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[ist] == "ok" {
+            u.push(f[iu].parse::<f64>().unwrap());
+            v.push(f[iv].parse::<f64>().unwrap());
+            s.push(f[is].parse::<f64>().unwrap());
+        }
+    }
+    let sd = |a: &[f64]| {
+        let m = a.iter().sum::<f64>() / a.len() as f64;
+        (a.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (a.len() - 1) as f64).sqrt()
+    };
+    let measured = (0.5 * (sd(&u).powi(2) + sd(&v).powi(2))).sqrt();
+    let predicted = (s.iter().map(|x| x * x).sum::<f64>() / s.len() as f64).sqrt();
+    assert!(u.len() > 250, "{} points", u.len());
+    assert!(
+        (predicted / measured - 1.0).abs() < 0.1,
+        "predicted {predicted} px, measured {measured} px"
+    );
+}

@@ -108,6 +108,15 @@ fn two_states_form_the_increment() {
     .unwrap();
     assert_eq!(f.xy, vec![[0.0, 4.0]]);
     assert!(close(f.du[0][0], 0.003) && close(f.du[0][1], -0.001));
+    // A `std` column (fpz dic's, in px beside std_mm): the increment's std is √(s_A² + s_B²).
+    std::fs::write(&a, "x,y,u,v,std,std_mm\n0,4,0.001,0.002,0.01,3e-4\n").unwrap();
+    std::fs::write(&b, "x,y,u,v,std,std_mm\n0,4,0.004,0.001,0.01,4e-4\n").unwrap();
+    let f = load(
+        &format!("{},{}", a.display(), b.display()),
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert!(close(f.std.as_ref().unwrap()[0], 5e-4), "{:?}", f.std);
     // States on different grids: rejected naming both files.
     std::fs::write(&b, "x,y,u,v\n5,4,0.004,0.001\n6,4,0.007,0.004\n").unwrap();
     let e = load(

@@ -23,9 +23,10 @@
 //!
 //! d_i = m_i − Δu_model(x_i), its least-squares rigid motion t + ω × x removed (as `fpz
 //! compare --rigid`: the camera's and the rig's motion are not the model's), then
-//! r_i = (d_i − u_rigid(x_i)) / σ per component, σ the standard deviation of one measured
-//! displacement component (the measurement's noise). With independent noise, ½ Σ r² is then
-//! the negative log-likelihood, and its minimum the maximum-likelihood fit.
+//! r_i = (d_i − u_rigid(x_i)) / σ_i per component, σ_i the standard deviation of one measured
+//! displacement component (the measurement's noise: given, or per point as `fpz dic` predicts
+//! it, the `std` column). With independent noise, ½ Σ r² is then the negative
+//! log-likelihood, and its minimum the maximum-likelihood fit.
 
 use serde::Serialize;
 
@@ -38,6 +39,15 @@ use crate::results::field_sampler::Sampler;
 use crate::results::measured::MeasuredField;
 use crate::results::states::StateSpec;
 
+/// The noise σ of the measured displacements.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Noise {
+    /// One σ for every component of every point (mm).
+    Given(f64),
+    /// Each point's own, from the sources' `std` column (fpz dic's prediction).
+    Predicted,
+}
+
 /// The measured fields of a calibration and how they are weighed.
 #[derive(Clone, Debug)]
 pub struct FieldTargets {
@@ -45,8 +55,8 @@ pub struct FieldTargets {
     /// The states of the increment (load fractions of the peak), as given and parsed.
     pub from: (String, StateSpec),
     pub to: (String, StateSpec),
-    /// σ: the standard deviation of one measured displacement component (mm).
-    pub noise_mm: f64,
+    /// σ: the standard deviation of one measured displacement component.
+    pub noise: Noise,
     /// Lines (y, mm) for the per-line residual report.
     pub lines: Vec<f64>,
 }
@@ -63,12 +73,23 @@ impl FieldTargets {
                 )));
             }
         }
-        if !(self.noise_mm.is_finite() && self.noise_mm > 0.0) {
-            return Err(Error::input(format!(
-                "--noise must be a positive length (the standard deviation of one measured \
-                 displacement component), got {} mm",
-                self.noise_mm
-            )));
+        match self.noise {
+            Noise::Given(s) if !(s.is_finite() && s > 0.0) => {
+                return Err(Error::input(format!(
+                    "--noise must be a positive length (the standard deviation of one measured \
+                     displacement component), got {s} mm"
+                )))
+            }
+            Noise::Predicted => {
+                if let Some(src) = self.sources.iter().find(|s| s.std.is_none()) {
+                    return Err(Error::input(format!(
+                        "--noise dic: source `{}` has no `std` column (fpz dic writes one); \
+                         give the noise as a length, e.g. --noise 0.6um",
+                        src.label
+                    )));
+                }
+            }
+            Noise::Given(_) => {}
         }
         if self.sources.is_empty() {
             return Err(Error::input("calibrate: --measured gave no field"));
@@ -108,14 +129,19 @@ pub struct FieldProbe {
 }
 
 impl FieldProbe {
-    /// Locate every measured point in the model's mesh.
+    /// Locate every measured point in the model's mesh (points with a finite measurement, and
+    /// a finite positive σ where it is each point's own).
     pub fn new(mesh: &Mesh, targets: &FieldTargets) -> Result<FieldProbe> {
         let sampler = Sampler::new(mesh)?;
         let mut inside = Vec::new();
         let mut outside = Vec::new();
         for src in &targets.sources {
+            let weighable = |i: usize| match (targets.noise, &src.std) {
+                (Noise::Predicted, Some(s)) => s[i].is_finite() && s[i] > 0.0,
+                _ => true,
+            };
             let pts: Vec<_> = (src.xy.iter().enumerate())
-                .filter(|(i, _)| src.du[*i].iter().all(|v| v.is_finite()))
+                .filter(|(i, _)| src.du[*i].iter().all(|v| v.is_finite()) && weighable(*i))
                 .filter_map(|(i, &p)| sampler.point_weights(p).map(|w| (i, w)))
                 .collect();
             if pts.len() < 3 {
@@ -270,8 +296,13 @@ pub fn misfits(
                 [d[0] - r[0], d[1] - r[1]]
             })
             .collect();
-        let residuals: Vec<f64> = (e.iter())
-            .flat_map(|v| [v[0] / targets.noise_mm, v[1] / targets.noise_mm])
+        let sigma = |i: usize| match (targets.noise, &src.std) {
+            (Noise::Predicted, Some(s)) => s[i],
+            (Noise::Given(s), _) => s,
+            (Noise::Predicted, None) => f64::NAN,
+        };
+        let residuals: Vec<f64> = (pts.iter().zip(&e))
+            .flat_map(|((i, _), v)| [v[0] / sigma(*i), v[1] / sigma(*i)])
             .collect();
         let keep: Vec<usize> = (0..xs.len()).collect();
         let lines = group_lines(&xs, &keep, Some(&targets.lines), None)

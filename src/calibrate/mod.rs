@@ -505,7 +505,8 @@ impl Calibration {
                 "curve": self.target.curve.as_ref().map(|(p, src)| json!({"file": src, "points": p.len()})),
                 "fields": self.target.fields.as_ref().map(|f| json!({
                     "sources": f.sources.iter().map(|s| json!({"label": s.label, "files": s.files, "points": s.xy.len()})).collect::<Vec<_>>(),
-                    "from": f.from.0, "to": f.to.0, "noise_mm": f.noise_mm,
+                    "from": f.from.0, "to": f.to.0,
+                    "noise_mm": match f.noise { fields::Noise::Given(s) => json!(s), fields::Noise::Predicted => json!("per point: the sources' std column (fpz dic's prediction)") },
                 })),
                 "load_noise_N": self.target.fields.as_ref().map(|_| 1.0 / self.target.load_weight()),
             },

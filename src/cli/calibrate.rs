@@ -5,7 +5,7 @@ use super::measured_args::ImportArgs;
 use super::scene_arg::load_scene;
 use super::threads_or_all_cores as threads;
 use fpz::calibrate::assumption::Assumption;
-use fpz::calibrate::fields::FieldTargets;
+use fpz::calibrate::fields::{FieldTargets, Noise};
 use fpz::calibrate::{Progress, Target};
 use fpz::error::{Error, Result};
 use fpz::results::compare::{load_source, CompareOptions};
@@ -20,7 +20,8 @@ use std::path::PathBuf;
   fpz calibrate --target-peak 1473 --fix gf=0.052        # G_F fixed, f_t fitted
   fpz calibrate scenes/cn5-1.toml --curve measured.csv --laws linear,bilinear --h-min 2
   fpz calibrate --measured DIC=dic_0.9.csv,dic_peak.csv --noise 0.6um --target-peak 1473
-  fpz calibrate --measured BPM=bpm_run --noise 0.5um --free e")]
+  fpz calibrate --measured BPM=bpm_run --noise 0.5um --free e
+  fpz calibrate --measured DIC=dic_0.9.csv,dic_peak.csv --noise dic --target-peak 1473")]
 pub struct CalibrateArgs {
     /// Scene file (TOML) or builtin:cn5-1. Default: builtin:cn5-1.
     scene: Option<String>,
@@ -41,7 +42,8 @@ pub struct CalibrateArgs {
     #[arg(long, default_value = "peak")]
     to: String,
     /// Standard deviation of one measured displacement component (e.g. 0.6um; mm without a
-    /// unit). Needed with --measured.
+    /// unit), or `dic`: each point's own, from the files' std column (fpz dic's prediction).
+    /// Needed with --measured.
     #[arg(long)]
     noise: Option<String>,
     /// Standard deviation of a measured load (N), with --measured. Default: 1 % of the largest
@@ -137,11 +139,16 @@ fn field_targets(a: &CalibrateArgs) -> Result<Option<FieldTargets>> {
     let noise = a.noise.as_deref().ok_or_else(|| {
         Error::input(
             "--measured needs --noise: the standard deviation of one measured displacement \
-             component (e.g. --noise 0.6um; fpz dic's noise is about 0.02 px)",
+             component (e.g. --noise 0.6um), or --noise dic for each point's own from fpz \
+             dic's std column",
         )
     })?;
-    let noise_mm =
-        parse(noise, Dimension::Length).map_err(|e| Error::input(format!("--noise: {e}")))?;
+    let noise = match noise.trim() {
+        "dic" => Noise::Predicted,
+        text => Noise::Given(
+            parse(text, Dimension::Length).map_err(|e| Error::input(format!("--noise: {e}")))?,
+        ),
+    };
     let lines = match a.lines.as_deref() {
         Some(l) => parse_values(l, 'y')?,
         None => DEFAULT_LINES.to_vec(),
@@ -166,7 +173,7 @@ fn field_targets(a: &CalibrateArgs) -> Result<Option<FieldTargets>> {
         sources,
         from: (a.from.clone(), a.from.parse()?),
         to: (a.to.clone(), a.to.parse()?),
-        noise_mm,
+        noise,
         lines,
     }))
 }

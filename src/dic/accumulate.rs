@@ -94,6 +94,7 @@ pub fn accumulate(total: &DicField, inc: &DicField) -> DicField {
             let failed = |status| DicPoint {
                 p: [f64::NAN; 12],
                 zncc: f64::NAN,
+                std: f64::NAN,
                 status,
                 ..*t
             };
@@ -140,6 +141,9 @@ pub fn accumulate(total: &DicField, inc: &DicField) -> DicField {
                             second(1, 1, 1),
                         ],
                         zncc: zncc.min(t.zncc),
+                        // Not predicted for an accumulated total (its increments' errors
+                        // add up along the sequence).
+                        std: f64::NAN,
                         iterations,
                         status: Status::Ok,
                         ..*t

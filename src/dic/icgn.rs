@@ -445,6 +445,18 @@ impl RefSubset {
         }
     }
 
+    /// The predicted std (px) of the centre displacement of a match with zero-normalized
+    /// correlation C, the image noise estimated from the match itself: with g = f + e (e the
+    /// difference of the two images' noises, variance 2σ² per pixel), the zero-normalized sum
+    /// of squared differences is 2(1 − C) ≈ Σe²/Σ(f − f̄)² = 2σ² n/Δf², so
+    /// σ² ≈ (1 − C) Δf²/n (n pixels). Whatever else lowers C (interpolation, a field the shape
+    /// function cannot follow) counts as noise too, so the estimate errs on the safe side.
+    pub fn noise_std_of_match(&self, zncc: f64) -> f64 {
+        let n = self.f.len() as f64;
+        let sigma = (1.0 - zncc).max(0.0).sqrt() * self.norm_f / n.sqrt();
+        self.noise_std(sigma)
+    }
+
     /// The square subset of side `2 half + 1`, from precomputed pixel gradients.
     pub fn square_nodes(
         g: &NodeGradients,

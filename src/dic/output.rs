@@ -5,8 +5,9 @@
 //! top-left pixel, x right, y down; Lagrangian u at the reference point (x, y)); with a
 //! [`Calibration`] also `x_mm, y_mm, u_mm, v_mm` (model frame: x right, y **up**); then the
 //! affine terms `dudx, dudy, dvdx, dvdy` (with the quadratic shape function also the second
-//! derivatives `d2udx2, d2udxdy, d2udy2, d2vdx2, d2vdxdy, d2vdy2`), `zncc`, `iterations` and
-//! `status` (`ok`,
+//! derivatives `d2udx2, d2udxdy, d2udy2, d2vdx2, d2vdxdy, d2vdy2`), `std` (px: the predicted
+//! standard deviation of the displacement, image noise estimated from the match; with a
+//! [`Calibration`] also `std_mm`), `zncc`, `iterations` and `status` (`ok`,
 //! `low_texture`, `low_correlation`, `not_converged`, `out_of_image`, `outlier`, `unreached`,
 //! `masked`). Displacements of points that are not `ok` are written as `nan`.
 
@@ -52,6 +53,10 @@ pub fn field_csv(field: &DicField, cal: Option<&Calibration>) -> String {
     if quadratic {
         s.push_str("d2udx2,d2udxdy,d2udy2,d2vdx2,d2vdxdy,d2vdy2,");
     }
+    s.push_str("std,");
+    if cal.is_some() {
+        s.push_str("std_mm,");
+    }
     s.push_str("zncc,iterations,status\n");
     for p in &field.points {
         let _ = write!(s, "{},{},{},{},", p.x, p.y, p.p[0], p.p[3]);
@@ -65,6 +70,10 @@ pub fn field_csv(field: &DicField, cal: Option<&Calibration>) -> String {
             for v in &p.p[6..] {
                 let _ = write!(s, "{v},");
             }
+        }
+        let _ = write!(s, "{},", p.std);
+        if let Some(c) = cal {
+            let _ = write!(s, "{},", c.mm_per_px * p.std);
         }
         let _ = writeln!(s, "{},{},{}", p.zncc, p.iterations, p.status.name());
     }

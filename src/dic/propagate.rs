@@ -83,6 +83,9 @@ pub struct DicPoint {
     pub y: f64,
     pub p: Params,
     pub zncc: f64,
+    /// The predicted std (px) of the displacement, the image noise estimated from the match
+    /// ([`RefSubset::noise_std_of_match`]); NaN where not measured.
+    pub std: f64,
     pub iterations: u32,
     pub status: Status,
 }
@@ -144,6 +147,7 @@ pub fn correlate_splines(
                 y: y as f64,
                 p: [f64::NAN; 12],
                 zncc: f64::NAN,
+                std: f64::NAN,
                 iterations: 0,
                 status: if masked {
                     Status::Masked
@@ -275,6 +279,7 @@ impl Ctx<'_> {
             y,
             p: [f64::NAN; 12],
             zncc: f64::NAN,
+            std: f64::NAN,
             iterations: 0,
             status: Status::OutOfImage,
         };
@@ -314,6 +319,7 @@ impl Ctx<'_> {
                 };
                 if out.status == Status::Ok {
                     out.p = r.p;
+                    out.std = sub.noise_std_of_match(r.zncc);
                 }
             }
             Method::Fast => match fast_match(&sub, self.g, [p0[0], p0[3]], 3) {
@@ -323,6 +329,7 @@ impl Ctx<'_> {
                     if z >= s.gate.min_zncc {
                         out.status = Status::Ok;
                         out.p = ShapeFunction::translation(u, v);
+                        out.std = sub.noise_std_of_match(z);
                     } else {
                         out.status = Status::LowCorrelation;
                     }

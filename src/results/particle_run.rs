@@ -437,6 +437,7 @@ pub fn measured_from_run(label: String, dir: &Path, o: &CompareOptions) -> Resul
         xy: Vec::new(),
         du: Vec::new(),
         total_b: Some(Vec::new()),
+        std: None,
     };
     for y in lines {
         let line = Line::Horizontal(y);

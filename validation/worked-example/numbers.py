@@ -1,6 +1,6 @@
 """The worked example's numbers (run.sh calls it; Python's standard library only).
 
-  numbers.py prepare               shell assignments SIGMA (mm), FROM (fraction), PEAK (N)
+  numbers.py prepare               shell assignments FROM (fraction of the peak), PEAK (N)
   numbers.py scene SCENE CAL.json  SCENE with the calibrated law and E (TOML on stdout)
   numbers.py summary               worked_example.json: what each system says at the peak
 """
@@ -22,25 +22,26 @@ def peak_load(summary):
 
 
 def noise_floor(path="dic/still.csv"):
-    """σ of one displacement component from two images of the unloaded specimen (mm): the RMS
-    about the mean of u and v, pooled."""
-    u, v = [], []
+    """From two images of the unloaded specimen: the measured σ of one displacement component
+    (mm; the RMS about the mean of u and v, pooled), fpz dic's predicted σ (the RMS of its std
+    column, mm) and the number of points."""
+    u, v, s = [], [], []
     with open(path) as f:
         for row in csv.DictReader(f):
             if row["status"] == "ok":
                 u.append(float(row["u_mm"]))
                 v.append(float(row["v_mm"]))
+                s.append(float(row["std_mm"]))
     def var(a):
         m = sum(a) / len(a)
         return sum((x - m) ** 2 for x in a) / (len(a) - 1)
-    return math.sqrt(0.5 * (var(u) + var(v))), len(u)
+    predicted = math.sqrt(sum(x * x for x in s) / len(s))
+    return math.sqrt(0.5 * (var(u) + var(v))), predicted, len(u)
 
 
 def prepare():
-    sigma, _ = noise_floor()
     states = load("bpm_profiles.json")
     peak = peak_load(load("bpm/summary.json"))
-    print(f"SIGMA={sigma:.6e}")
     print(f"FROM={states['from']['load_n'] / peak:.6f}")
     print(f"PEAK={peak:.3f}")
 
@@ -89,7 +90,7 @@ def calibration(path):
 
 
 def summary():
-    sigma, n_still = noise_floor()
+    sigma, predicted, n_still = noise_floor()
     compare = load("compare/compare.json")
     lines = []
     for src in compare["sources"]:
@@ -104,8 +105,8 @@ def summary():
                           "fe_class": ln["model"].get("class")})
     out = {
         "specimen (BPM)": crack(load("bpm/summary.json")),
-        "dic_noise_floor_mm": sigma,
-        "dic_noise_floor_points": n_still,
+        "dic_noise_still_pair": {"measured_mm": sigma, "predicted_mm": predicted,
+                                  "points": n_still},
         "states": load("bpm_profiles.json")["from"] | {"to": load("bpm_profiles.json")["to"]},
         "calibration_peak_only": calibration("cal_peak/calibration.json"),
         "calibration_fields_and_peak": calibration("cal_fields/calibration.json"),

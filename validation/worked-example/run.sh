@@ -47,11 +47,13 @@ DIC=(--subset 31 --step 31 --mm-per-px 0.03 --origin-mm -23.985,35.985)
 "$FPZ" dic img/ref.png img/peak.png "${DIC[@]}" -o dic/peak.csv
 "$FPZ" dic img/still0.png img/still1.png "${DIC[@]}" -o dic/still.csv
 
-# 4. The noise floor σ, the first state's load fraction and the peak, then the calibrations.
+# 4. The first state's load fraction and the peak, then the calibrations: the residuals are
+#    weighed by fpz dic's predicted noise of each point (its std column; the still pair checks
+#    the prediction).
 eval "$(python3 "$HERE/numbers.py" prepare)"
 "$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --target-peak "$PEAK" -o cal_peak > /dev/null
 "$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --measured DIC=dic/pre.csv,dic/peak.csv \
-  --from "${FROM}pre" --to peak --noise "$SIGMA" --target-peak "$PEAK" --free e \
+  --from "${FROM}pre" --to peak --noise dic --target-peak "$PEAK" --free e \
   -o cal_fields > /dev/null
 
 # 5. The FE beams with the fitted laws, and the comparison of the three systems.

@@ -17,6 +17,7 @@
 //! | exy | `exy`, `e_xy`, `strain_xy`, `vsg_strain_xy`, `e12` |
 //!
 //! | status | `status` (rows whose status is not `ok` or `0` are skipped) |
+//! | std | `std` (the predicted standard deviation of a displacement component, fpz dic's) |
 //!
 //! Other columns (correlation coefficient, sigma …) are ignored. A role named twice is an error,
 //! except a pair of which exactly one column declares mm (a calibrated export such as fpz dic's
@@ -66,6 +67,8 @@ pub enum Role {
     Exy,
     /// A per-point quality flag: `ok` / `0` keeps the row.
     Status,
+    /// The predicted standard deviation of a displacement component.
+    Std,
     Other,
 }
 
@@ -80,6 +83,7 @@ impl Role {
             Role::Eyy => "eyy",
             Role::Exy => "exy",
             Role::Status => "status",
+            Role::Std => "std",
             Role::Other => "other",
         }
     }
@@ -112,6 +116,7 @@ pub fn classify(header: &str) -> Result<(Role, Option<Unit>), String> {
         "eyy" | "e_yy" | "strain_yy" | "vsg_strain_yy" | "e22" => Role::Eyy,
         "exy" | "e_xy" | "strain_xy" | "vsg_strain_xy" | "e12" => Role::Exy,
         "status" => Role::Status,
+        "std" => Role::Std,
         _ => Role::Other,
     };
     Ok((role, unit))

@@ -33,6 +33,10 @@ pub struct RawField {
     /// Units the file declares for coordinates and displacements (None: not declared).
     pub coord_unit: Option<Unit>,
     pub disp_unit: Option<Unit>,
+    /// The predicted standard deviation of a displacement component per point, and its unit
+    /// (a `std` column; NaN where not given).
+    pub std: Option<Vec<f64>>,
+    pub std_unit: Option<Unit>,
     /// The source line of every point (0 for formats without lines).
     pub line: Vec<usize>,
     /// Points the file flags as not valid (a `status` other than ok), left out.
@@ -73,6 +77,10 @@ pub struct MeasuredField {
     /// The total displacement of the later state (two-state sources only).
     #[serde(skip)]
     pub total_b: Option<Vec<[f64; 2]>>,
+    /// The predicted standard deviation of each component of `du` (mm), where the files give
+    /// one (`std`; two states: √(s_A² + s_B²)).
+    #[serde(skip)]
+    pub std: Option<Vec<f64>>,
 }
 
 /// Reads one measured file by its extension (`.vtu`, `.vtk`, `.vtp` → VTK, else a table).
@@ -106,6 +114,10 @@ pub fn to_model_frame(path: &Path, raw: &RawField, o: &ImportOptions) -> Result<
     };
     let s = scale(raw.coord_unit, "coordinate")?;
     let su = scale(raw.disp_unit, "displacement")?;
+    let ss = match raw.std {
+        Some(_) => scale(raw.std_unit, "std")?,
+        None => 1.0,
+    };
     let fy = if o.flip_y { -1.0 } else { 1.0 };
     Ok(RawField {
         xy: raw
@@ -117,6 +129,8 @@ pub fn to_model_frame(path: &Path, raw: &RawField, o: &ImportOptions) -> Result<
         strain: raw.strain.clone(),
         coord_unit: Some(Unit::Mm),
         disp_unit: Some(Unit::Mm),
+        std: raw.std.as_ref().map(|v| v.iter().map(|x| ss * x).collect()),
+        std_unit: Some(Unit::Mm),
         line: raw.line.clone(),
         skipped: raw.skipped,
     })
@@ -131,8 +145,9 @@ fn common_points(a: &RawField, b: &RawField) -> Vec<(usize, usize)> {
         .fold(1.0f64, f64::max);
     let tol = 1e-6 * size;
     let key = |p: [f64; 2]| ((p[0] / tol).round() as i64, (p[1] / tol).round() as i64);
-    let in_b: std::collections::HashMap<(i64, i64), usize> =
-        (b.xy.iter().enumerate()).map(|(j, &p)| (key(p), j)).collect();
+    let in_b: std::collections::HashMap<(i64, i64), usize> = (b.xy.iter().enumerate())
+        .map(|(j, &p)| (key(p), j))
+        .collect();
     (a.xy.iter().enumerate())
         .filter_map(|(i, &p)| in_b.get(&key(p)).map(|&j| (i, j)))
         .collect()
@@ -169,6 +184,7 @@ pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
             xy: f.xy,
             du: f.uv,
             total_b: None,
+            std: f.std,
         });
     }
     let (a, b) = (&fields[0], &fields[1]);
@@ -192,5 +208,11 @@ pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
             .map(|&(i, j)| [b.uv[j][0] - a.uv[i][0], b.uv[j][1] - a.uv[i][1]])
             .collect(),
         total_b: Some(pairs.iter().map(|&(_, j)| b.uv[j]).collect()),
+        std: match (&a.std, &b.std) {
+            (Some(sa), Some(sb)) => {
+                Some((pairs.iter()).map(|&(i, j)| sa[i].hypot(sb[j])).collect())
+            }
+            _ => None,
+        },
     })
 }

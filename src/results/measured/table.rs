@@ -117,6 +117,8 @@ struct Layout {
     coord_unit: Option<Unit>,
     disp_unit: Option<Unit>,
     status_col: Option<usize>,
+    /// The `std` column and its declared unit.
+    std_col: Option<(usize, Option<Unit>)>,
 }
 
 /// The layout a header line declares (line `first_no`, split into `cells`).
@@ -124,6 +126,7 @@ fn header_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout>
     let mut col = [None::<usize>; 7];
     let mut names: Vec<String> = Vec::new();
     let mut status_col = None;
+    let mut std_col: Option<(usize, Option<Unit>)> = None;
     // Declared unit of every column.
     let mut units: Vec<Option<Unit>> = Vec::new();
     for (j, c) in cells.iter().enumerate() {
@@ -141,6 +144,13 @@ fn header_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout>
         units.push(unit);
         if role == Role::Status {
             status_col = Some(j);
+            continue;
+        }
+        if role == Role::Std {
+            // A calibrated export's std_mm beside its std in px: the mm column is read.
+            if std_col.is_none_or(|(_, u)| u != Some(Unit::Mm)) {
+                std_col = Some((j, unit));
+            }
             continue;
         }
         let Some(r) = ROLES.iter().position(|&r| r == role) else {
@@ -186,6 +196,7 @@ fn header_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout>
         coord_unit: None,
         disp_unit: None,
         status_col,
+        std_col,
     };
     declared_units(path, first_no, &units, &mut layout)?;
     Ok(layout)
@@ -202,6 +213,9 @@ fn declared_units(
     let names = &layout.names;
     let fpz_dic =
         layout.status_col.is_some() && names.iter().any(|n| n.eq_ignore_ascii_case("zncc"));
+    if let Some((_, unit)) = layout.std_col.as_mut() {
+        *unit = unit.or(fpz_dic.then_some(Unit::Px));
+    }
     for (r, j) in layout.col.iter().take(4).enumerate() {
         let j = j.expect("checked");
         let unit = units[j].or(fpz_dic.then_some(Unit::Px));
@@ -261,6 +275,7 @@ fn plain_layout(path: &Path, first_no: usize, cells: &[&str]) -> Result<Layout> 
         coord_unit: None,
         disp_unit: None,
         status_col: None,
+        std_col: None,
     })
 }
 
@@ -277,6 +292,8 @@ fn read_rows<'a>(
         coord_unit: layout.coord_unit,
         disp_unit: layout.disp_unit,
         strain: has_strain.then(Vec::new),
+        std: layout.std_col.map(|_| Vec::new()),
+        std_unit: layout.std_col.and_then(|(_, u)| u),
         ..RawField::default()
     };
     let width = names.len();
@@ -323,6 +340,14 @@ fn read_rows<'a>(
         out.uv.push([value(2)?, value(3)?]);
         if let Some(s) = out.strain.as_mut() {
             s.push([value(4)?, value(5)?, value(6)?]);
+        }
+        if let (Some(s), Some((j, _))) = (out.std.as_mut(), layout.std_col) {
+            s.push(
+                cells
+                    .get(j)
+                    .and_then(|c| c.parse::<f64>().ok())
+                    .unwrap_or(f64::NAN),
+            );
         }
         out.line.push(ln);
     }
