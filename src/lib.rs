@@ -46,6 +46,10 @@
 //! | B (multigrid) | `modes` | near-null space: the rigid motions, n × 3 | mm, rad |
 //! | P_tent, P | `aggregation::tentative`, `Level::p` | tentative and smoothed prolongator, P = (I − ω D⁻¹A) P_tent | – |
 //! | A_c, D, ρ | `Level::a`, `Smoother` | Galerkin operator Pᵀ A P; A's node-block diagonal; ρ(D⁻¹A) | – |
+//! | δ_0, δ_c | `delta_0`, `delta_c` | opening at which a law starts to soften / at which its traction is zero (FE law; BPM normal bond) | mm |
+//! | s | `std_error` | standard error of a measured jump or opening (side line fits) | mm |
+//! | z | `Verdict::z` | (δ − δ_c)/s: the opening at the lowest line past δ_c in standard errors (`fpz systems`) | – |
+//! | RMS(a − b) | `rms_dux_mm` | √(Σ (a_i − b_i)²/n) over the DIC points of a line | mm |
 //!
 //! The BPM's full glossary is in [`bpm`].
 //!

@@ -12,6 +12,7 @@ mod run_dir_args;
 mod scene_arg;
 mod solve;
 mod study;
+mod systems;
 
 use clap::{Parser, Subcommand};
 use fpz::error::Result;
@@ -36,6 +37,8 @@ enum Command {
     Profile(profile::ProfileArgs),
     /// Compare a finished run with measured displacement fields (DIC, BPM): RMS, jumps, classes.
     Compare(compare::CompareArgs),
+    /// FE, BPM and DIC of one specimen side by side: panels, jumps, classes, RMS, verdicts.
+    Systems(systems::SystemsArgs),
     /// Digital image correlation: displacement fields from speckle images (`fpz dic REF CUR`),
     /// or synthetic speckle image pairs (`fpz dic synth`).
     Dic(Box<dic::DicArgs>),
@@ -55,6 +58,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Solve(args) => solve::execute(args),
         Command::Profile(args) => profile::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => compare::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::Systems(args) => systems::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Dic(args) => dic::execute(*args).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),

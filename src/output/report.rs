@@ -58,6 +58,38 @@ impl Page {
             escape(caption)
         ));
     }
+    /// A figure with an element id (for links and checks of the page).
+    pub fn figure_with_id(&mut self, id: &str, svg: &str, caption: &str) {
+        self.body.push_str(&format!(
+            "<figure id=\"{}\">{}<figcaption>{}</figcaption></figure>\n",
+            escape(id),
+            inline_svg(svg),
+            escape(caption)
+        ));
+    }
+    /// A table with an element id, a header row and rows of cells (numbers right-aligned).
+    pub fn grid(&mut self, id: &str, header: &[&str], rows: &[Vec<String>]) {
+        self.body
+            .push_str(&format!("<table id=\"{}\">\n<tr>", escape(id)));
+        for h in header {
+            self.body.push_str(&format!("<th>{}</th>", escape(h)));
+        }
+        self.body.push_str("</tr>\n");
+        for row in rows {
+            self.body.push_str("<tr>");
+            for v in row {
+                let num = v
+                    .split_whitespace()
+                    .next()
+                    .is_some_and(|w| w.parse::<f64>().is_ok());
+                let class = if num { " class=\"num\"" } else { "" };
+                self.body
+                    .push_str(&format!("<td{class}>{}</td>", escape(v)));
+            }
+            self.body.push_str("</tr>\n");
+        }
+        self.body.push_str("</table>\n");
+    }
     /// A two-column table of (key, value) rows.
     pub fn table(&mut self, rows: &[(String, String)]) {
         self.body.push_str("<table>\n");

@@ -10,6 +10,8 @@
 //! * [`profiles`] — `fpz profile`: Δu along lines;
 //! * [`measured`] — measured displacement fields (DIC, BPM) read into the model frame;
 //! * [`compare`] — `fpz compare`: the model against measured fields;
+//! * [`systems`] — `fpz systems`: an FE run, a BPM run and DIC data of one specimen side by
+//!   side, and each one's verdict on a cohesionless crack at peak;
 //! * [`particle_run`] — a bonded particle model run's particle steps: profiles, and the run as a
 //!   measured source of `fpz compare`.
 
@@ -21,3 +23,4 @@ pub mod profiles;
 pub mod run_dir;
 pub mod states;
 pub mod step_field;
+pub mod systems;

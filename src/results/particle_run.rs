@@ -384,12 +384,26 @@ pub fn run_profile(
     files.write(out, report)
 }
 
+/// A BPM run binned onto the lines: the measured source [`measured_from_run`] makes, the
+/// binning used and the two states picked on the run's curve.
+pub struct BinnedRun {
+    pub field: MeasuredField,
+    pub binning: Binning,
+    pub from: ChosenState,
+    pub to: ChosenState,
+}
+
 /// A BPM run directory as a measured source of `fpz compare`: per line (`--lines`, default
 /// [`DEFAULT_LINES`]) the binned increment between the states `--from` and `--to` of the BPM
 /// run (picked on its own curve) at the bin centres, and the binned total displacement of the
 /// later state (for the opening and the class of the line). The BPM run is in the model frame
 /// (mm, origin mid-span on the bottom face): the import options do not apply.
 pub fn measured_from_run(label: String, dir: &Path, o: &CompareOptions) -> Result<MeasuredField> {
+    binned_run(label, dir, o).map(|b| b.field)
+}
+
+/// [`measured_from_run`] with its binning and states.
+pub fn binned_run(label: String, dir: &Path, o: &CompareOptions) -> Result<BinnedRun> {
     let run = RunDir::open(dir)?;
     if !run.is_particle_run() {
         return Err(Error::input(format!(
@@ -450,5 +464,10 @@ pub fn measured_from_run(label: String, dir: &Path, o: &CompareOptions) -> Resul
             bins.band_mm
         )));
     }
-    Ok(field)
+    Ok(BinnedRun {
+        field,
+        binning: bins,
+        from: a,
+        to: b,
+    })
 }

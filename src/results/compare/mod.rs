@@ -46,7 +46,7 @@
 
 pub mod fit;
 pub mod jump;
-mod source;
+pub mod source;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

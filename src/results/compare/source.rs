@@ -33,6 +33,15 @@ pub fn load(spec: &str, o: &CompareOptions) -> Result<MeasuredField> {
     crate::results::measured::load(spec, &o.import)
 }
 
+/// The centre line x_c and the law's openings a line's measured opening is classified against
+/// (δ_0 = f_t / K_n, δ_c; ∞ without a law).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Openings {
+    pub xc: f64,
+    pub delta_0: f64,
+    pub delta_c: f64,
+}
+
 /// What every source is compared with: the model increment and the law's openings.
 pub struct Model<'a> {
     pub sampler: &'a Sampler<'a>,
@@ -46,8 +55,17 @@ pub struct Model<'a> {
 }
 
 impl Model<'_> {
+    /// The centre line and the law's openings.
+    pub fn openings(&self) -> Openings {
+        Openings {
+            xc: self.xc,
+            delta_0: self.delta_0,
+            delta_c: self.delta_c,
+        }
+    }
+
     /// Model quantities at a height y: the increment's jump, the opening and traction at B.
-    fn at_height(&self, y: f64) -> Value {
+    pub fn at_height(&self, y: f64) -> Value {
         let (sampler, inc) = (self.sampler, self.inc);
         let face = |f: &[[f64; 2]], s: Side| sampler.sample(f, [self.xc, y], s);
         let jump = |f: &[[f64; 2]]| match (face(f, Side::Plus), face(f, Side::Minus)) {
@@ -69,7 +87,7 @@ impl Model<'_> {
 
     /// Δu of the model at each measured point (NaN outside the mesh or `xrange`) and the
     /// indices of the points it covers.
-    fn at_points(
+    pub fn at_points(
         &self,
         src: &MeasuredField,
         xrange: Option<(f64, f64)>,
@@ -141,7 +159,7 @@ pub fn compare_source(
     for (y, idx) in &group_lines(&src.xy, &keep, o.lines.as_deref(), o.line_tol) {
         let mut st = stats(&corrected, &model, idx);
         st["y_mm"] = json!(y);
-        st["measured"] = measured_line(m, o, src, &corrected, idx);
+        st["measured"] = measured_line(&m.openings(), o, src, &corrected, idx);
         st["model"] = m.at_height(*y);
         line_reports.push(st);
         let mut pts: Vec<[f64; 2]> = idx
@@ -166,7 +184,7 @@ pub fn compare_source(
 }
 
 /// RMS and largest |difference| (measured − model) of Δu_x and Δu_y over the points `idx`.
-fn stats(corrected: &[[f64; 2]], model: &[[f64; 2]], idx: &[usize]) -> Value {
+pub fn stats(corrected: &[[f64; 2]], model: &[[f64; 2]], idx: &[usize]) -> Value {
     let n = idx.len().max(1) as f64;
     let d: Vec<[f64; 2]> = idx
         .iter()
@@ -181,9 +199,10 @@ fn stats(corrected: &[[f64; 2]], model: &[[f64; 2]], idx: &[usize]) -> Value {
     })
 }
 
-/// The measured jump, opening and class of the line through the points `idx`.
-fn measured_line(
-    m: &Model,
+/// The measured jump, opening (with its standard error) and class of the line through the
+/// points `idx`, classified against `m`.
+pub fn measured_line(
+    m: &Openings,
     o: &CompareOptions,
     src: &MeasuredField,
     corrected: &[[f64; 2]],
@@ -204,14 +223,16 @@ fn measured_line(
     let class = opening.map(|j| classify(j.at.jump, m.delta_0, m.delta_c, 3.0 * j.at.std_error));
     let mut report = jump_report(jump.as_ref());
     report["opening_mm"] = json!(opening.map(|j| j.at.jump));
+    report["opening_std_error_mm"] = json!(opening.map(|j| j.at.std_error));
     report["opening_x_mm"] = json!(opening.map(|j| j.x));
     report["opening_from"] = json!(opening_from);
     report["class"] = json!(class);
     report
 }
 
-/// Groups of point indices by line: (line y, indices).
-fn group_lines(
+/// Groups of point indices by line: (line y, indices). Without `lines`, every distinct row of
+/// `keep`; with them, the points within `tol` of each (default half the median row spacing).
+pub fn group_lines(
     xy: &[[f64; 2]],
     keep: &[usize],
     lines: Option<&[f64]>,
