@@ -490,61 +490,43 @@ fn bad_inputs_are_refused_naming_the_path() {
     let missing = work.join("no_such_run");
     let dic = format!("{},{}", a.display(), b.display());
     let s = |p: &Path| p.display().to_string();
+    // (--fe, --bpm, --dic, --dic-curve) and what the message must name.
+    let run = |fe: &Path, bpm: &Path, dic: String, curve: Option<&Path>| {
+        let mut v = vec![
+            "--fe".into(),
+            s(fe),
+            "--bpm".into(),
+            s(bpm),
+            "--dic".into(),
+            dic,
+        ];
+        if let Some(c) = curve {
+            v.extend(["--dic-curve".into(), s(c)]);
+        }
+        v
+    };
+    let missing_dic = work.join("missing.csv");
     let cases: Vec<(Vec<String>, String)> = vec![
         (
-            vec![
-                "--fe".into(),
-                s(&missing),
-                "--bpm".into(),
-                s(&bpm),
-                "--dic".into(),
-                dic.clone(),
-            ],
-            s(&missing),
+            run(&missing, &bpm, dic.clone(), None),
+            format!("--fe: {}", s(&missing)),
         ),
+        (run(fe, fe, dic.clone(), None), format!("--bpm {}", s(fe))),
         (
-            vec![
-                "--fe".into(),
-                s(fe),
-                "--bpm".into(),
-                s(fe),
-                "--dic".into(),
-                dic.clone(),
-            ],
-            format!("--bpm {}", s(fe)),
-        ),
-        (
-            vec![
-                "--fe".into(),
-                s(&bpm),
-                "--bpm".into(),
-                s(&bpm),
-                "--dic".into(),
-                dic.clone(),
-            ],
+            run(&bpm, &bpm, dic.clone(), None),
             format!("--fe {}", s(&bpm)),
         ),
         (
-            vec![
-                "--fe".into(),
-                s(fe),
-                "--bpm".into(),
-                s(&bpm),
-                "--dic".into(),
-                format!("{},{}", s(&a), s(&work.join("missing.csv"))),
-            ],
-            s(&work.join("missing.csv")),
+            run(fe, &bpm, format!("{},{}", s(&a), s(&missing_dic)), None),
+            format!("--dic: {}", s(&missing_dic)),
         ),
         (
-            vec![
-                "--fe".into(),
-                s(fe),
-                "--bpm".into(),
-                s(&bpm),
-                "--dic".into(),
-                s(&garbage),
-            ],
-            s(&garbage),
+            run(fe, &bpm, s(&garbage), None),
+            format!("--dic: {}", s(&garbage)),
+        ),
+        (
+            run(fe, &bpm, dic.clone(), Some(&garbage)),
+            format!("--dic-curve: {}", s(&garbage)),
         ),
     ];
     for (i, (args, names)) in cases.iter().enumerate() {

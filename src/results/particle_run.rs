@@ -444,6 +444,7 @@ pub fn binned_run(label: String, dir: &Path, o: &CompareOptions) -> Result<Binne
         xy: Vec::new(),
         du: Vec::new(),
         total_b: Some(Vec::new()),
+        unpaired: 0,
     };
     for y in lines {
         let line = Line::Horizontal(y);

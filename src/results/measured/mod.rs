@@ -13,7 +13,10 @@
 //! (image rows grow downwards).
 //!
 //! A source is one file holding an increment, or two files `A,B` holding two states on the same
-//! points (fpz forms B − A and keeps B's total displacement for the crack classification).
+//! points (fpz forms B − A and keeps B's total displacement for the crack classification). Two
+//! states with as many points pair row by row; with different numbers (a DIC run leaves out the
+//! points it flags, in each state its own) they pair by position, a point of one state only is
+//! left out and counted as `unpaired`, and at least half the points of each must pair.
 
 pub mod columns;
 pub mod table;
@@ -73,6 +76,8 @@ pub struct MeasuredField {
     /// The total displacement of the later state (two-state sources only).
     #[serde(skip)]
     pub total_b: Option<Vec<[f64; 2]>>,
+    /// Points of a two-state source present in one state only (left out).
+    pub unpaired: usize,
 }
 
 /// Reads one measured file by its extension (`.vtu`, `.vtk`, `.vtp` → VTK, else a table).
@@ -152,22 +157,43 @@ pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
             xy: f.xy,
             du: f.uv,
             total_b: None,
+            unpaired: 0,
         });
     }
     let (a, b) = (&fields[0], &fields[1]);
-    if a.xy.len() != b.xy.len() {
+    let pairs = if a.xy.len() == b.xy.len() {
+        same_rows(a, b, &paths)?
+    } else {
+        pair_by_position(a, b)
+    };
+    if 2 * pairs.len() < a.xy.len().max(b.xy.len()) {
         return Err(Error::input(format!(
-            "{} has {} points but {} has {}: two states must be on the same points",
+            "{} ({} points) and {} ({} points): only {} lie at the same positions; two states \
+             must be on the same points (the grid of one DIC run)",
             paths[0].display(),
             a.xy.len(),
             paths[1].display(),
-            b.xy.len()
+            b.xy.len(),
+            pairs.len()
         )));
     }
-    let size =
-        a.xy.iter()
-            .flat_map(|p| [p[0].abs(), p[1].abs()])
-            .fold(1.0f64, f64::max);
+    Ok(MeasuredField {
+        label,
+        files: names,
+        xy: pairs.iter().map(|&(i, _)| a.xy[i]).collect(),
+        du: pairs
+            .iter()
+            .map(|&(i, j)| [b.uv[j][0] - a.uv[i][0], b.uv[j][1] - a.uv[i][1]])
+            .collect(),
+        total_b: Some(pairs.iter().map(|&(_, j)| b.uv[j]).collect()),
+        unpaired: a.xy.len() + b.xy.len() - 2 * pairs.len(),
+    })
+}
+
+/// Two states with as many points: row i of `b` must be at the point of row i of `a` (within
+/// 10⁻⁹ of the field's size); the rows pair one to one. Else the error names `b`'s line.
+fn same_rows(a: &RawField, b: &RawField, paths: &[PathBuf]) -> Result<Vec<(usize, usize)>> {
+    let size = extent(a, b);
     for i in 0..a.xy.len() {
         let (p, q) = (a.xy[i], b.xy[i]);
         if (p[0] - q[0]).abs() + (p[1] - q[1]).abs() > 1e-9 * size {
@@ -186,16 +212,59 @@ pub fn load(spec: &str, o: &ImportOptions) -> Result<MeasuredField> {
             ));
         }
     }
-    Ok(MeasuredField {
-        label,
-        files: names,
-        xy: a.xy.clone(),
-        du: b
-            .uv
-            .iter()
-            .zip(&a.uv)
-            .map(|(ub, ua)| [ub[0] - ua[0], ub[1] - ua[1]])
-            .collect(),
-        total_b: Some(b.uv.clone()),
-    })
+    Ok((0..a.xy.len()).map(|i| (i, i)).collect())
+}
+
+/// The largest |coordinate| of two fields (at least 1).
+fn extent(a: &RawField, b: &RawField) -> f64 {
+    a.xy.iter()
+        .chain(&b.xy)
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .fold(1.0f64, f64::max)
+}
+
+/// Two states with different numbers of points (a DIC run leaves out the points it flags, in
+/// each state its own): the points (i of `a`, j of `b`) at the same position, within 10⁻⁹ of
+/// the field's size (both states of one grid are mapped by the same arithmetic), in the order
+/// of `a`.
+fn pair_by_position(a: &RawField, b: &RawField) -> Vec<(usize, usize)> {
+    let tol = 1e-9 * extent(a, b);
+    let key = |p: [f64; 2]| ((p[0] / tol).round() as i64, (p[1] / tol).round() as i64);
+    let at: std::collections::HashMap<(i64, i64), usize> =
+        b.xy.iter().enumerate().map(|(j, &q)| (key(q), j)).collect();
+    a.xy.iter()
+        .enumerate()
+        .filter_map(|(i, &p)| at.get(&key(p)).map(|&j| (i, j)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(xy: &[[f64; 2]]) -> RawField {
+        RawField {
+            xy: xy.to_vec(),
+            uv: xy.iter().map(|p| [p[0], 0.0]).collect(),
+            line: vec![0; xy.len()],
+            ..RawField::default()
+        }
+    }
+
+    /// Two states of one grid with points missing (and reordered): the common points pair by
+    /// position, in the first state's order.
+    #[test]
+    fn states_pair_by_position() {
+        let a = raw(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]);
+        let b = raw(&[[3.0, 0.0], [1.0, 0.0], [0.5, 0.0], [0.0, 0.0]]);
+        let b = RawField {
+            xy: b.xy[..3].to_vec(),
+            uv: b.uv[..3].to_vec(),
+            line: vec![0; 3],
+            ..RawField::default()
+        };
+        assert_eq!(pair_by_position(&a, &b), vec![(1, 1), (3, 0)]);
+        let c = raw(&[[3.0, 0.0], [2.0, 0.0], [0.0, 0.0]]);
+        assert_eq!(pair_by_position(&a, &c), vec![(0, 2), (2, 1), (3, 0)]);
+    }
 }

@@ -47,18 +47,20 @@ pub struct Inputs {
 
 /// Opens and checks every input (the cheap checks — run kinds, files — first).
 pub fn open(o: &SystemsOptions, co: &CompareOptions) -> Result<Inputs> {
-    let fe_run = RunDir::open(&o.fe)?;
+    // Which option named the bad path, in front of the reader's message.
+    let flag = |f: &'static str| move |e: Error| Error::input(format!("{f}: {e}"));
+    let fe_run = RunDir::open(&o.fe).map_err(flag("--fe"))?;
     if fe_run.is_particle_run() {
         return Err(Error::input(format!(
             "--fe {}: a bonded particle model run (steps/particles_*.vtu); give it as --bpm",
             o.fe.display()
         )));
     }
-    let bpm_run = RunDir::open(&o.bpm)?;
+    let bpm_run = RunDir::open(&o.bpm).map_err(flag("--bpm"))?;
     if !bpm_run.is_particle_run() {
         return Err(Error::input(format!(
-            "--bpm {}: not a bonded particle model run (it has FE fields, no \
-             steps/particles_*.vtu only); give an FE run as --fe",
+            "--bpm {}: an FE run (steps/step_*.vtu or fields.vtu), not a bonded particle \
+             model run (steps/particles_*.vtu only); give it as --fe",
             o.bpm.display()
         )));
     }
@@ -74,8 +76,13 @@ pub fn open(o: &SystemsOptions, co: &CompareOptions) -> Result<Inputs> {
         Some((l, _)) if !l.contains(['/', '\\', ',']) => o.dic.clone(),
         _ => format!("DIC={}", o.dic),
     };
-    let dic = crate::results::measured::load(&dic_spec, &co.import)?;
-    let dic_curve = o.dic_curve.as_deref().map(read_dic_curve).transpose()?;
+    let dic = crate::results::measured::load(&dic_spec, &co.import).map_err(flag("--dic"))?;
+    let dic_curve = o
+        .dic_curve
+        .as_deref()
+        .map(read_dic_curve)
+        .transpose()
+        .map_err(flag("--dic-curve"))?;
     let from = choose(&fe_run, co.from.parse()?, &co.from)?;
     let to = choose(&fe_run, co.to.parse()?, &co.to)?;
     let inc = increment(&from, &to)?;

@@ -209,7 +209,8 @@ fn measured_json(m: &Value, points: usize, extra: &[(&str, &Value)]) -> Value {
         "points": points,
         "jump_dux_mm": m["jump_dux_mm"],
         "jump_std_error_mm": m["jump_std_error_mm"],
-        "jump_x_mm": m["jump_x_mm"],
+        // + 0.0: a centre line at −0.0 reads as 0.
+        "jump_x_mm": m["jump_x_mm"].as_f64().map(|x| x + 0.0),
         "opening_mm": m["opening_mm"],
         "opening_std_error_mm": m["opening_std_error_mm"],
     });

@@ -272,6 +272,7 @@ fn dic_system(inp: &Inputs, fe_vs_dic: &Value, lines: &[LineData]) -> Value {
         "label": dic.label,
         "files": dic.files,
         "points": dic.xy.len(),
+        "unpaired_points": dic.unpaired,
         "points_outside_fe_mesh": fe_vs_dic["points_outside_mesh"],
         "opening_from": if lb { "increment (a lower bound of the opening)" } else { "total displacement of the later state" },
         "peak": peak,
