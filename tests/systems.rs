@@ -285,7 +285,17 @@ fn the_comparison_matches_the_hand_computation() {
     let (pts, rows, fe_jumps) = dic_points(fe);
     let (a, b) = write_dic(&work, &pts);
     let out = work.join("out");
-    let r = run_systems(&options(fe, &bpm, &a, &b, &rows), &out).unwrap();
+    // DIC's load–CMOD record: its peak is the row of the largest load.
+    let curve = work.join("dic_curve.csv");
+    std::fs::write(&curve, "cmod_mm,load_N\n0.01,100\n0.03,1400\n0.05,900\n").unwrap();
+    let mut o = options(fe, &bpm, &a, &b, &rows);
+    o.dic_curve = Some(curve);
+    let r = run_systems(&o, &out).unwrap();
+    let dic_peak = &r["systems"]["DIC"]["peak"];
+    assert_eq!(
+        (f(&dic_peak["load_N"]), f(&dic_peak["cmod_mm"])),
+        (1400.0, 0.03)
+    );
     let lines = r["lines"].as_array().unwrap();
     assert_eq!(lines.len(), 4);
     for (k, (line, &y)) in lines.iter().zip(&rows).enumerate() {
