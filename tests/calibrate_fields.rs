@@ -120,6 +120,7 @@ fn synthetic_field() -> (MeasuredField, f64, f64, f64) {
         du,
         total_b: None,
         std: None,
+        unpaired: 0,
     };
     (field, a.load_n / peak, b.load_n / peak, peak)
 }
@@ -230,6 +231,7 @@ fn bad_field_targets_are_clear_input_errors() {
         du: vec![[0.0, 0.0]; 3],
         total_b: None,
         std: None,
+        unpaired: 0,
     };
     let s = scene("2.0 MPa", "52 N/m", 1e-3, 0);
     let e = calibrate(&s, &options(targets(field.clone(), 0.9, 0.95)))

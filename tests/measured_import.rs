@@ -99,15 +99,15 @@ fn two_states_form_the_increment() {
     assert!(close(f.du[0][0], 0.003) && close(f.du[0][1], -0.001));
     assert!(close(f.du[1][0], 0.005) && close(f.du[1][1], 0.001));
     assert_eq!(f.total_b.as_ref().unwrap()[1], [0.007, 0.004]);
-    // A point measured in one state only (a subset flagged in the other image) is left out.
+    // Different points in two states of as many rows: rejected naming the line.
     std::fs::write(&b, "x,y,u,v\n0,4,0.004,0.001\n1.5,4,0.007,0.004\n").unwrap();
-    let f = load(
+    let e = load(
         &format!("{},{}", a.display(), b.display()),
         &ImportOptions::default(),
     )
-    .unwrap();
-    assert_eq!(f.xy, vec![[0.0, 4.0]]);
-    assert!(close(f.du[0][0], 0.003) && close(f.du[0][1], -0.001));
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("b.csv:3:"), "{e}");
     // A `std` column (fpz dic's, in px beside std_mm): the increment's std is √(s_A² + s_B²).
     std::fs::write(&a, "x,y,u,v,std,std_mm\n0,4,0.001,0.002,0.01,3e-4\n").unwrap();
     std::fs::write(&b, "x,y,u,v,std,std_mm\n0,4,0.004,0.001,0.01,4e-4\n").unwrap();
@@ -117,18 +117,6 @@ fn two_states_form_the_increment() {
     )
     .unwrap();
     assert!(close(f.std.as_ref().unwrap()[0], 5e-4), "{:?}", f.std);
-    // States on different grids: rejected naming both files.
-    std::fs::write(&b, "x,y,u,v\n5,4,0.004,0.001\n6,4,0.007,0.004\n").unwrap();
-    let e = load(
-        &format!("{},{}", a.display(), b.display()),
-        &ImportOptions::default(),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("a.csv") && e.contains("b.csv") && e.contains("share only 0 points"),
-        "{e}"
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -46,7 +46,7 @@
 
 pub mod fit;
 pub mod jump;
-mod source;
+pub mod source;
 
 pub use source::{group_lines, load as load_source};
 
