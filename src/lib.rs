@@ -54,6 +54,7 @@
 pub mod atomic_file;
 pub mod bpm;
 pub mod calibrate;
+pub mod calibrate_bpm;
 pub mod cohesive;
 pub mod dic;
 pub mod dofs;

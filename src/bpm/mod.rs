@@ -76,6 +76,9 @@
 //! | λ, q | `lambda`, `q` | the pin's load per unit thickness P/B and its direction (−e_y of the pin) | N/mm, – |
 //! | c, s | `c`, `s` | gradient of the controlled quantity (CMOD weights or −e_y of the pin) and its increment | –, mm |
 //! | k, k₀ | `last_tangent`, `elastic_tangent` | load–CMOD tangent ΔP/ΔCMOD over a window of τ, the first window's | N/mm |
+//! | r, β, ρ_p | `ks_ratio`, `sb_ratio`, `knp_ratio` | the ratios K_s/K_n, s_b/n_b, K_n/K_np the calibration (`crate::calibrate_bpm`) varies | – |
+//! | M, q | `Property`, `Parameter` | a macro-property of the lab tests (E, ν, σ_t, UCS) and a micro-parameter (K_n, r, n_b, β) | MPa or –, MPa or N/mm or – |
+//! | S_ij | `sensitivity` | ∂ ln M_i/∂ ln q_j at the calibrated point, the other q held | – |
 
 pub mod beam_test;
 pub mod checkpoint;

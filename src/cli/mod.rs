@@ -3,6 +3,7 @@
 //! and mapping its errors to exit codes (0 ok, 1 failed run, 2 bad input).
 
 mod calibrate;
+mod calibrate_bpm;
 mod check;
 mod compare;
 mod dic;
@@ -43,6 +44,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Fit the cohesive law (f_t, G_F, shape) to a peak load and/or a measured load–CMOD curve.
     Calibrate(calibrate::CalibrateArgs),
+    /// Fit a particle scene's contact law to E, ν, σ_t, UCS by lab tests of one packed sample.
+    CalibrateBpm(calibrate_bpm::CalibrateBpmArgs),
     /// Generate a mesh.
     Mesh(mesh::MeshArgs),
     /// The speed–accuracy trade: a ladder of runs, errors vs. time, a recommendation.
@@ -58,6 +61,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode> {
         Command::Dic(args) => dic::execute(*args).map(|()| ExitCode::SUCCESS),
         Command::Check(args) => check::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Calibrate(args) => calibrate::execute(args).map(|()| ExitCode::SUCCESS),
+        Command::CalibrateBpm(args) => calibrate_bpm::execute(args),
         Command::Mesh(args) => mesh::execute(args).map(|()| ExitCode::SUCCESS),
         Command::Study(args) => study::execute(args),
     }

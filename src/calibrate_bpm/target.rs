@@ -1,0 +1,123 @@
+//! The target macro-properties of a calibration, `--target e=7.0GPa,nu=0.25,ucs=31.6MPa,
+//! sigma_t=3.8MPa`: the property keys, their units (`crate::units`), the checks that need no run.
+
+use crate::error::{Error, Result};
+use crate::units::{parse, Dimension};
+use serde::Serialize;
+
+/// A macro-property a lab test of the packed sample measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Property {
+    /// Young's modulus E in uniaxial stress (MPa, plane, per unit thickness).
+    E,
+    /// Poisson's ratio ν in uniaxial stress.
+    Nu,
+    /// The direct tensile strength σ_t (peak grip stress of direct tension, MPa).
+    SigmaT,
+    /// The uniaxial compressive strength (peak |grip stress| of uniaxial compression, MPa).
+    Ucs,
+}
+
+impl Property {
+    pub const ALL: [Property; 4] = [Property::E, Property::Nu, Property::SigmaT, Property::Ucs];
+
+    /// The key in `--target` and in `calibration.json`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Property::E => "e",
+            Property::Nu => "nu",
+            Property::SigmaT => "sigma_t",
+            Property::Ucs => "ucs",
+        }
+    }
+
+    /// Its unit in fpz's base units ("" for ν).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Property::Nu => "",
+            _ => "MPa",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    fn dimension(self) -> Dimension {
+        match self {
+            Property::Nu => Dimension::Dimensionless,
+            _ => Dimension::Stress,
+        }
+    }
+}
+
+/// The targets given, by property (`None`: not a target).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Targets {
+    pub values: [Option<f64>; 4],
+}
+
+impl Targets {
+    /// Parse `key=value,key=value` (values with units as in scene files: "7.0GPa", "3.8 MPa",
+    /// "0.25"). An unknown or repeated key, a value that does not parse, a value out of its
+    /// range (E, σ_t, UCS > 0; 0 < ν < 1, the range of an isotropic plane material with a
+    /// positive ν, which the fit's logarithm of ν needs) is an input error naming the key.
+    /// Whether a packing can reach a target is known only after its lab runs (`fit`).
+    pub fn parse(text: &str) -> Result<Targets> {
+        let bad = |msg: String| Error::input(format!("--target: {msg}"));
+        let mut t = Targets::default();
+        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (key, value) = item
+                .split_once('=')
+                .ok_or_else(|| bad(format!("'{item}' is not KEY=VALUE")))?;
+            let key = key.trim();
+            if key == "peak" {
+                return Err(bad(
+                    "peak: the three-point bending peak is not a target of calibrate-bpm (it \
+                     would need a beam run per iteration); fit e, nu, sigma_t, ucs here and \
+                     K_np with `fpz solve` runs of the beam"
+                        .into(),
+                ));
+            }
+            let p = Property::ALL
+                .into_iter()
+                .find(|p| p.key() == key)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "unknown target '{key}' (known: e, nu, sigma_t, ucs)"
+                    ))
+                })?;
+            if t.values[p.index()].is_some() {
+                return Err(bad(format!("{key} is given twice")));
+            }
+            let v = parse(value, p.dimension()).map_err(|e| bad(format!("{key}: {e}")))?;
+            let ok = match p {
+                Property::Nu => v > 0.0 && v < 1.0,
+                _ => v > 0.0,
+            };
+            if !ok {
+                let range = if p == Property::Nu {
+                    "0 < nu < 1"
+                } else {
+                    "> 0"
+                };
+                return Err(bad(format!("{key} = {v} is out of range ({range})")));
+            }
+            t.values[p.index()] = Some(v);
+        }
+        if t.values.iter().all(Option::is_none) {
+            return Err(bad("no target given (keys: e, nu, sigma_t, ucs)".into()));
+        }
+        Ok(t)
+    }
+
+    pub fn get(&self, p: Property) -> Option<f64> {
+        self.values[p.index()]
+    }
+
+    /// Whether any strength (σ_t, UCS) is a target.
+    pub fn has_strength(&self) -> bool {
+        self.get(Property::SigmaT).is_some() || self.get(Property::Ucs).is_some()
+    }
+}
