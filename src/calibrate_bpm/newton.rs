@@ -138,3 +138,59 @@ pub fn solve(p: &Problem, f: &mut dyn FnMut(&[f64]) -> Result<Vec<f64>>) -> Resu
             .collect::<Vec<_>>()
     )))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(x0: Vec<f64>, goal: Vec<f64>, bound: f64) -> Problem {
+        let n = x0.len();
+        Problem {
+            x0,
+            lower: vec![-bound; n],
+            upper: vec![bound; n],
+            goal,
+            tolerance: 1e-10,
+            step: 1e-3,
+            max_iterations: 30,
+        }
+    }
+
+    /// y = (x₀ + 0.3 x₁ + 0.1 x₀², x₁ − 0.2 x₀) at the root x = (0.5, −0.25) is the goal.
+    #[test]
+    fn finds_the_root_of_a_mildly_nonlinear_system() {
+        let f = |x: &[f64]| vec![x[0] + 0.3 * x[1] + 0.1 * x[0] * x[0], x[1] - 0.2 * x[0]];
+        let root = [0.5, -0.25];
+        let p = problem(vec![0.0, 0.0], f(&root), 5.0);
+        let mut calls = 0;
+        let out = solve(&p, &mut |x| {
+            calls += 1;
+            Ok(f(x))
+        })
+        .unwrap();
+        let Outcome::Converged { x, iterations, .. } = out else {
+            panic!("{out:?}")
+        };
+        assert!(
+            (x[0] - root[0]).abs() < 1e-8 && (x[1] - root[1]).abs() < 1e-8,
+            "{x:?}"
+        );
+        // One evaluation at the start, two for the Jacobian, one per iteration.
+        assert_eq!(calls, 3 + iterations);
+    }
+
+    /// y = x inside [−1, 1] with the goal 2 beyond the bound: unreachable at the bound.
+    #[test]
+    fn a_goal_beyond_the_bound_is_unreachable_at_the_bound() {
+        let p = problem(vec![0.0], vec![2.0], 1.0);
+        let out = solve(&p, &mut |x| Ok(x.to_vec())).unwrap();
+        assert_eq!(
+            out,
+            Outcome::Unreachable {
+                index: 0,
+                x: vec![1.0],
+                y: vec![1.0]
+            }
+        );
+    }
+}

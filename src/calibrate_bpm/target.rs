@@ -121,3 +121,30 @@ impl Targets {
         self.get(Property::SigmaT).is_some() || self.get(Property::Ucs).is_some()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_seed_targets_parse_into_base_units() {
+        let t = Targets::parse("e=7.0GPa,nu=0.25,ucs=31.6MPa, sigma_t = 3.8 MPa").unwrap();
+        assert_eq!(t.values, [Some(7000.0), Some(0.25), Some(3.8), Some(31.6)]);
+        let t = Targets::parse("sigma_t=3800 kPa").unwrap();
+        assert!((t.get(Property::SigmaT).unwrap() - 3.8).abs() < 1e-12);
+        assert!(t.has_strength() && t.get(Property::E).is_none());
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        for (text, needle) in [
+            ("", "no target given"),
+            ("e", "'e' is not KEY=VALUE"),
+            ("ucs=31.6 N", "ucs: \"31.6 N\": unknown unit"),
+            ("nu=0", "nu = 0 is out of range"),
+        ] {
+            let e = Targets::parse(text).unwrap_err().to_string();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
+    }
+}
