@@ -7,8 +7,9 @@
 //! * tension: σ_t, the peak grip stress of `direct_tension`;
 //! * compression: UCS, minus the peak grip stress of `uniaxial_compression`.
 //!
-//! A strength curve that ends without passing its peak is a numerical failure (the strain
-//! limit too small for the parameters).
+//! A strength curve that ends without passing its peak (the strain limit too small for the
+//! parameters), or whose peak precedes every bond's softening (a transient, not a strength),
+//! is a numerical failure.
 
 use super::micro::Micro;
 use super::target::Property;
@@ -195,6 +196,17 @@ fn peak(c: &LabCurve, what: &str) -> Result<f64> {
              grip stress {:.4} MPa at ε_yy = {:.3e}); raise the strain limit",
             p.grip(),
             p.strain[1][1]
+        )));
+    }
+    let at = c.points[c.peak];
+    if c.first_softening
+        .is_none_or(|(first, _)| first.step > at.step)
+    {
+        return Err(Error::Numerical(format!(
+            "calibrate-bpm: the peak of {what} ({:.4} MPa at step {}) came before any bond \
+             softened: a transient of the loading, not a strength",
+            at.grip(),
+            at.step
         )));
     }
     Ok(c.strength())

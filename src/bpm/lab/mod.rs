@@ -297,8 +297,8 @@ pub struct LabCurve {
     pub points: Vec<LabPoint>,
     /// Index of the peak |grip stress| in `points`.
     pub peak: usize,
-    /// Whether the curve passed the peak (dropped by `post_peak_drop` after it); if not, it
-    /// ended at `max_strain`.
+    /// Whether the curve passed the peak (dropped by `post_peak_drop` after it, once a bond
+    /// has softened in the loading); if not, it ended at `max_strain`.
     pub past_peak: bool,
     /// The state at the first step in which a bond dissipated energy (reached its strength),
     /// and where that bond was (its contact point).
@@ -443,7 +443,10 @@ fn curve(
             peak = k;
         }
         let top = sign * (points[peak].grip() - settled.grip());
-        let past_peak = top > 0.0 && s < (1.0 - spec.post_peak_drop) * top;
+        // A drop counts once a bond has softened in the loading: before that it is the
+        // grips' starting wave (the stress ρ c v at the grip faces spreading into the sample).
+        let past_peak =
+            first_softening.is_some() && top > 0.0 && s < (1.0 - spec.post_peak_drop) * top;
         if past_peak || (rig.steps - start) as f64 * spec.strain_per_step >= spec.max_strain {
             return Ok(LabCurve {
                 settled,
