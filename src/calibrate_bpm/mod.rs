@@ -2,7 +2,7 @@
 //! numerical lab tests of one packed sample (`fpz calibrate-bpm`, docs/BPM.md "Calibration").
 //!
 //! 1. **One packing.** The scene's genesis packs its cell once (K_n enters genesis: another
-//!    K_n would be another realization of the packing, E ± 3 %), and the lab rectangle W × H
+//!    K_n would be another realization of the packing), and the lab rectangle W × H
 //!    (the seed's 40 × 80 mm by default) is cut from it (`bpm::lab::LabSample::packed`).
 //!    Every lab run of the fit varies the material on that one sample.
 //! 2. **Lab tests** (`lab_runs`): E, ν (elastic, unbreakable bonds), σ_t (direct tension),

@@ -106,7 +106,7 @@ impl Calibration {
             "[particles.law]          # fpz calibrate-bpm: {} fitted on the {} × {} mm lab \
              sample of this scene's packing\n\
              # (K_n enters genesis: with another K_n than the scene's the beam is packed anew, \
-             E ± 3 %)\n\
+             another realization of the cell; docs/BPM.md, \"The calibration by command\")\n\
              kn = \"{} GPa\"\nks = \"{} GPa\"\nnb = \"{} N/mm\"\nsb = \"{} N/mm\"\n\
              knp = \"{} GPa\"\nfriction = {}\n",
             fitted.join(", "),
