@@ -3,6 +3,7 @@
   numbers.py prepare               shell assignments FROM (fraction of the peak), PEAK (N)
   numbers.py scene SCENE CAL.json  SCENE with the calibrated law and E (TOML on stdout)
   numbers.py summary               worked_example.json: what each system says at the peak
+  numbers.py figures PAGE DIR      the inline SVG figures of a page, as DIR/figure_N.svg
 """
 import csv
 import json
@@ -114,14 +115,44 @@ def summary():
         "fe_fields_and_peak": crack(load("fe_fields/summary.json")),
         "compare_fe_fields_against_dic_and_bpm": lines,
     }
-    try:
-        out["systems"] = load("systems/comparison.json").get("verdicts")
-    except FileNotFoundError:
-        out["systems"] = None
+    for c in ("peak", "fields"):
+        out[f"systems_fe_{c}"] = systems(f"systems_{c}/comparison.json")
     json.dump(out, sys.stdout, indent=1)
     print()
 
 
+def systems(path):
+    """The verdicts and, per line, each system's jump ± s and class, and the RMS differences."""
+    c = load(path)
+    verdicts = {}
+    for name, sysm in c["systems"].items():
+        for k, v in sysm.items():
+            if k.startswith("verdict"):
+                verdicts[f"{name} {k}"] = {x: v.get(x) for x in
+                                           ("cohesionless", "sure", "z", "wording")}
+    lines = []
+    for ln in c["lines"]:
+        row = {"y_mm": ln["y_mm"]}
+        for name in ("FE", "BPM", "DIC"):
+            s = ln[name]
+            row[name] = {"jump_mm": s.get("jump_dux_mm"), "se_mm": s.get("jump_std_error_mm"),
+                         "class": s.get("class") or [s.get("class_vs_fe_law"),
+                                                     s.get("class_vs_bpm_bond")]}
+        for k in ("fe_minus_dic", "bpm_minus_dic"):
+            row[k + "_rms_dux_mm"] = (ln.get(k) or {}).get("rms_dux_mm")
+        lines.append(row)
+    return {"verdicts": verdicts, "lines": lines}
+
+
+def figures(page, out_dir):
+    import os
+    os.makedirs(out_dir, exist_ok=True)
+    text = open(page).read()
+    for k, m in enumerate(re.finditer(r"<svg.*?</svg>", text, flags=re.S)):
+        with open(os.path.join(out_dir, f"figure_{k}.svg"), "w") as f:
+            f.write(m.group(0))
+
+
 if __name__ == "__main__":
     {"prepare": prepare, "scene": lambda: scene(sys.argv[2], sys.argv[3]),
-     "summary": summary}[sys.argv[1]]()
+     "summary": summary, "figures": lambda: figures(sys.argv[2], sys.argv[3])}[sys.argv[1]]()

@@ -61,10 +61,14 @@ for c in peak fields; do
   python3 "$HERE/numbers.py" scene "$ROOT/scenes/cn5-1.toml" "cal_$c/calibration.json" > "fe_$c.toml"
   "$FPZ" solve "fe_$c.toml" -o "fe_$c" > /dev/null
 done
+# The jump bands hold 3 DIC points a side (grid 0.93 mm), so each side's line fit has a
+# residual to estimate its error from.
 "$FPZ" compare fe_fields --measured DIC=dic/pre.csv,dic/peak.csv --measured BPM=bpm \
-  --from 0.9pre --to peak --rigid -o compare > /dev/null
-if "$FPZ" systems --help > /dev/null 2>&1; then
-  "$FPZ" systems --fe fe_fields --bpm bpm --dic dic/pre.csv,dic/peak.csv -o systems > /dev/null
-fi
+  --from 0.9pre --to peak --rigid --jump-band 3 -o compare > /dev/null
+for c in peak fields; do
+  "$FPZ" systems --fe "fe_$c" --bpm bpm --dic DIC=dic/pre.csv,dic/peak.csv --jump-band 3 \
+    --rigid -o "systems_$c" > /dev/null
+done
 python3 "$HERE/numbers.py" summary > worked_example.json
+python3 "$HERE/numbers.py" figures systems_peak/report.html figures
 cat worked_example.json

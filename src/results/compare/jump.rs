@@ -86,10 +86,11 @@ fn line_fit(s: &[f64], v: &[f64]) -> Option<(f64, f64, f64)> {
     let mv = v.iter().sum::<f64>() / n as f64;
     let sss: f64 = s.iter().map(|a| (a - ms).powi(2)).sum();
     if n < 2 || sss <= 1e-24 * (1.0 + ms * ms) {
+        // One value has no scatter to estimate: the error is unknown (NaN), not zero.
         let var = if n > 1 {
             v.iter().map(|a| (a - mv).powi(2)).sum::<f64>() / (n - 1) as f64
         } else {
-            0.0
+            f64::NAN
         };
         return Some((mv, 0.0, (var / n as f64).sqrt()));
     }
@@ -109,7 +110,8 @@ fn line_fit(s: &[f64], v: &[f64]) -> Option<(f64, f64, f64)> {
         let sigma2 = res / (n - 2) as f64;
         (sigma2 * (1.0 / n as f64 + ms * ms / sss)).sqrt()
     } else {
-        0.0
+        // A line through two points leaves no residual to estimate the noise from.
+        f64::NAN
     };
     Some((alpha, beta, se))
 }
