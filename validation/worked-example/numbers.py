@@ -149,8 +149,11 @@ def figures(page, out_dir):
     os.makedirs(out_dir, exist_ok=True)
     text = open(page).read()
     for k, m in enumerate(re.finditer(r"<svg.*?</svg>", text, flags=re.S)):
+        svg = m.group(0)
+        if "xmlns=" not in svg[:200]:  # inline in HTML it needs none; a file does
+            svg = svg.replace("<svg", '<svg xmlns="http://www.w3.org/2000/svg"', 1)
         with open(os.path.join(out_dir, f"figure_{k}.svg"), "w") as f:
-            f.write(m.group(0))
+            f.write(svg)
 
 
 if __name__ == "__main__":
