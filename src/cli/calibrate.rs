@@ -193,8 +193,20 @@ fn print_uncertainty(fit: &fpz::calibrate::LawFit) {
     }
     match &f.uncertainty {
         Ok(u) => {
-            let errors: Vec<String> = (u.parameters.iter().zip(&u.relative_standard_error))
-                .map(|(p, e)| format!("{p} ± {:.2} %", 100.0 * e))
+            let errors: Vec<String> = (u.parameters.iter())
+                .zip(
+                    u.relative_standard_error
+                        .iter()
+                        .zip(&u.relative_standard_error_scaled),
+                )
+                .map(|(p, (e, scaled))| match e == scaled {
+                    true => format!("{p} ± {:.2} %", 100.0 * e),
+                    false => format!(
+                        "{p} ± {:.2} % (scaled ± {:.2} %)",
+                        100.0 * e,
+                        100.0 * scaled
+                    ),
+                })
                 .collect();
             eprintln!(
                 "calibrate: standard errors {} (χ²/ν = {:.3}, ν = {})",

@@ -1,6 +1,7 @@
 """The worked example's numbers (run.sh calls it; Python's standard library only).
 
-  numbers.py prepare               shell assignments FROM (fraction of the peak), PEAK (N)
+  numbers.py prepare [RUN PROFILES] shell assignments FROM (fraction of the peak), PEAK (N)
+                                   (default RUN = bpm, PROFILES = bpm_profiles.json)
   numbers.py scene SCENE CAL.json  SCENE with the calibrated law and E (TOML on stdout)
   numbers.py summary               worked_example.json: what each system says at the peak
   numbers.py figures PAGE DIR      the inline SVG figures of a page, as DIR/figure_N.svg
@@ -40,9 +41,9 @@ def noise_floor(path="dic/still.csv"):
     return math.sqrt(0.5 * (var(u) + var(v))), predicted, len(u)
 
 
-def prepare():
-    states = load("bpm_profiles.json")
-    peak = peak_load(load("bpm/summary.json"))
+def prepare(run="bpm", profiles="bpm_profiles.json"):
+    states = load(profiles)
+    peak = peak_load(load(f"{run}/summary.json"))
     print(f"FROM={states['from']['load_n'] / peak:.6f}")
     print(f"PEAK={peak:.3f}")
 
@@ -104,7 +105,17 @@ def summary():
                           "measured_class": m.get("class"),
                           "fe_jump_mm": ln["model"].get("jump_dux_mm"),
                           "fe_class": ln["model"].get("class")})
+    truth = {}
+    for c in ("cal_fields", "cal_fields_peak"):
+        fit = calibration(f"fe_truth/{c}/calibration.json")
+        u = fit.get("uncertainty", {})
+        truth[c] = {"ft_MPa": fit["ft_MPa"], "gf_N_per_m": fit["gf_N_per_m"],
+                    "ft_error": fit["ft_MPa"] / 2.3 - 1, "gf_error": fit["gf_N_per_m"] / 60 - 1,
+                    "relative_standard_error": u.get("relative_standard_error"),
+                    "correlation": u.get("correlation"),
+                    "reduced_chi_square": u.get("reduced_chi_square")}
     out = {
+        "fe_truth (f_t 2.3 MPa, G_F 60 N/m)": truth,
         "specimen (BPM)": crack(load("bpm/summary.json")),
         "dic_noise_still_pair": {"measured_mm": sigma, "predicted_mm": predicted,
                                   "points": n_still},
@@ -157,5 +168,5 @@ def figures(page, out_dir):
 
 
 if __name__ == "__main__":
-    {"prepare": prepare, "scene": lambda: scene(sys.argv[2], sys.argv[3]),
+    {"prepare": lambda: prepare(*sys.argv[2:4]), "scene": lambda: scene(sys.argv[2], sys.argv[3]),
      "summary": summary, "figures": lambda: figures(sys.argv[2], sys.argv[3])}[sys.argv[1]]()

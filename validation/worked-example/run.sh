@@ -19,6 +19,29 @@ cargo build --release -q --manifest-path "$ROOT/Cargo.toml"
 FPZ=$ROOT/target/release/fpz
 cd "$OUT"
 
+# 0. The calibration checked on a specimen it can describe: an FE beam with known f_t = 2.3 MPa,
+#    G_F = 60 N/m (uniform 1 µm CMOD steps, fields at every step), imaged and measured as
+#    below, then calibrated from the scene's f_t, G_F to its fields, and to its fields and peak.
+mkdir -p fe_truth
+sed -e 's|^law = .*|law = { type = "linear", ft = "2.3 MPa", gf = "60 N/m" }|' \
+  -e 's/^max_step = 0.002/max_step = 0.001/' "$ROOT/scenes/cn5-1.toml" > fe_truth/scene.toml
+printf '\n[output]\nvtk_every = 1\n' >> fe_truth/scene.toml
+"$FPZ" solve fe_truth/scene.toml -o fe_truth/run > /dev/null
+"$FPZ" profile fe_truth/run --from 0.9pre --to peak -o fe_truth/profiles > fe_truth/profiles.json
+"$FPZ" dic synth --from-run fe_truth/run --step 0.9pre,peak --centre-mm 0,18 --mm-per-px 0.03 \
+  --width 1600 --height 1200 --noise 0.01 --seed 3 \
+  --ref fe_truth/ref.png --cur fe_truth/pre.png,fe_truth/peak.png
+for s in pre peak; do
+  "$FPZ" dic fe_truth/ref.png "fe_truth/$s.png" --subset 31 --step 31 --mm-per-px 0.03 \
+    --origin-mm -23.985,35.985 -o "fe_truth/$s.csv"
+done
+eval "$(cd fe_truth && python3 "$HERE/numbers.py" prepare run profiles.json)"
+"$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --measured DIC=fe_truth/pre.csv,fe_truth/peak.csv \
+  --from "${FROM}pre" --to peak --noise dic -o fe_truth/cal_fields > /dev/null
+"$FPZ" calibrate "$ROOT/scenes/cn5-1.toml" --measured DIC=fe_truth/pre.csv,fe_truth/peak.csv \
+  --from "${FROM}pre" --to peak --noise dic --target-peak "$PEAK" --load-noise 8 \
+  -o fe_truth/cal_fields_peak > /dev/null
+
 # 1. The specimen: the scaled CN5-1 BPM, fields every 5 rows (states near 0.9 of the peak).
 sed -e 's/^vtk_every = 25 .*/vtk_every = 5/' "$ROOT/scenes/cn5-1-bpm.toml" > specimen.toml
 grep -q '^vtk_every = 5$' specimen.toml
