@@ -1,4 +1,4 @@
-//! How `fpz compare` and `fpz calibrate` read measured files: pixel size, units, origin and
+//! How `fpz compare`, `fpz calibrate` and `fpz systems` read measured files: pixel size, units, origin and
 //! the direction of y.
 
 use fpz::error::{Error, Result};

@@ -1,10 +1,9 @@
 //! `fpz systems --fe FE_RUN --bpm BPM_RUN --dic A,B -o OUT`: the three systems of one specimen
 //! side by side and each one's verdict at peak; the JSON on stdout.
 
+use super::measured_args::ImportArgs;
 use super::run_dir_args::range;
-use fpz::error::{Error, Result};
-use fpz::results::measured::table::parse_unit;
-use fpz::results::measured::ImportOptions;
+use fpz::error::Result;
 use fpz::results::profiles::parse_values;
 use fpz::results::systems::{run_systems, SystemsOptions};
 use std::path::PathBuf;
@@ -53,28 +52,11 @@ pub struct SystemsArgs {
     /// Only DIC points with x in lo,hi (mm, model frame); also the panels' x range.
     #[arg(long, allow_hyphen_values = true)]
     xrange: Option<String>,
-    /// Millimetres per pixel for DIC data in pixels (the seed: 0.030).
-    #[arg(long)]
-    px_size: Option<f64>,
-    /// Unit of DIC columns whose header names none: mm, px, m, um.
-    #[arg(long, default_value = "mm")]
-    units: String,
-    /// Where the model origin (mid-span, bottom face) lies in the DIC file's coordinates: X0,Y0.
-    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
-    origin: String,
-    /// The DIC file's y axis points down (image rows).
-    #[arg(long)]
-    flip_y: bool,
+    #[command(flatten)]
+    import: ImportArgs,
 }
 
 pub fn execute(a: SystemsArgs) -> Result<()> {
-    let origin = parse_values(&a.origin, ' ')?;
-    let [x0, y0] = origin[..] else {
-        return Err(Error::input(format!(
-            "--origin `{}`: expected X0,Y0",
-            a.origin
-        )));
-    };
     let o = SystemsOptions {
         fe: a.fe,
         bpm: a.bpm,
@@ -88,12 +70,7 @@ pub fn execute(a: SystemsArgs) -> Result<()> {
             .map(|l| parse_values(l, 'y'))
             .transpose()?
             .unwrap_or_default(),
-        import: ImportOptions {
-            px_size: a.px_size,
-            origin: [x0, y0],
-            flip_y: a.flip_y,
-            unit: parse_unit(&a.units)?,
-        },
+        import: a.import.options()?,
         rigid: a.rigid,
         line_tol: a.line_tol,
         jump_band: a.jump_band,
