@@ -372,6 +372,44 @@ mod tests {
     }
 
     #[test]
+    fn each_point_is_weighed_by_its_own_noise() {
+        // Four points, a measured increment that is not a rigid motion, the model's zero: the
+        // residuals with σ_i from the std column are those with σ = 1 divided by σ_i.
+        let src = MeasuredField {
+            label: "DIC".into(),
+            files: vec![],
+            xy: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]],
+            du: vec![[0.0, 0.0], [1e-3, 0.0], [0.0, 2e-3], [3e-3, 1e-3]],
+            total_b: None,
+            std: Some(vec![1e-4, 2e-4, 4e-4, 8e-4]),
+            unpaired: 0,
+        };
+        let probe = FieldProbe {
+            inside: vec![(0..4).map(|i| (i, vec![])).collect()],
+            outside: vec![0],
+        };
+        let mut t = FieldTargets {
+            sources: vec![src],
+            from: ("0.9pre".into(), StateSpec::Pre(0.9)),
+            to: ("peak".into(), StateSpec::Peak),
+            noise: Noise::Given(1.0),
+            lines: vec![0.0],
+        };
+        let model = vec![[0.0, 0.0]; 4];
+        let unit = misfits(&t, &probe, &model).unwrap().remove(0).residuals;
+        t.noise = Noise::Predicted;
+        let own = misfits(&t, &probe, &model).unwrap().remove(0).residuals;
+        let sigma = [1e-4, 2e-4, 4e-4, 8e-4];
+        for (k, (u, o)) in unit.iter().zip(&own).enumerate() {
+            assert!(
+                (o - u / sigma[k / 2]).abs() <= 1e-9 * o.abs().max(1.0),
+                "{k}: {o} {u}"
+            );
+        }
+        assert!(unit.iter().any(|u| u.abs() > 1e-4), "{unit:?}");
+    }
+
+    #[test]
     fn fields_are_linear_in_cmod_between_steps() {
         let c = curve(vec![(0.0, 0.0), (1.0, 10.0), (2.0, 20.0)]);
         let f = vec![vec![[0.0, 0.0]], vec![[1.0, -2.0]], vec![[3.0, -4.0]]];
