@@ -325,8 +325,8 @@ fn bad_input_is_an_error_naming_the_key_with_exit_code_2_and_nothing_written() {
             "sigma_t = -3 is out of range",
         ),
         (
-            &["p.toml", "--target", "peak=1498N"],
-            "peak: the three-point bending peak",
+            &["p.toml", "--target", "peak=-1N"],
+            "peak = -1 is out of range",
         ),
         (
             &["p.toml", "--target", "e=7GPa", "--sample", "40by80"],
@@ -444,4 +444,65 @@ fn an_unreachable_poisson_ratio_is_an_error_naming_nu() {
     assert!(err.contains("nu = 0.01 cannot be reached"), "{}", show(&o));
     assert!(err.contains("at the bound ks/kn = 1"), "{}", show(&o));
     assert!(!d.join("out").exists());
+}
+
+/// The small static beam of the run tests (seed 1) with the normal bond's softening slope
+/// K_np = `knp` (GPa): a few hundred disks, its peak in about 2 s.
+fn small_static_beam(knp: &str) -> fpz::scene::particles::ParticleScene {
+    let text = common::particle_scene::small_particle_beam("1 mm/s", None, 0)
+        .replace("seed = 7\n", "seed = 1\n")
+        .replace("knp = \"0.05 GPa\"", &format!("knp = \"{knp} GPa\""))
+        .replace(
+            "[analysis]\n",
+            "[analysis]\nsolver = \"static\"\nstep = \"0.2 um\"\n",
+        );
+    assert!(text.contains(&format!("knp = \"{knp} GPa\"")) && text.contains("solver"));
+    fpz::scene::particles::ParticleScene::parse(&text, "small static beam").unwrap()
+}
+
+/// The beam's peak block recovers K_np from the peak it gives: the small beam at
+/// K_n/K_np = 200 (the truth) peaks at P; calibrated from K_n/K_np = 1e4/70 to `peak = P` alone
+/// (the lab blocks hold every other parameter), it returns K_n/K_np within the parameter
+/// error its tolerance implies, |δ ln ρ_p| ≤ tol / |d ln P/d ln ρ_p|, the slope measured
+/// between the truth and the start.
+#[test]
+fn the_beam_peak_block_recovers_the_softening_slope() {
+    let truth = small_static_beam("0.05");
+    let dir = scratch_dir("beam-peak-truth");
+    let o = fpz::run::particles::run(&truth, &dir, 2).unwrap();
+    let peak = |s: &serde_json::Value| s["peak"]["interpolated"]["load_N"].as_f64().unwrap();
+    let p_true = peak(&o.summary);
+    let start = small_static_beam("0.07");
+    let o = fpz::run::particles::run(&start, &dir, 2).unwrap();
+    let p_start = peak(&o.summary);
+    let _ = std::fs::remove_dir_all(&dir);
+    let slope = (p_true / p_start).ln() / (200.0f64 / (1e4 / 70.0)).ln();
+    assert!(
+        slope > 0.05,
+        "d ln P / d ln ρ_p = {slope} ({p_start} → {p_true} N)"
+    );
+    let opts = fpz::calibrate_bpm::Options {
+        targets: Targets::parse(&format!("peak={p_true}N")).unwrap(),
+        sample: [8.0, 8.0],
+        fit: FitSettings {
+            tolerance: 1e-3,
+            ..FitSettings::default()
+        },
+        tension_rate: None,
+        compression_rate: None,
+    };
+    let c = fpz::calibrate_bpm::calibrate(&start, &opts, &mut |_| {}).unwrap();
+    let b = c.beam.as_ref().unwrap();
+    let err = (b.knp_ratio / 200.0).ln();
+    println!(
+        "P* = {p_true:.4} N (start {p_start:.4} N, slope {slope:.3}); fitted K_n/K_np = {:.3}, \
+         peak {:.4} N, {} beam runs",
+        b.knp_ratio,
+        b.peak_n,
+        b.runs.len()
+    );
+    assert!(b.converged && (b.peak_n / p_true).ln().abs() <= 1e-3);
+    assert!(err.abs() <= 1e-3 / slope + 1e-9, "K_n/K_np off by {err}");
+    assert!((c.fitted.micro.knp_ratio - b.knp_ratio).abs() < 1e-12);
+    assert!(c.reached_all());
 }

@@ -10,9 +10,11 @@
 //! 3. **The fit** (`fit`): block by block — ν → r = K_s/K_n (Newton in ln r), E → K_n (exact:
 //!    E ∝ K_n), then (σ_t, UCS) → (n_b, β = s_b/n_b) by Newton–Broyden in logarithms
 //!    (`newton`) — the parameters without a target held at the scene's.
-//! 4. **The sensitivity** (`sensitivity`) S_ij = ∂ ln M_i/∂ ln q_j at the fit, by forward
+//! 4. **The beam's peak** (`beam_peak`, when `peak` is a target): ρ_p = K_n/K_np by runs of
+//!    the scene's beam with the fitted law, after the lab blocks.
+//! 5. **The sensitivity** (`sensitivity`) S_ij = ∂ ln M_i/∂ ln q_j at the fit, by forward
 //!    differences on the same packing where no identity gives it.
-//! 5. **Outputs** (`report`): `calibration.json`, `particles_law.toml` (the fitted
+//! 6. **Outputs** (`report`): `calibration.json`, `particles_law.toml` (the fitted
 //!    `[particles.law]` to paste into the scene), a table.
 //!
 //! ## Symbols
@@ -23,11 +25,12 @@
 //! | q | `Parameter` | a fitted micro-parameter: K_n, r, n_b, β | MPa, –, N/mm, – |
 //! | r | `ks_ratio` | K_s/K_n | – |
 //! | β | `sb_ratio` | s_b/n_b | – |
-//! | ρ_p | `knp_ratio` | K_n/K_np (held) | – |
+//! | ρ_p | `knp_ratio` | K_n/K_np (held, or fitted to the beam's peak: `beam_peak`) | – |
 //! | S_ij | `sensitivity` | ∂ ln M_i/∂ ln q_j, the other q held | – |
 //! | h | `step` | finite-difference step in ln q | – |
 //! | tol | `tolerance` | convergence: \|ln M − ln M*\| ≤ tol for every target | – |
 
+pub mod beam_peak;
 pub mod fit;
 pub mod lab_runs;
 pub mod micro;
@@ -42,6 +45,7 @@ use crate::bpm::lab::LabSample;
 use crate::bpm::specimen::RectangleSpec;
 use crate::error::{Error, Result};
 use crate::scene::particles::ParticleScene;
+use beam_peak::{fit_peak, BeamRun, PeakFit};
 use fit::{fit, FitSettings, Fitted};
 use lab_runs::{LabRun, LabRuns, LabSettings};
 use micro::Micro;
@@ -69,6 +73,8 @@ pub enum Progress<'a> {
     Packed(&'a SampleSummary),
     /// A lab run ended.
     Run(&'a LabRun),
+    /// A beam run of the peak's block ended.
+    Beam(&'a BeamRun),
 }
 
 /// The packed sample.
@@ -122,6 +128,8 @@ pub struct Calibration {
     pub sensitivity: Vec<Entry>,
     pub settings: FitSettings,
     pub runs: Vec<LabRun>,
+    /// The beam's peak block (with `peak` as a target).
+    pub beam: Option<PeakFit>,
     pub seconds: f64,
 }
 
@@ -176,6 +184,14 @@ pub fn calibrate(
         &opts.fit,
         progress,
     )?;
+    if let Some(p) = opts.targets.peak_n {
+        let threads = rayon::current_num_threads();
+        let beam = fit_peak(scene, &c.fitted.micro, p, &opts.fit, threads, &mut |r| {
+            progress(&Progress::Beam(r))
+        })?;
+        c.fitted.micro.knp_ratio = beam.knp_ratio;
+        c.beam = Some(beam);
+    }
     c.title = scene.title.clone();
     c.sample = summary;
     c.seconds = t.elapsed().as_secs_f64();
@@ -225,6 +241,7 @@ pub fn calibrate_sample(
         sensitivity: entries,
         settings: *fit_settings,
         runs: runs.runs,
+        beam: None,
         seconds: t.elapsed().as_secs_f64(),
     })
 }

@@ -43,7 +43,7 @@ impl Calibration {
         Property::ALL.iter().all(|&p| match self.relative_error(p) {
             Some(e) => (1.0 + e).ln().abs() <= self.settings.tolerance,
             None => true,
-        })
+        }) && self.beam.as_ref().is_none_or(|b| b.converged)
     }
 
     pub fn to_json(&self) -> Value {
@@ -84,9 +84,14 @@ impl Calibration {
             "start": micro_json(&self.start),
             "fitted": micro_json(&self.fitted.micro),
             "fitted_parameters": self.fitted.fitted.iter().map(|p| p.key()).collect::<Vec<_>>(),
-            "held": "K_n/K_np and μ; the parameters not in fitted_parameters at the scene's",
+            "held": if self.beam.is_some() {
+                "μ; the parameters not in fitted_parameters at the scene's (K_n/K_np fitted to the beam's peak: beam_peak)"
+            } else {
+                "K_n/K_np and μ; the parameters not in fitted_parameters at the scene's"
+            },
             "properties": properties,
             "reached_all_targets": self.reached_all(),
+            "beam_peak": self.beam,
             "sensitivity": sensitivity,
             "sensitivity_note": "d ln(property)/d ln(parameter), the other parameters \
                 (K_n, K_s/K_n, n_b, s_b/n_b) held, K_n/K_np and μ held throughout",
@@ -170,6 +175,18 @@ impl Calibration {
             if row.iter().any(|c| c != "–") {
                 t += &format!("| {} | {} |\n", p.key(), row.join(" | "));
             }
+        }
+        if let Some(b) = &self.beam {
+            t += &format!(
+                "\nbeam peak: target {} N, reached {} N at K_n/K_np = {} (the scene's {}; {} \
+                 beam runs, {:.0} s)\n",
+                significant(b.target_n, 5),
+                significant(b.peak_n, 5),
+                significant(b.knp_ratio, 5),
+                significant(s.knp_ratio, 5),
+                b.runs.len(),
+                b.runs.iter().map(|r| r.seconds).sum::<f64>()
+            );
         }
         t += &format!(
             "\n{} lab runs, {:.0} s of lab tests, {:.0} s in all\n",

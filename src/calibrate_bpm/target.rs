@@ -1,5 +1,7 @@
 //! The target macro-properties of a calibration, `--target e=7.0GPa,nu=0.25,ucs=31.6MPa,
-//! sigma_t=3.8MPa`: the property keys, their units (`crate::units`), the checks that need no run.
+//! sigma_t=3.8MPa,peak=1498N`: the property keys, their units (`crate::units`), the checks that
+//! need no run. The lab sample's properties are [`Property`]; the beam's peak is not a lab
+//! property and has its own field (its block is `beam_peak`).
 
 use crate::error::{Error, Result};
 use crate::units::{parse, Dimension};
@@ -56,6 +58,8 @@ impl Property {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Targets {
     pub values: [Option<f64>; 4],
+    /// The three-point-bending peak of the scene's beam (N).
+    pub peak_n: Option<f64>,
 }
 
 impl Targets {
@@ -73,19 +77,22 @@ impl Targets {
                 .ok_or_else(|| bad(format!("'{item}' is not KEY=VALUE")))?;
             let key = key.trim();
             if key == "peak" {
-                return Err(bad(
-                    "peak: the three-point bending peak is not a target of calibrate-bpm (it \
-                     would need a beam run per iteration); fit e, nu, sigma_t, ucs here and \
-                     K_np with `fpz solve` runs of the beam"
-                        .into(),
-                ));
+                if t.peak_n.is_some() {
+                    return Err(bad("peak is given twice".into()));
+                }
+                let v = parse(value, Dimension::Force).map_err(|e| bad(format!("peak: {e}")))?;
+                if v.is_nan() || v <= 0.0 {
+                    return Err(bad(format!("peak = {v} is out of range (> 0)")));
+                }
+                t.peak_n = Some(v);
+                continue;
             }
             let p = Property::ALL
                 .into_iter()
                 .find(|p| p.key() == key)
                 .ok_or_else(|| {
                     bad(format!(
-                        "unknown target '{key}' (known: e, nu, sigma_t, ucs)"
+                        "unknown target '{key}' (known: e, nu, sigma_t, ucs, peak)"
                     ))
                 })?;
             if t.values[p.index()].is_some() {
@@ -106,8 +113,10 @@ impl Targets {
             }
             t.values[p.index()] = Some(v);
         }
-        if t.values.iter().all(Option::is_none) {
-            return Err(bad("no target given (keys: e, nu, sigma_t, ucs)".into()));
+        if t.values.iter().all(Option::is_none) && t.peak_n.is_none() {
+            return Err(bad(
+                "no target given (keys: e, nu, sigma_t, ucs, peak)".into()
+            ));
         }
         Ok(t)
     }
@@ -133,6 +142,8 @@ mod tests {
         let t = Targets::parse("sigma_t=3800 kPa").unwrap();
         assert!((t.get(Property::SigmaT).unwrap() - 3.8).abs() < 1e-12);
         assert!(t.has_strength() && t.get(Property::E).is_none());
+        let t = Targets::parse("peak=1.498 kN").unwrap();
+        assert!((t.peak_n.unwrap() - 1498.0).abs() < 1e-9 && !t.has_strength());
     }
 
     #[test]
@@ -142,6 +153,8 @@ mod tests {
             ("e", "'e' is not KEY=VALUE"),
             ("ucs=31.6 N", "ucs: \"31.6 N\": unknown unit"),
             ("nu=0", "nu = 0 is out of range"),
+            ("peak=-3 N", "peak = -3 is out of range"),
+            ("peak=3 MPa", "peak: \"3 MPa\": unknown unit"),
         ] {
             let e = Targets::parse(text).unwrap_err().to_string();
             assert!(e.contains(needle), "{text}: {e}");

@@ -14,7 +14,8 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
   fpz calibrate-bpm scenes/cn5-1-bpm.toml --target e=7.0GPa,nu=0.25,sigma_t=3.8MPa,ucs=31.6MPa
-  fpz calibrate-bpm scenes/cn5-1-bpm.toml --target e=7GPa,nu=0.25 --sample 20x40 -o cal")]
+  fpz calibrate-bpm scenes/cn5-1-bpm.toml --target e=7GPa,nu=0.25 --sample 20x40 -o cal
+  fpz calibrate-bpm scenes/cn5-1-bpm.toml --target sigma_t=3.8MPa,peak=1498N  # K_np by beam runs")]
 pub struct CalibrateBpmArgs {
     /// Particle scene (TOML with a [particles] table): its genesis packs the sample once.
     scene: PathBuf,
@@ -158,5 +159,12 @@ fn print_progress(p: &Progress) {
                 r.seconds
             );
         }
+        Progress::Beam(b) => eprintln!(
+            "calibrate-bpm: beam        K_n/K_np = {:.2} → peak {:.1} N at CMOD {} mm ({:.0} s)",
+            b.knp_ratio,
+            b.peak_n,
+            b.cmod_at_peak_mm.map_or("–".into(), |c| format!("{c:.5}")),
+            b.seconds
+        ),
     }
 }

@@ -1,0 +1,148 @@
+//! The last block of the fit: the three-point-bending peak P* → ρ_p = K_n/K_np, by runs of
+//! the scene's own beam with the fitted law.
+//!
+//! K_np, the slope of the normal bond's softening, sets the bond's work of separation
+//! ½ n_b δ_c with δ_c = n_b/K_n + n_b/K_np, and so the beam's peak; the lab properties hardly
+//! depend on it (σ_t −0.06 per ln K_np, docs/BPM.md), so it is the peak's own parameter and
+//! the lab blocks before it stand. Each evaluation is one beam run (`run::particles::run`,
+//! the scene's analysis, stopped once the load has fallen below 0.95 of its peak, no fields)
+//! read at its peak between steps; a run that fails after the load has fallen below that
+//! fraction (a snap-through it cannot follow) still has its peak, one that fails before has
+//! none, and the fit stops with its error. The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
+//! the secant method, the first step a factor 2 towards the target (a larger ρ_p, a softer
+//! softening, a tougher bond and a higher peak), every step at most a factor 4, within
+//! [`KNP_RATIO_BOUNDS`]. The beam re-packs with the fitted K_n (K_n enters genesis), once:
+//! K_n does not change in this block, so every run of it is on the same packing.
+
+use super::fit::FitSettings;
+use super::micro::Micro;
+use crate::error::{Error, Result};
+use crate::scene::particles::ParticleScene;
+use crate::units::Quantity;
+use serde::Serialize;
+use std::time::Instant;
+
+/// ρ_p = K_n/K_np is searched in this range.
+pub const KNP_RATIO_BOUNDS: [f64; 2] = [1.0, 1e5];
+
+/// The load fraction after the peak at which a beam run of the fit stops.
+pub const STOP_AFTER_PEAK: f64 = 0.95;
+
+/// One beam run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BeamRun {
+    pub knp_ratio: f64,
+    /// The peak between steps (N) and its CMOD (mm).
+    pub peak_n: f64,
+    pub cmod_at_peak_mm: Option<f64>,
+    pub status: String,
+    pub seconds: f64,
+}
+
+/// The block's result.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PeakFit {
+    pub target_n: f64,
+    pub knp_ratio: f64,
+    pub peak_n: f64,
+    /// |ln P − ln P*| within the fit's tolerance.
+    pub converged: bool,
+    pub runs: Vec<BeamRun>,
+}
+
+/// The scene's beam run with the law of `micro`: its peak.
+fn beam_run(scene: &ParticleScene, micro: &Micro, threads: usize, k: usize) -> Result<BeamRun> {
+    let t = Instant::now();
+    let mut s = scene.clone();
+    let law = &mut s.particles.law;
+    (law.kn, law.ks, law.knp) = (
+        Quantity(micro.kn),
+        Quantity(micro.ks()),
+        Quantity(micro.knp()),
+    );
+    (law.nb, law.sb, law.friction) = (Quantity(micro.nb), Quantity(micro.sb()), micro.friction);
+    s.analysis.stop_load_fraction = STOP_AFTER_PEAK;
+    s.output.vtk_every = 0;
+    let dir =
+        std::env::temp_dir().join(format!("fpz-calibrate-bpm-{}-beam-{k}", std::process::id()));
+    let outcome = crate::run::particles::run(&s, &dir, threads);
+    let _ = std::fs::remove_dir_all(&dir);
+    let outcome = outcome?;
+    let outcome_failed = outcome.failed.is_some();
+    let summary = outcome.summary;
+    let peak = &summary["peak"];
+    let between = &peak["interpolated"];
+    let peak_n = between["load_N"]
+        .as_f64()
+        .or(peak["load_N"].as_f64())
+        .ok_or_else(|| {
+            Error::Numerical(format!(
+                "calibrate-bpm: the beam run at K_n/K_np = {:.4} has no peak ({})",
+                micro.knp_ratio, summary["status"]
+            ))
+        })?;
+    // A run that failed before its load fell from the peak has no peak yet.
+    let last = summary["final"]["load_N"].as_f64().unwrap_or(f64::NAN);
+    let fell = last < STOP_AFTER_PEAK * peak_n;
+    if outcome_failed && !fell {
+        return Err(Error::Numerical(format!(
+            "calibrate-bpm: the beam run at K_n/K_np = {:.4} failed before its peak ({})",
+            micro.knp_ratio, summary["status"]
+        )));
+    }
+    Ok(BeamRun {
+        knp_ratio: micro.knp_ratio,
+        peak_n,
+        cmod_at_peak_mm: between["cmod_mm"].as_f64().or(peak["cmod_mm"].as_f64()),
+        status: summary["status"].as_str().unwrap_or("").to_string(),
+        seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// Fit ρ_p = K_n/K_np of `micro` to the beam peak `target` (N).
+pub fn fit_peak(
+    scene: &ParticleScene,
+    micro: &Micro,
+    target: f64,
+    settings: &FitSettings,
+    threads: usize,
+    progress: &mut dyn FnMut(&BeamRun),
+) -> Result<PeakFit> {
+    let [lo, hi] = KNP_RATIO_BOUNDS.map(f64::ln);
+    let mut m = *micro;
+    let mut runs: Vec<BeamRun> = Vec::new();
+    // (x, f) of the evaluations: x = ln ρ_p, f = ln P − ln P*.
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for k in 0..=settings.max_iterations {
+        let run = beam_run(scene, &m, threads, k)?;
+        progress(&run);
+        let (x, f) = (m.knp_ratio.ln(), (run.peak_n / target).ln());
+        runs.push(run);
+        points.push((x, f));
+        if f.abs() <= settings.tolerance {
+            break;
+        }
+        let step = match points[..] {
+            [.., (x0, f0), (x1, f1)] if f1 != f0 => -f1 * (x1 - x0) / (f1 - f0),
+            _ => -f.signum() * std::f64::consts::LN_2,
+        };
+        let next = (x + step.clamp(-4f64.ln(), 4f64.ln())).clamp(lo, hi);
+        if next == x {
+            return Err(Error::input(format!(
+                "--target peak = {target} N is out of reach: at K_n/K_np = {:.4e} (the bound \
+                 of the search) the beam's peak is {:.1} N",
+                m.knp_ratio,
+                runs.last().map_or(f64::NAN, |r| r.peak_n)
+            )));
+        }
+        m.knp_ratio = next.exp();
+    }
+    let last = runs.last().expect("at least one run");
+    Ok(PeakFit {
+        target_n: target,
+        knp_ratio: last.knp_ratio,
+        peak_n: last.peak_n,
+        converged: (last.peak_n / target).ln().abs() <= settings.tolerance,
+        runs,
+    })
+}
