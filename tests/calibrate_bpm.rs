@@ -504,5 +504,12 @@ fn the_beam_peak_block_recovers_the_softening_slope() {
     assert!(b.converged && (b.peak_n / p_true).ln().abs() <= 1e-3);
     assert!(err.abs() <= 1e-3 / slope + 1e-9, "K_n/K_np off by {err}");
     assert!((c.fitted.micro.knp_ratio - b.knp_ratio).abs() < 1e-12);
+    // The reported sensitivity is that of the runs near the fit: within a factor 2 of the
+    // slope between the truth and the start (the peak is a chain of kinks in ρ_p).
+    let d = b.d_ln_peak_d_ln_knp_ratio.unwrap();
+    assert!(
+        d > 0.5 * slope && d < 2.0 * slope,
+        "d ln P/d ln ρ_p = {d} against {slope}"
+    );
     assert!(c.reached_all());
 }

@@ -47,6 +47,9 @@ pub struct PeakFit {
     pub peak_n: f64,
     /// |ln P − ln P*| within the fit's tolerance.
     pub converged: bool,
+    /// The sensitivity d ln P/d ln ρ_p: the secant through the last two runs (None after
+    /// one run).
+    pub d_ln_peak_d_ln_knp_ratio: Option<f64>,
     pub runs: Vec<BeamRun>,
 }
 
@@ -137,12 +140,17 @@ pub fn fit_peak(
         }
         m.knp_ratio = next.exp();
     }
-    let last = runs.last().expect("at least one run");
+    let (knp_ratio, peak_n) = runs.last().map(|r| (r.knp_ratio, r.peak_n)).expect("a run");
+    let slope = match points[..] {
+        [.., (x0, f0), (x1, f1)] if x1 != x0 => Some((f1 - f0) / (x1 - x0)),
+        _ => None,
+    };
     Ok(PeakFit {
         target_n: target,
-        knp_ratio: last.knp_ratio,
-        peak_n: last.peak_n,
-        converged: (last.peak_n / target).ln().abs() <= settings.tolerance,
+        knp_ratio,
+        peak_n,
+        converged: (peak_n / target).ln().abs() <= settings.tolerance,
+        d_ln_peak_d_ln_knp_ratio: slope,
         runs,
     })
 }

@@ -178,12 +178,14 @@ impl Calibration {
         }
         if let Some(b) = &self.beam {
             t += &format!(
-                "\nbeam peak: target {} N, reached {} N at K_n/K_np = {} (the scene's {}; {} \
-                 beam runs, {:.0} s)\n",
+                "\nbeam peak: target {} N, reached {} N at K_n/K_np = {} (the scene's {}; \
+                 d ln P/d ln(K_n/K_np) = {}; {} beam runs, {:.0} s)\n",
                 significant(b.target_n, 5),
                 significant(b.peak_n, 5),
                 significant(b.knp_ratio, 5),
                 significant(s.knp_ratio, 5),
+                b.d_ln_peak_d_ln_knp_ratio
+                    .map_or("–".into(), |d| format!("{d:+.3}")),
                 b.runs.len(),
                 b.runs.iter().map(|r| r.seconds).sum::<f64>()
             );
