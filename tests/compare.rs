@@ -24,29 +24,13 @@ use fpz::results::states::{choose, increment};
 
 mod common;
 use common::cn5_1::builtin_cn5_1_coarse;
+use common::particle_run::Lcg;
 use common::scratch::scratch_dir;
 
 const T: [f64; 2] = [3.0e-3, -2.0e-3];
 const OMEGA: f64 = 2.0e-4;
 const PX: f64 = 0.03;
 const ORIGIN: [f64; 2] = [400.0, 1500.0]; // model origin in image pixels
-
-/// Uniform (0, 1) from a 64-bit LCG (Knuth's MMIX constants).
-struct Lcg(u64);
-impl Lcg {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    /// Standard normal by Box–Muller.
-    fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
-}
 
 fn coarse_run() -> PathBuf {
     let dir = scratch_dir("coarse_run");

@@ -26,10 +26,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use fpz::bpm::contact::ContactLaw;
-use fpz::bpm::neighbours::ContactList;
-use fpz::bpm::particles::Particles;
-use fpz::output::particles_vtu::{write_collections, write_step, BpmFields};
 use fpz::results::measured::ImportOptions;
 use fpz::results::run_dir::RunDir;
 use fpz::results::states::{choose, increment};
@@ -37,6 +33,7 @@ use fpz::results::systems::{run_systems, SystemsOptions};
 
 mod common;
 use common::cn5_1::builtin_cn5_1_coarse;
+use common::particle_run::write_particle_steps;
 use common::scratch::scratch_dir;
 
 const H: f64 = 40.0;
@@ -49,18 +46,6 @@ const BOND_DC: f64 = 0.02;
 /// The DIC perturbation's amplitude (mm) and the jump band (mm).
 const EPS: f64 = 1.0e-4;
 const BAND: f64 = 6.0;
-
-/// Uniform (0, 1) from a 64-bit LCG (Knuth's MMIX constants).
-struct Lcg(u64);
-impl Lcg {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-}
 
 /// u of a reference point in step k (0-based): the half's rotation about (0, H) plus t_k.
 fn u(k: usize, p: [f64; 2]) -> [f64; 2] {
@@ -89,45 +74,7 @@ fn fe_run() -> &'static Path {
 /// The synthetic BPM run (see the module docs).
 fn bpm_run(name: &str) -> PathBuf {
     let dir = scratch_dir(name);
-    let mut rng = Lcg(20261224);
-    let mut reference = Vec::new();
-    let mut radii = Vec::new();
-    for i in 0..80 {
-        for j in 0..80 {
-            let jitter = |r: &mut Lcg| 0.2 * (r.uniform() - 0.5);
-            reference.push([
-                -19.75 + 0.5 * i as f64 + jitter(&mut rng),
-                0.25 + 0.5 * j as f64 + jitter(&mut rng),
-            ]);
-            radii.push(0.3 + 0.1 * rng.uniform());
-        }
-    }
-    let law = ContactLaw::new(1.0e4, 2.5e3, 0.5, 5.0, 50.0, 0.5).unwrap();
-    let mut steps = Vec::new();
-    for k in 0..4 {
-        let centres: Vec<[f64; 2]> = reference
-            .iter()
-            .map(|&p| {
-                let d = u(k, p);
-                [p[0] + d[0], p[1] + d[1]]
-            })
-            .collect();
-        let p = Particles::new(centres, radii.clone(), 2.7e-9, 40.0).unwrap();
-        let contacts = ContactList::new(&p, 0.0);
-        let forces = vec![[0.0; 2]; contacts.pairs.len()];
-        let fields = BpmFields {
-            particles: &p,
-            reference: &reference,
-            contacts: &contacts,
-            forces: &forces,
-            law: &law,
-            broken: &[],
-            porosity: 0.2,
-        };
-        write_step(&dir, k + 1, &fields).unwrap();
-        steps.push((k as f64 + 1.0, k + 1));
-    }
-    write_collections(&dir, &steps).unwrap();
+    write_particle_steps(&dir, 20261224, 4, u);
     let mut curve = String::from("step,load_N,cmod_mm\n");
     for (k, load) in LOADS.iter().enumerate() {
         curve.push_str(&format!(

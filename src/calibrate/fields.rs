@@ -108,11 +108,6 @@ impl FieldTargets {
             })
             .fold(0.9, f64::min)
     }
-
-    /// Number of residuals (two components per measured point inside the mesh).
-    pub fn residual_count(&self, probe: &FieldProbe) -> usize {
-        2 * probe.inside.iter().map(Vec::len).sum::<usize>()
-    }
 }
 
 /// A measured point inside the mesh: its index in the source and the weights (node, w) of

@@ -6,6 +6,7 @@
 #![allow(dead_code)]
 
 pub mod cn5_1;
+pub mod particle_run;
 pub mod particle_scene;
 pub mod scratch;
 pub mod small_beam;
