@@ -183,64 +183,50 @@ fn check_recovery(c: &Calibration, sample: &LabSample, truth: &Micro, tol: f64) 
     assert!(c.reached_all());
 }
 
-#[test]
-fn the_fit_recovers_known_stiffnesses_and_normal_strength() {
+/// Calibrates from `start` to the properties the truth gives for `keys` on the test sample,
+/// and checks the recovery (`check_recovery`).
+fn recover(keys: &[Property], start: impl Fn(Micro) -> Micro) -> Calibration {
     let t = Instant::now();
     let sample = sample();
     let truth = truth();
+    let targets = measured_targets(&sample, &truth, keys);
+    let fit = FitSettings {
+        tolerance: 2e-3,
+        ..FitSettings::default()
+    };
+    let c = calibrate_sample(
+        sample.clone(),
+        settings(),
+        &law(&start(truth)),
+        &targets,
+        &fit,
+        &mut |_| {},
+    )
+    .unwrap();
+    check_recovery(&c, &sample, &truth, fit.tolerance);
+    println!("{:.1} s", t.elapsed().as_secs_f64());
+    c
+}
+
+#[test]
+fn the_fit_recovers_known_stiffnesses_and_normal_strength() {
     let keys = [Property::E, Property::Nu, Property::SigmaT];
-    let targets = measured_targets(&sample, &truth, &keys);
-    let start = Micro {
+    recover(&keys, |truth| Micro {
         kn: 1.4e4,
         ks_ratio: 0.25,
         nb: 2.5,
         ..truth
-    };
-    let fit = FitSettings {
-        tolerance: 2e-3,
-        ..FitSettings::default()
-    };
-    let c = calibrate_sample(
-        sample.clone(),
-        settings(),
-        &law(&start),
-        &targets,
-        &fit,
-        &mut |_| {},
-    )
-    .unwrap();
-    check_recovery(&c, &sample, &truth, fit.tolerance);
-    println!("{:.1} s", t.elapsed().as_secs_f64());
+    });
 }
 
 #[test]
 fn the_fit_recovers_known_bond_strengths_from_tension_and_compression() {
-    let t = Instant::now();
-    let sample = sample();
-    let truth = truth();
-    let keys = [Property::SigmaT, Property::Ucs];
-    let targets = measured_targets(&sample, &truth, &keys);
-    let start = Micro {
+    let c = recover(&[Property::SigmaT, Property::Ucs], |truth| Micro {
         nb: 3.0,
         sb_ratio: 12.0,
         ..truth
-    };
-    let fit = FitSettings {
-        tolerance: 2e-3,
-        ..FitSettings::default()
-    };
-    let c = calibrate_sample(
-        sample.clone(),
-        settings(),
-        &law(&start),
-        &targets,
-        &fit,
-        &mut |_| {},
-    )
-    .unwrap();
+    });
     assert_eq!(c.fitted.fitted, vec![Parameter::Nb, Parameter::SbRatio]);
-    check_recovery(&c, &sample, &truth, fit.tolerance);
-    println!("{:.1} s", t.elapsed().as_secs_f64());
 }
 
 #[test]
