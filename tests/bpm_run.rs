@@ -197,6 +197,7 @@ fn a_solve_writes_every_output_with_the_fe_layout() {
         assert_eq!((pi, xi), (pk, xk), "{s}");
     }
     assert_eq!(s["final"]["step"], 6);
+    assert!(s["failed_at"].is_null(), "{s}");
     assert_eq!(s["analysis"], "particles");
     assert!(s["status"]
         .as_str()
@@ -285,6 +286,17 @@ fn an_absurd_rate_is_refused_as_not_quasi_static() {
     assert!(!c.is_empty());
     assert_eq!(s["final"]["step"].as_u64().unwrap() as usize, c.len() - 1);
     assert!(out.join("checkpoint.bin").is_file());
+    // The state it stopped in, past the last row, is the one refused: loaded and far from
+    // rest (measured 2 125 N at an unbalanced-force ratio of 0.42, against the last row's 0 N).
+    let (at, last) = (&s["failed_at"], &s["final"]);
+    assert!(
+        at["load_N"].as_f64().unwrap() > last["load_N"].as_f64().unwrap() + 1.0,
+        "{at}"
+    );
+    assert!(
+        at["unbalanced_force_ratio"].as_f64().unwrap() > 0.01,
+        "{at}"
+    );
 }
 
 #[test]

@@ -406,6 +406,26 @@ fn the_command_writes_the_fit_and_a_law_table_the_scene_accepts() {
         let want = fitted[key].as_f64().unwrap();
         assert!((got / want - 1.0).abs() < 1e-4, "{key}: {got} vs {want}");
     }
+    // The genesis line it names, added to [particles.genesis], packs with the scene's own K_n
+    // (the packing the fit was made on), while the law carries the fitted K_n.
+    let original = fpz::scene::particles::ParticleScene::parse(&scene, "p").unwrap();
+    let kg = json["genesis_stiffness_mpa"].as_f64().unwrap();
+    assert_eq!(kg, original.particles.law.kn.0);
+    let line = snippet
+        .lines()
+        .find_map(|l| l.strip_prefix("#   "))
+        .expect("the genesis line");
+    let pasted = pasted.replacen(
+        "[particles.genesis]",
+        &format!("[particles.genesis]\n{line}"),
+        1,
+    );
+    let parsed = fpz::scene::particles::ParticleScene::parse(&pasted, "pasted").unwrap();
+    let plan = fpz::run::particles::plan(&parsed).unwrap();
+    assert!((plan.genesis_law.kn() / kg - 1.0).abs() < 1e-6);
+    assert!((plan.law.kn() / fitted["kn_mpa"].as_f64().unwrap() - 1.0).abs() < 1e-4);
+    let ratio = plan.genesis_law.ks() / plan.genesis_law.kn();
+    assert!((ratio / (plan.law.ks() / plan.law.kn()) - 1.0).abs() < 1e-12);
 }
 
 #[test]

@@ -7,12 +7,14 @@
 //! the lab blocks before it stand. Each evaluation is one beam run (`run::particles::run`,
 //! the scene's analysis, stopped once the load has fallen below 0.95 of its peak, no fields)
 //! read at its peak between steps; a run that fails after the load has fallen below that
-//! fraction (a snap-through it cannot follow) still has its peak, one that fails before has
-//! none, and the fit stops with its error. The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
+//! fraction (a snap-through it cannot follow: its last row, or the state it stopped in,
+//! `failed_at`, below it) still has its peak, one that fails before has none, and the fit
+//! stops with its error. The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
 //! the secant method, the first step a factor 2 towards the target (a larger ρ_p, a softer
 //! softening, a tougher bond and a higher peak), every step at most a factor 4, within
-//! [`KNP_RATIO_BOUNDS`]. The beam re-packs with the fitted K_n (K_n enters genesis), once:
-//! K_n does not change in this block, so every run of it is on the same packing.
+//! [`KNP_RATIO_BOUNDS`]. The beam packs with the scene's genesis stiffness, which the
+//! calibration holds (`calibrate`), so every run of this block is on the packing the lab
+//! sample was cut from.
 
 use super::fit::FitSettings;
 use super::micro::Micro;
@@ -84,9 +86,14 @@ fn beam_run(scene: &ParticleScene, micro: &Micro, threads: usize, k: usize) -> R
                 micro.knp_ratio, summary["status"]
             ))
         })?;
-    // A run that failed before its load fell from the peak has no peak yet.
-    let last = summary["final"]["load_N"].as_f64().unwrap_or(f64::NAN);
-    let fell = last < STOP_AFTER_PEAK * peak_n;
+    // A run that failed before its load fell from the peak has no peak yet. Its load fell
+    // if the last row, or the state it stopped in past that row (`failed_at`: where the
+    // disks came to rest after a snap-through), is below the stop fraction of the peak.
+    let fell = ["final", "failed_at"].iter().any(|k| {
+        summary[k]["load_N"]
+            .as_f64()
+            .is_some_and(|load| load < STOP_AFTER_PEAK * peak_n)
+    });
     if outcome_failed && !fell {
         return Err(Error::Numerical(format!(
             "calibrate-bpm: the beam run at K_n/K_np = {:.4} failed before its peak ({})",

@@ -1,8 +1,9 @@
 //! Calibration of the bonded particle model's micro-parameters to target macro-properties by
 //! numerical lab tests of one packed sample (`fpz calibrate-bpm`, docs/BPM.md "Calibration").
 //!
-//! 1. **One packing.** The scene's genesis packs its cell once (K_n enters genesis: another
-//!    K_n would be another realization of the packing), and the lab rectangle W × H
+//! 1. **One packing.** The scene's genesis packs its cell once, with the scene's genesis
+//!    stiffness (or its law's K_n) held through the fit (K_n enters genesis: another K_n
+//!    would be another realization of the packing), and the lab rectangle W × H
 //!    (the seed's 40 × 80 mm by default) is cut from it (`bpm::lab::LabSample::packed`).
 //!    Every lab run of the fit varies the material on that one sample.
 //! 2. **Lab tests** (`lab_runs`): E, ν (elastic, unbreakable bonds), σ_t (direct tension),
@@ -130,6 +131,8 @@ pub struct Calibration {
     pub runs: Vec<LabRun>,
     /// The beam's peak block (with `peak` as a target).
     pub beam: Option<PeakFit>,
+    /// The genesis stiffness the packing was made with (MPa; None for a given sample).
+    pub genesis_stiffness: Option<f64>,
     pub seconds: f64,
 }
 
@@ -140,6 +143,17 @@ pub fn calibrate(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Calibration> {
     let t = Instant::now();
+    // One packing throughout: genesis packs with the scene's K_n (its genesis stiffness, or
+    // its law's), whatever K_n the fit gives the law, so the lab sample and every beam run of
+    // the peak's block are cut from the same realization of the cell.
+    let mut scene = scene.clone();
+    let kg = scene
+        .particles
+        .genesis
+        .stiffness
+        .unwrap_or(scene.particles.law.kn);
+    scene.particles.genesis.stiffness = Some(kg);
+    let scene = &scene;
     let plan = crate::run::particles::plan(scene)?;
     let [width, height] = opts.sample;
     let r_max = scene.particles.r_max.0;
@@ -193,6 +207,7 @@ pub fn calibrate(
         c.beam = Some(beam);
     }
     c.title = scene.title.clone();
+    c.genesis_stiffness = Some(kg.0);
     c.sample = summary;
     c.seconds = t.elapsed().as_secs_f64();
     Ok(c)
@@ -242,6 +257,7 @@ pub fn calibrate_sample(
         settings: *fit_settings,
         runs: runs.runs,
         beam: None,
+        genesis_stiffness: None,
         seconds: t.elapsed().as_secs_f64(),
     })
 }

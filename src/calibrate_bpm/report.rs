@@ -92,6 +92,7 @@ impl Calibration {
             "properties": properties,
             "reached_all_targets": self.reached_all(),
             "beam_peak": self.beam,
+            "genesis_stiffness_mpa": self.genesis_stiffness,
             "sensitivity": sensitivity,
             "sensitivity_note": "d ln(property)/d ln(parameter), the other parameters \
                 (K_n, K_s/K_n, n_b, s_b/n_b) held, K_n/K_np and μ held throughout",
@@ -107,11 +108,17 @@ impl Calibration {
     pub fn snippet(&self) -> String {
         let m = &self.fitted.micro;
         let fitted: Vec<&str> = self.fitted.fitted.iter().map(|p| p.key()).collect();
+        let genesis = self.genesis_stiffness.map_or(String::new(), |k| {
+            format!(
+                "# In [particles.genesis], the packing this fit was made on (K_n enters \
+                 genesis: another K_n\n# would be another realization of the cell; \
+                 docs/BPM.md, \"The calibration by command\"):\n#   stiffness = \"{} GPa\"\n",
+                significant(k / 1e3, 6)
+            )
+        });
         format!(
-            "[particles.law]          # fpz calibrate-bpm: {} fitted on the {} × {} mm lab \
-             sample of this scene's packing\n\
-             # (K_n enters genesis: with another K_n than the scene's the beam is packed anew, \
-             another realization of the cell; docs/BPM.md, \"The calibration by command\")\n\
+            "{genesis}[particles.law]          # fpz calibrate-bpm: {} fitted on the {} × {} mm \
+             lab sample of this scene's packing\n\
              kn = \"{} GPa\"\nks = \"{} GPa\"\nnb = \"{} N/mm\"\nsb = \"{} N/mm\"\n\
              knp = \"{} GPa\"\nfriction = {}\n",
             fitted.join(", "),

@@ -24,6 +24,8 @@
 //! tolerance = 0.05               # |p − p_t| ≤ tolerance p_t
 //! cell_particles = 2000          # disks in the cell
 //! friction = 0.0                 # μ during packing (0: the densest random packing)
+//! stiffness = "10 GPa"           # K_n during packing (default: the law's K_n; K_s in the
+//!                                # law's ratio): the packing does not change with the law
 //! gap_tolerance = "3e-4 mm"      # pairs with gap ≤ this are bonded (≤ ½ n_b/K_n;
 //!                                # default the smaller of 1e-3 r_min and ½ n_b/K_n)
 //! min_contacts = 2               # floaters (fewer contacts) are removed
@@ -187,6 +189,11 @@ pub struct GenesisSpec {
     /// Friction coefficient during packing.
     #[serde(default)]
     pub friction: f64,
+    /// The contact stiffness K_n during packing (default: the law's K_n). Genesis is a
+    /// dynamic run whose path depends on K_n, so another K_n is another realization of the
+    /// packing; a fixed genesis stiffness keeps the packing while the law changes (what
+    /// `fpz calibrate-bpm` fits on).
+    pub stiffness: Option<Stress>,
     /// Bond gap tolerance g_b (default 1e-3 r_min).
     pub gap_tolerance: Option<Length>,
     /// Fewest contacts a disk may keep.
@@ -782,6 +789,9 @@ impl ParticleScene {
         }
         if let Some(k) = self.particles.beam.geometry().body_stiffness {
             self.require_positive("particles.beam.body_stiffness", k)?;
+        }
+        if let Some(k) = self.particles.genesis.stiffness {
+            self.require_positive("particles.genesis.stiffness", k.0)?;
         }
         if !(a.mass_scale.is_finite() && a.mass_scale >= 1.0) {
             return self.invalid(format!(

@@ -39,8 +39,8 @@ use self::checkpoint::Recorded;
 use self::recorder::{Recorder, Recording, Snapshot};
 use self::rows::Sample;
 use self::summary::{
-    GenesisSummary, ParticleEnergy, ParticleLawSummary, ParticleSolver, ParticleSummary,
-    QuasiStaticSummary, NEAR_PEAK,
+    FailedState, GenesisSummary, ParticleEnergy, ParticleLawSummary, ParticleSolver,
+    ParticleSummary, QuasiStaticSummary, NEAR_PEAK,
 };
 use super::summary::{FinalSummary, PeakSummary};
 use super::RunOutcome;
@@ -431,6 +431,7 @@ fn execute(
         porosity,
     };
     let recording = recorder.finish(&live, status.is_ok())?;
+    let failed_at = status.is_err().then(|| FailedState::of(test.state()));
     let steps = last.integrator_step;
     let solver = ParticleSolver {
         genesis_s,
@@ -446,7 +447,8 @@ fn execute(
         static_steps: solver.as_ref().map(|s| s.stats),
         linear_solver: solver.as_ref().and_then(|s| s.linear_backend()),
     };
-    let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
+    let mut summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
+    summary.failed_at = failed_at;
     let summary = super::summary::write(out, &summary)?;
     crate::output::report::write_run_report(out, &scene.title, &scene.source, &summary)?;
     Ok(RunOutcome {
@@ -605,6 +607,7 @@ fn particle_summary(
         analysis: "particles",
         control,
         energy: (recording.last.as_ref()).map(|s| ParticleEnergy::of(s, ligament_j)),
+        failed_at: None,
         last: (recording.last.as_ref()).map(|s| FinalSummary::of(&rec(s), 1.0)),
         genesis,
         law: ParticleLawSummary::of(scene, plan),

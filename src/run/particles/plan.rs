@@ -122,7 +122,10 @@ pub fn plan(scene: &ParticleScene) -> Result<Plan> {
         .map_err(|e| Error::input(format!("{origin}: particles.law: {e}")))?;
     crate::bpm::genesis::check_gap_tolerance(scene.gap_tolerance(), &law)
         .map_err(|e| Error::input(format!("{origin}: particles.genesis.gap_tolerance: {e}")))?;
-    let genesis_law = ContactLaw::new(l.kn.0, l.ks.0, l.nb.0, l.sb.0, l.knp.0, p.genesis.friction)
+    // Genesis packs with its own K_n (default the law's), K_s in the law's ratio.
+    let kg = p.genesis.stiffness.map_or(l.kn.0, |k| k.0);
+    let ksg = l.ks.0 * kg / l.kn.0;
+    let genesis_law = ContactLaw::new(kg, ksg, l.nb.0, l.sb.0, l.knp.0, p.genesis.friction)
         .map_err(|e| Error::input(format!("{origin}: particles.genesis: {e}")))?;
     let g = p.beam.geometry();
     let cell = CellSpec {

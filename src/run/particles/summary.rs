@@ -21,6 +21,9 @@ pub struct ParticleSummary {
     pub control: ParticleControl,
     /// At the last recorded row (the whole specimen's, J).
     pub energy: Option<ParticleEnergy>,
+    /// A failed run's live state when it stopped, past its last recorded row (None for a run
+    /// that completed).
+    pub failed_at: Option<FailedState>,
     #[serde(rename = "final")]
     pub last: Option<FinalSummary>,
     pub genesis: GenesisSummary,
@@ -32,6 +35,28 @@ pub struct ParticleSummary {
     pub status: String,
     pub title: String,
     pub warnings: Vec<String>,
+}
+
+/// Where a failed run stood when it stopped: not a recorded row (it did not converge as
+/// one), but the disks' live state. For the static step it is where the disks came to rest
+/// after its last settling by explicit dynamics (`bpm::static_step`), so a load below the
+/// peak says the load fell after the last row: the peak before it stands.
+#[derive(Serialize)]
+pub struct FailedState {
+    pub cmod_mm: f64,
+    #[serde(rename = "load_N")]
+    pub load_n: f64,
+    pub unbalanced_force_ratio: f64,
+}
+
+impl FailedState {
+    pub fn of(s: &crate::bpm::beam_test::BeamState) -> Self {
+        FailedState {
+            cmod_mm: s.cmod,
+            load_n: s.load,
+            unbalanced_force_ratio: s.unbalanced_force_ratio,
+        }
+    }
 }
 
 /// The energy ledger: W_ext = W_e + K + D_softening + D_friction + W_damping (+ the balance
