@@ -5,9 +5,14 @@
 //!
 //! ```sh
 //! cargo run --release --example bpm_lattice_factor -- NX NY THREADS
+//! cargo run --release --example bpm_lattice_factor -- NX NY THREADS BAND PIECES
 //! ```
+//! With BAND and PIECES: the far field (the disks more than BAND columns from the middle
+//! one, the bonds between them) condensed onto its layer by `fpz::bpm::far_field`, PIECES
+//! pieces per side, and one recovery of its field; their times and sizes.
 
 use faer::sparse::{SparseColMat, Triplet};
+use fpz::bpm::far_field::FarField;
 use fpz::solver::linear::{SparseSolver, Structure};
 use std::time::Instant;
 
@@ -17,6 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|a| a.parse::<usize>())
         .collect::<Result<_, _>>()?;
     let (nx, ny, threads) = (args[0], args[1], args.get(2).copied().unwrap_or(1));
+    let far = args.get(3).zip(args.get(4)).map(|(&b, &p)| (b, p));
     let id = |i: usize, j: usize| j * nx + i;
     let n = nx * ny;
     let mut bonds = Vec::new();
@@ -56,7 +62,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     };
+    let mid = nx / 2;
+    let in_band = |p: usize| far.is_some_and(|(b, _)| (p % nx).abs_diff(mid) <= b);
     for &(a, b, n2) in &bonds {
+        if in_band(a) || in_band(b) {
+            continue;
+        }
         let tt = [-n2[1], n2[0]];
         let mut m = [[0.0; 3]; 3];
         for r in 0..2 {
@@ -80,6 +91,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         add(p, p, &[[g, 0.0, 0.0], [0.0, g, 0.0], [0.0, 0.0, g]], 1.0);
     }
     let a = SparseColMat::<usize, f64>::try_new_from_triplets(3 * n, 3 * n, &t)?;
+    drop(t);
+    if let Some((band, per_side)) = far {
+        return far_field(a.as_ref(), nx, band, per_side, threads);
+    }
     let nnz = a.compute_nnz();
     let start = Instant::now();
     let mut solver = SparseSolver::new(a.symbolic(), threads)?;
@@ -100,4 +115,72 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         solver.factor_len() as f64 / (3 * n) as f64
     );
     Ok(())
+}
+
+/// Condense each side's far field of the lattice `k` (BAND columns each side of the middle
+/// one are the band) in `per_side` pieces, and recover its field once.
+fn far_field(
+    k: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    nx: usize,
+    band: usize,
+    per_side: usize,
+    threads: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mid = nx / 2;
+    let column = |e: usize| (e / 3) % nx;
+    // The peak memory of the condensation alone: the high-water mark reset after K is built.
+    let held = resident_kb("VmRSS");
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    for left in [true, false] {
+        let width = if left {
+            mid - band
+        } else {
+            nx - mid - band - 1
+        };
+        let piece: Vec<Option<usize>> = (0..k.ncols())
+            .map(|e| {
+                let i = column(e);
+                let from_end = if left { i } else { nx - 1 - i };
+                (i.abs_diff(mid) > band && (i < mid) == left).then(|| from_end * per_side / width)
+            })
+            .collect();
+        let layer_column = if left { mid - band - 1 } else { mid + band + 1 };
+        let layer: Vec<usize> = (0..k.ncols())
+            .filter(|&e| column(e) == layer_column)
+            .collect();
+        let start = Instant::now();
+        let ff = FarField::condense(k, &piece, &layer, threads)?;
+        let condense = start.elapsed().as_secs_f64();
+        let u_layer = vec![1e-3; ff.layer.len()];
+        let f = vec![0.0; k.ncols()];
+        let start = Instant::now();
+        let u = ff.recover(k, &u_layer, &f)?;
+        let recover = start.elapsed().as_secs_f64();
+        println!(
+            "far field ({} side): {} unknowns in {per_side} pieces; layer {}, largest \
+             frontier {}; condense {condense:.2} s, recover {recover:.2} s (|u| max {:.3e})",
+            if left { "left" } else { "right" },
+            ff.equations.len(),
+            ff.layer.len(),
+            ff.largest_frontier,
+            u.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        );
+    }
+    println!(
+        "memory: {:.2} GB resident with K built, {:.2} GB peak while condensing and recovering",
+        held / 1e6,
+        resident_kb("VmHWM") / 1e6
+    );
+    Ok(())
+}
+
+/// A line of /proc/self/status (kB; NaN where there is none).
+fn resident_kb(key: &str) -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with(key))?;
+            line.split_whitespace().nth(1)?.parse().ok()
+        })
+        .unwrap_or(f64::NAN)
 }

@@ -84,6 +84,7 @@ pub mod beam_test;
 pub mod checkpoint;
 pub mod contact;
 pub mod crack_state;
+pub mod far_field;
 pub mod gauges;
 pub mod genesis;
 pub mod integrator;

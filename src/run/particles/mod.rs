@@ -114,6 +114,8 @@ fn fingerprint(scene: &ParticleScene) -> String {
         scene.particles, scene.thickness.0, a, scene.output.record_every
     )
     .replace(", linear_solver: None", "")
+    // The genesis stiffness key came later: a run without it resumes checkpoints made before.
+    .replace(", stiffness: None", "")
 }
 
 /// A pool of `threads` threads (0: all cores): the integrator's parallel loops run in it.
