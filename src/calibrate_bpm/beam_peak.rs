@@ -5,14 +5,18 @@
 //! ½ n_b δ_c with δ_c = n_b/K_n + n_b/K_np, and so the beam's peak; the lab properties hardly
 //! depend on it (σ_t −0.06 per ln K_np, docs/BPM.md), so it is the peak's own parameter and
 //! the lab blocks before it stand. Each evaluation is one beam run (`run::particles::run`,
-//! the scene's analysis, stopped once the load has fallen below 0.95 of its peak, no fields)
+//! the scene's analysis, stopped once the load has fallen below 0.85 of its peak, no fields)
 //! read at its peak between steps; a run that fails after the load has fallen below that
 //! fraction (a snap-through it cannot follow: its last row, or the state it stopped in,
 //! `failed_at`, below it) still has its peak, one that fails before has none, and the fit
 //! stops with its error. The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
 //! the secant method, the first step a factor 2 towards the target (a larger ρ_p, a softer
 //! softening, a tougher bond and a higher peak), every step at most a factor 4, within
-//! [`KNP_RATIO_BOUNDS`]. The beam packs with the scene's genesis stiffness, which the
+//! [`KNP_RATIO_BOUNDS`]; where the secant's slope has the wrong sign a factor 4 towards the
+//! target, and false position once two runs bracket it ([`next_x`]: the measured P(ρ_p) is
+//! not monotonic everywhere, a brittle bond's peak depends on where the crack starts). A
+//! target out of reach ends the block unconverged with a note, the lab blocks' results
+//! kept. The beam packs with the scene's genesis stiffness, which the
 //! calibration holds (`calibrate`), so every run of this block is on the packing the lab
 //! sample was cut from.
 
@@ -27,8 +31,11 @@ use std::time::Instant;
 /// ρ_p = K_n/K_np is searched in this range.
 pub const KNP_RATIO_BOUNDS: [f64; 2] = [1.0, 1e5];
 
-/// The load fraction after the peak at which a beam run of the fit stops.
-pub const STOP_AFTER_PEAK: f64 = 0.95;
+/// The load fraction after the peak at which a beam run of the fit stops. Not closer to 1:
+/// the pin's jump into a new seat of the ragged face (the scaled CN5-1 at CMOD 0.006 mm)
+/// drops the load by up to 5.3 % (measured at K_n/K_np = 6.25) before it rises again, and a
+/// run stopped there would call that dip its peak.
+pub const STOP_AFTER_PEAK: f64 = 0.85;
 
 /// One beam run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -41,7 +48,7 @@ pub struct BeamRun {
     pub seconds: f64,
 }
 
-/// The block's result.
+/// The block's result: the run nearest the target.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PeakFit {
     pub target_n: f64,
@@ -52,6 +59,8 @@ pub struct PeakFit {
     /// The sensitivity d ln P/d ln ρ_p: the secant through the last two runs (None after
     /// one run).
     pub d_ln_peak_d_ln_knp_ratio: Option<f64>,
+    /// Why the block stopped short of the target (out of reach), if it did.
+    pub note: Option<String>,
     pub runs: Vec<BeamRun>,
 }
 
@@ -109,7 +118,40 @@ fn beam_run(scene: &ParticleScene, micro: &Micro, threads: usize, k: usize) -> R
     })
 }
 
-/// Fit ρ_p = K_n/K_np of `micro` to the beam peak `target` (N).
+/// The next x = ln ρ_p from the evaluations (x, f = ln P − ln P*) so far: the secant
+/// through the last two where P rises with ρ_p (as a tougher bond's should), else a factor
+/// 2 (first) or 4 towards the target; once two evaluations bracket the target, a step that
+/// would leave the bracket is false position between its ends instead. Every step at most
+/// a factor 4.
+fn next_x(points: &[(f64, f64)]) -> f64 {
+    let &(x, f) = points.last().expect("an evaluation");
+    let max = 4f64.ln();
+    let step = match points {
+        [.., (x0, f0), (x1, f1)] if (f1 - f0) * (x1 - x0) > 0.0 => -f1 * (x1 - x0) / (f1 - f0),
+        [_] => -f.signum() * std::f64::consts::LN_2,
+        _ => -f.signum() * max,
+    };
+    let mut next = x + step.clamp(-max, max);
+    // The nearest evaluations on either side of the target.
+    let below = points
+        .iter()
+        .filter(|p| p.1 < 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let above = points
+        .iter()
+        .filter(|p| p.1 > 0.0)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let (Some(&(xb, fb)), Some(&(xa, fa))) = (below, above) {
+        let (lo, hi) = (xb.min(xa), xb.max(xa));
+        if !(next > lo && next < hi) {
+            next = xb - fb * (xa - xb) / (fa - fb);
+        }
+    }
+    next
+}
+
+/// Fit ρ_p = K_n/K_np of `micro` to the beam peak `target` (N). A target beyond the beam's
+/// reach within [`KNP_RATIO_BOUNDS`] ends the block unconverged, with a note.
 pub fn fit_peak(
     scene: &ParticleScene,
     micro: &Micro,
@@ -123,6 +165,7 @@ pub fn fit_peak(
     let mut runs: Vec<BeamRun> = Vec::new();
     // (x, f) of the evaluations: x = ln ρ_p, f = ln P − ln P*.
     let mut points: Vec<(f64, f64)> = Vec::new();
+    let mut note = None;
     for k in 0..=settings.max_iterations {
         let run = beam_run(scene, &m, threads, k)?;
         progress(&run);
@@ -132,22 +175,23 @@ pub fn fit_peak(
         if f.abs() <= settings.tolerance {
             break;
         }
-        let step = match points[..] {
-            [.., (x0, f0), (x1, f1)] if f1 != f0 => -f1 * (x1 - x0) / (f1 - f0),
-            _ => -f.signum() * std::f64::consts::LN_2,
-        };
-        let next = (x + step.clamp(-4f64.ln(), 4f64.ln())).clamp(lo, hi);
+        let next = next_x(&points).clamp(lo, hi);
         if next == x {
-            return Err(Error::input(format!(
-                "--target peak = {target} N is out of reach: at K_n/K_np = {:.4e} (the bound \
-                 of the search) the beam's peak is {:.1} N",
+            note = Some(format!(
+                "out of reach: at K_n/K_np = {:.4e}, the bound of the search, the beam's peak \
+                 is {:.1} N against the target {target} N",
                 m.knp_ratio,
                 runs.last().map_or(f64::NAN, |r| r.peak_n)
-            )));
+            ));
+            break;
         }
         m.knp_ratio = next.exp();
     }
-    let (knp_ratio, peak_n) = runs.last().map(|r| (r.knp_ratio, r.peak_n)).expect("a run");
+    // The run nearest the target is the fit.
+    let best = (0..runs.len())
+        .min_by(|&a, &b| points[a].1.abs().total_cmp(&points[b].1.abs()))
+        .expect("a run");
+    let (knp_ratio, peak_n) = (runs[best].knp_ratio, runs[best].peak_n);
     let slope = match points[..] {
         [.., (x0, f0), (x1, f1)] if x1 != x0 => Some((f1 - f0) / (x1 - x0)),
         _ => None,
@@ -158,6 +202,36 @@ pub fn fit_peak(
         peak_n,
         converged: (peak_n / target).ln().abs() <= settings.tolerance,
         d_ln_peak_d_ln_knp_ratio: slope,
+        note,
         runs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::next_x;
+
+    const LN4: f64 = 1.386_294_361_119_890_6;
+
+    /// TEST GOAL: the steps of the peak's search. REFERENCE: the secant and false-position
+    /// formulas, x₂ = x₁ − f₁ (x₁ − x₀)/(f₁ − f₀).
+    #[test]
+    fn the_search_steps_by_secant_towards_the_target_and_stays_in_a_bracket() {
+        // One run above the target: a factor 2 down.
+        assert!((next_x(&[(3.0, 0.4)]) - (3.0 - std::f64::consts::LN_2)).abs() < 1e-15);
+        // Rising with ρ_p: the secant (here 0.25 below the last point).
+        let secant = next_x(&[(3.0, 0.4), (2.5, 0.2)]);
+        assert!((secant - 2.0).abs() < 1e-12, "{secant}");
+        // Falling with ρ_p (no bracket): a factor 4 towards the target, not the secant.
+        let wrong = next_x(&[(3.2, 0.44), (1.8, 0.85)]);
+        assert!((wrong - (1.8 - LN4)).abs() < 1e-12, "{wrong}");
+        // Bracketed, and the secant through the last two would leave the bracket: false
+        // position between the nearest runs below (1.0, −0.3) and above (2.0, 0.1).
+        let points = [(2.0, 0.1), (1.0, -0.3), (1.2, -0.31)];
+        let fp = next_x(&points);
+        assert!((fp - (1.0 + 0.3 * 1.0 / 0.4)).abs() < 1e-12, "{fp}");
+        // Bracketed and the secant inside: the secant.
+        let points = [(2.0, 0.2), (1.0, -0.2)];
+        assert!((next_x(&points) - 1.5).abs() < 1e-12);
+    }
 }

@@ -196,6 +196,9 @@ impl Calibration {
                 b.runs.len(),
                 b.runs.iter().map(|r| r.seconds).sum::<f64>()
             );
+            if let Some(note) = &b.note {
+                t += &format!("beam peak not reached: {note}\n");
+            }
         }
         t += &format!(
             "\n{} lab runs, {:.0} s of lab tests, {:.0} s in all\n",
