@@ -56,8 +56,8 @@ pub struct PeakFit {
     pub peak_n: f64,
     /// |ln P − ln P*| within the fit's tolerance.
     pub converged: bool,
-    /// The sensitivity d ln P/d ln ρ_p: the secant through the last two runs (None after
-    /// one run).
+    /// The sensitivity d ln P/d ln ρ_p: the secant through the fit's run and the one before
+    /// it (None if the fit is the first run).
     pub d_ln_peak_d_ln_knp_ratio: Option<f64>,
     /// Why the block stopped short of the target (out of reach), if it did.
     pub note: Option<String>,
@@ -192,10 +192,11 @@ pub fn fit_peak(
         .min_by(|&a, &b| points[a].1.abs().total_cmp(&points[b].1.abs()))
         .expect("a run");
     let (knp_ratio, peak_n) = (runs[best].knp_ratio, runs[best].peak_n);
-    let slope = match points[..] {
-        [.., (x0, f0), (x1, f1)] if x1 != x0 => Some((f1 - f0) / (x1 - x0)),
-        _ => None,
-    };
+    // The secant through the fit and the run before it.
+    let slope = best.checked_sub(1).and_then(|a| {
+        let ((x0, f0), (x1, f1)) = (points[a], points[best]);
+        (x1 != x0).then(|| (f1 - f0) / (x1 - x0))
+    });
     Ok(PeakFit {
         target_n: target,
         knp_ratio,
