@@ -76,6 +76,16 @@ pub fn run(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOutco
     result
 }
 
+/// The beam test kept in a particle run's `OUT/checkpoint.bin` (whatever its scene), for
+/// tools that measure a state without running on (`examples/bpm_far_field.rs`).
+pub fn checkpointed_test(out: &Path) -> Result<BeamTest> {
+    let p = checkpoint::path(out);
+    let bytes = std::fs::read(&p).map_err(|e| Error::io(&p, e))?;
+    let bad = |e: Error| Error::input(format!("{}: {e}", p.display()));
+    let ck = checkpoint::decode(&bytes).map_err(bad)?;
+    BeamTest::read_checkpoint(&mut ck.test.as_slice()).map_err(bad)
+}
+
 /// Continue a stopped particle run in `out` from its `checkpoint.bin`; the scene must be the
 /// stopped run's (only its stop rules may change). Nothing is written when the checkpoint is
 /// missing or belongs to another scene.
