@@ -519,3 +519,36 @@ fn the_beam_peak_block_recovers_the_softening_slope() {
     );
     assert!(c.reached_all());
 }
+
+/// A beam run of the peak's block that fails after a good one (the small static beam at
+/// K_n/K_np = 125 fails at its start, docs/BPM.md) ends the block unconverged with a note
+/// naming the failure; the good run stands as the fit.
+#[test]
+fn a_failing_beam_run_ends_the_peak_block_with_a_note() {
+    let dir = scratch_dir("beam-peak-note");
+    let truth = small_static_beam("0.05");
+    let o = fpz::run::particles::run(&truth, &dir, 2).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let p_true = o.summary["peak"]["interpolated"]["load_N"]
+        .as_f64()
+        .unwrap();
+    // From K_n/K_np = 250 (above the target's 200) the first step halves it: 125.
+    let start = small_static_beam("0.04");
+    let opts = fpz::calibrate_bpm::Options {
+        targets: Targets::parse(&format!("peak={p_true}N")).unwrap(),
+        sample: [8.0, 8.0],
+        fit: FitSettings::default(),
+        tension_rate: None,
+        compression_rate: None,
+    };
+    let c = fpz::calibrate_bpm::calibrate(&start, &opts, &mut |_| {}).unwrap();
+    let b = c.beam.as_ref().unwrap();
+    assert_eq!(b.runs.len(), 1, "{b:?}");
+    assert!((b.knp_ratio - 250.0).abs() < 1e-9 && !b.converged, "{b:?}");
+    let note = b.note.as_deref().unwrap_or_default();
+    assert!(
+        note.starts_with("stopped: ") && note.contains("125"),
+        "{note}"
+    );
+    assert!(!c.reached_all());
+}

@@ -8,8 +8,8 @@
 //! the scene's analysis, stopped once the load has fallen below 0.85 of its peak, no fields)
 //! read at its peak between steps; a run that fails after the load has fallen below that
 //! fraction (a snap-through it cannot follow: its last row, or the state it stopped in,
-//! `failed_at`, below it) still has its peak, one that fails before has none, and the fit
-//! stops with its error. The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
+//! `failed_at`, below it) still has its peak; one that fails before has none, and it ends
+//! the block unconverged with a note (the first run: the fit stops with its error). The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
 //! the secant method, the first step a factor 2 towards the target (a larger ρ_p, a softer
 //! softening, a tougher bond and a higher peak), every step at most a factor 4, within
 //! [`KNP_RATIO_BOUNDS`]; where the secant's slope has the wrong sign a factor 4 towards the
@@ -59,7 +59,8 @@ pub struct PeakFit {
     /// The sensitivity d ln P/d ln ρ_p: the secant through the fit's run and the one before
     /// it (None if the fit is the first run).
     pub d_ln_peak_d_ln_knp_ratio: Option<f64>,
-    /// Why the block stopped short of the target (out of reach), if it did.
+    /// Why the block stopped short of the target (out of reach, or a beam run that failed
+    /// after a good one), if it did.
     pub note: Option<String>,
     pub runs: Vec<BeamRun>,
 }
@@ -167,7 +168,15 @@ pub fn fit_peak(
     let mut points: Vec<(f64, f64)> = Vec::new();
     let mut note = None;
     for k in 0..=settings.max_iterations {
-        let run = beam_run(scene, &m, threads, k)?;
+        let run = match beam_run(scene, &m, threads, k) {
+            Ok(run) => run,
+            // A numerical failure after a good run ends the block with what it has.
+            Err(Error::Numerical(why)) if !runs.is_empty() => {
+                note = Some(format!("stopped: {why}"));
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         progress(&run);
         let (x, f) = (m.knp_ratio.ln(), (run.peak_n / target).ln());
         runs.push(run);
