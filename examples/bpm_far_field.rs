@@ -11,6 +11,8 @@
 //! side in PIECES pieces by x, swept from the beam's end. Prints the sizes, the times of the
 //! condensation and of one recovery per side, and the peak memory from K built.
 
+#[path = "common/memory.rs"]
+mod memory;
 use fpz::bpm::far_field::FarField;
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
 use std::path::Path;
@@ -62,8 +64,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         usize::MAX => f64::NAN,
         d => particles.x[d][0] - x_pin,
     };
-    let held = resident_kb("VmRSS");
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let held = memory::status_kb("VmRSS");
+    memory::reset_peak();
     let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
     for left in [true, false] {
         let in_side: Vec<bool> = (0..lattice.n)
@@ -107,18 +109,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "memory: {:.2} GB resident with K built, {:.2} GB peak while condensing and recovering",
         held / 1e6,
-        resident_kb("VmHWM") / 1e6
+        memory::status_kb("VmHWM") / 1e6
     );
     Ok(())
-}
-
-/// A line of /proc/self/status (kB; NaN where there is none).
-fn resident_kb(key: &str) -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            let line = s.lines().find(|l| l.starts_with(key))?;
-            line.split_whitespace().nth(1)?.parse().ok()
-        })
-        .unwrap_or(f64::NAN)
 }

@@ -11,6 +11,8 @@
 //! one, the bonds between them) condensed onto its layer by `fpz::bpm::far_field`, PIECES
 //! pieces per side, and one recovery of its field; their times and sizes.
 
+#[path = "common/memory.rs"]
+mod memory;
 use faer::sparse::{SparseColMat, Triplet};
 use fpz::bpm::far_field::FarField;
 use fpz::solver::linear::{SparseSolver, Structure};
@@ -129,8 +131,8 @@ fn far_field(
     let mid = nx / 2;
     let column = |e: usize| (e / 3) % nx;
     // The peak memory of the condensation alone: the high-water mark reset after K is built.
-    let held = resident_kb("VmRSS");
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let held = memory::status_kb("VmRSS");
+    memory::reset_peak();
     for left in [true, false] {
         let width = if left {
             mid - band
@@ -169,18 +171,7 @@ fn far_field(
     println!(
         "memory: {:.2} GB resident with K built, {:.2} GB peak while condensing and recovering",
         held / 1e6,
-        resident_kb("VmHWM") / 1e6
+        memory::status_kb("VmHWM") / 1e6
     );
     Ok(())
-}
-
-/// A line of /proc/self/status (kB; NaN where there is none).
-fn resident_kb(key: &str) -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            let line = s.lines().find(|l| l.starts_with(key))?;
-            line.split_whitespace().nth(1)?.parse().ok()
-        })
-        .unwrap_or(f64::NAN)
 }

@@ -60,6 +60,17 @@ struct Step {
     f: Mat<f64>,
 }
 
+impl Step {
+    /// The step's equations in their local order: eliminated, then the frontier.
+    fn order(&self) -> Vec<usize> {
+        self.eliminated
+            .iter()
+            .chain(&self.frontier)
+            .copied()
+            .collect()
+    }
+}
+
 impl FarField {
     /// Condense one side's far field: `piece[e]` is the piece of equation e (`None` outside
     /// it), numbered from the far end; `layer` the equations coupled to the band, ascending.
@@ -145,12 +156,7 @@ impl FarField {
         for (step, b) in steps.into_iter().rev() {
             let (sym, values) = step_matrix(k, &step, 0.0);
             let ne = step.eliminated.len();
-            let order: Vec<usize> = step
-                .eliminated
-                .iter()
-                .chain(&step.frontier)
-                .copied()
-                .collect();
+            let order = step.order();
             // b_e − M_eΦ' u_Φ', then M_ee u_e by an LLᵀ of the leading block.
             let mut rhs: Vec<f64> = b[..ne].to_vec();
             let (cp, ri) = (sym.col_ptr(), sym.row_idx());
@@ -278,12 +284,7 @@ fn step_matrix(
     step: &Step,
     sigma: f64,
 ) -> (SymbolicSparseColMat<usize>, Vec<f64>) {
-    let order: Vec<usize> = step
-        .eliminated
-        .iter()
-        .chain(&step.frontier)
-        .copied()
-        .collect();
+    let order = step.order();
     let mut local = vec![usize::MAX; k.ncols()];
     for (i, &e) in order.iter().enumerate() {
         local[e] = i;
@@ -363,8 +364,8 @@ fn step_loads(step: &Step, f: &[f64], g: &[f64]) -> Vec<f64> {
     for (i, &e) in step.previous.iter().enumerate() {
         on_previous.insert(e, g[i]);
     }
-    (step.eliminated.iter().chain(&step.frontier))
-        .map(|e| on_previous.get(e).copied().unwrap_or(f[*e]))
+    (step.order().into_iter())
+        .map(|e| on_previous.get(&e).copied().unwrap_or(f[e]))
         .collect()
 }
 
