@@ -11,9 +11,10 @@
 //! side in PIECES pieces by x, swept from the beam's end. Prints the sizes, the times of the
 //! condensation and of one recovery per side, and the peak memory from K built.
 
+#[path = "common/far_field_side.rs"]
+mod far_field_side;
 #[path = "common/memory.rs"]
 mod memory;
-use fpz::bpm::far_field::FarField;
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
 use std::path::Path;
 use std::time::Instant;
@@ -90,26 +91,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let layer: Vec<usize> = (0..lattice.n)
             .filter(|&e| in_side[e] && ri[cp[e]..cp[e + 1]].iter().any(|&r| !in_side[r]))
             .collect();
-        let start = Instant::now();
-        let ff = FarField::condense(k, &piece, &layer, threads)?;
-        let condense = start.elapsed().as_secs_f64();
-        let start = Instant::now();
-        let u = ff.recover(k, &vec![1e-4; ff.layer.len()], &zero)?;
-        let recover = start.elapsed().as_secs_f64();
-        println!(
-            "{} side: {} far-field unknowns in {pieces} pieces, layer {}, largest frontier {}; \
-             condense {condense:.2} s, recover {recover:.2} s (|u| max {:.2e} mm)",
+        far_field_side::measure(
+            k,
+            &piece,
+            &layer,
+            threads,
             if left { "left" } else { "right" },
-            ff.equations.len(),
-            ff.layer.len(),
-            ff.largest_frontier,
-            u.iter().fold(0.0f64, |m, v| m.max(v.abs()))
-        );
+        )?;
     }
-    println!(
-        "memory: {:.2} GB resident with K built, {:.2} GB peak while condensing and recovering",
-        held / 1e6,
-        memory::status_kb("VmHWM") / 1e6
-    );
+    memory::print_peak(held, "condensing and recovering");
     Ok(())
 }

@@ -11,10 +11,11 @@
 //! one, the bonds between them) condensed onto its layer by `fpz::bpm::far_field`, PIECES
 //! pieces per side, and one recovery of its field; their times and sizes.
 
+#[path = "common/far_field_side.rs"]
+mod far_field_side;
 #[path = "common/memory.rs"]
 mod memory;
 use faer::sparse::{SparseColMat, Triplet};
-use fpz::bpm::far_field::FarField;
 use fpz::solver::linear::{SparseSolver, Structure};
 use std::time::Instant;
 
@@ -150,28 +151,14 @@ fn far_field(
         let layer: Vec<usize> = (0..k.ncols())
             .filter(|&e| column(e) == layer_column)
             .collect();
-        let start = Instant::now();
-        let ff = FarField::condense(k, &piece, &layer, threads)?;
-        let condense = start.elapsed().as_secs_f64();
-        let u_layer = vec![1e-3; ff.layer.len()];
-        let f = vec![0.0; k.ncols()];
-        let start = Instant::now();
-        let u = ff.recover(k, &u_layer, &f)?;
-        let recover = start.elapsed().as_secs_f64();
-        println!(
-            "far field ({} side): {} unknowns in {per_side} pieces; layer {}, largest \
-             frontier {}; condense {condense:.2} s, recover {recover:.2} s (|u| max {:.3e})",
+        far_field_side::measure(
+            k,
+            &piece,
+            &layer,
+            threads,
             if left { "left" } else { "right" },
-            ff.equations.len(),
-            ff.layer.len(),
-            ff.largest_frontier,
-            u.iter().fold(0.0f64, |m, v| m.max(v.abs()))
-        );
+        )?;
     }
-    println!(
-        "memory: {:.2} GB resident with K built, {:.2} GB peak while condensing and recovering",
-        held / 1e6,
-        memory::status_kb("VmHWM") / 1e6
-    );
+    memory::print_peak(held, "condensing and recovering");
     Ok(())
 }

@@ -16,3 +16,12 @@ pub fn status_kb(key: &str) -> f64 {
 pub fn reset_peak() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
+
+/// Print the resident size `held` (kB, before) and the peak since [`reset_peak`].
+pub fn print_peak(held: f64, what: &str) {
+    println!(
+        "memory: {:.2} GB resident before, {:.2} GB peak while {what}",
+        held / 1e6,
+        status_kb("VmHWM") / 1e6
+    );
+}
