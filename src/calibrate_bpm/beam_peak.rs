@@ -9,16 +9,17 @@
 //! read at its peak between steps; a run that fails after the load has fallen below that
 //! fraction (a snap-through it cannot follow: its last row, or the state it stopped in,
 //! `failed_at`, below it) still has its peak; one that fails before has none, and it ends
-//! the block unconverged with a note (the first run: the fit stops with its error). The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p by
-//! the secant method, the first step a factor 2 towards the target (a larger ρ_p, a softer
-//! softening, a tougher bond and a higher peak), every step at most a factor 4, within
-//! [`KNP_RATIO_BOUNDS`]; where the secant's slope has the wrong sign a factor 4 towards the
-//! target, and false position once two runs bracket it ([`next_x`]: the measured P(ρ_p) is
-//! not monotonic everywhere, a brittle bond's peak depends on where the crack starts). A
-//! target out of reach ends the block unconverged with a note, the lab blocks' results
-//! kept. The beam packs with the scene's genesis stiffness, which the
-//! calibration holds (`calibrate`), so every run of this block is on the packing the lab
-//! sample was cut from.
+//! the block unconverged with a note (the first run: the fit stops with its error).
+//!
+//! The equation ln P(ρ_p) = ln P* is solved in x = ln ρ_p ([`next_x`]) by the secant method,
+//! the first step a factor 2 towards the target (a larger ρ_p, a softer softening, a tougher
+//! bond and a higher peak), every step at most a factor 4, within [`KNP_RATIO_BOUNDS`];
+//! where the secant's slope has the wrong sign, a factor 4 towards the target; once two runs
+//! bracket it, false position (the measured P(ρ_p) is not monotonic everywhere: a brittle
+//! bond's peak depends on the crack's path). A target out of reach ends the block
+//! unconverged with a note, the lab blocks' results kept. The beam packs with the scene's
+//! genesis stiffness, which the calibration holds (`calibrate`), so every run of this block
+//! is on the packing the lab sample was cut from.
 
 use super::fit::FitSettings;
 use super::micro::Micro;

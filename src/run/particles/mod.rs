@@ -459,8 +459,11 @@ fn execute(
         static_steps: solver.as_ref().map(|s| s.stats),
         linear_solver: solver.as_ref().and_then(|s| s.linear_backend()),
     };
-    let mut summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
-    summary.failed_at = failed_at;
+    let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
+    let summary = ParticleSummary {
+        failed_at,
+        ..summary
+    };
     let summary = super::summary::write(out, &summary)?;
     crate::output::report::write_run_report(out, &scene.title, &scene.source, &summary)?;
     Ok(RunOutcome {
@@ -619,7 +622,7 @@ fn particle_summary(
         analysis: "particles",
         control,
         energy: (recording.last.as_ref()).map(|s| ParticleEnergy::of(s, ligament_j)),
-        failed_at: None,
+        failed_at: None, // the live state: `execute` has it
         last: (recording.last.as_ref()).map(|s| FinalSummary::of(&rec(s), 1.0)),
         genesis,
         law: ParticleLawSummary::of(scene, plan),
