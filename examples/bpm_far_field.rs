@@ -15,7 +15,7 @@
 mod far_field_side;
 #[path = "common/memory.rs"]
 mod memory;
-use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
+use fpz::bpm::far_field::beam_side;
 use std::path::Path;
 use std::time::Instant;
 
@@ -29,68 +29,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let threads = args.get(3).map_or(Ok(1), |t| t.parse::<usize>())?;
     let t = Instant::now();
     let test = fpz::run::particles::checkpointed_test(Path::new(out))?;
-    let (particles, contacts, bodies) = (test.particles(), test.contacts(), test.bodies());
-    let dofs = [
-        [BodyDof::Seated, BodyDof::Held],
-        [BodyDof::Seated, BodyDof::Held],
-        [BodyDof::Seated, BodyDof::Free],
-    ];
-    let lattice = StaticLattice::new(particles, contacts, bodies, dofs, &[]);
-    let frame = lattice.frame(particles, contacts, bodies);
-    let parts = TestParts {
-        particles,
-        contacts,
-        law: test.law(),
-        bodies,
-    };
-    let zero = vec![0.0; lattice.n];
-    let evaluation = lattice.evaluate(&frame, &parts, &zero, Matrix::SymmetricTangent);
+    let (lattice, evaluation) = test.tangent_at_rest();
     let k = lattice.matrix(&evaluation.values);
     println!(
         "{} disks, {} contacts, {} unknowns; K built in {:.1} s",
-        particles.len(),
-        contacts.pairs.len(),
+        test.particles().len(),
+        test.contacts().pairs.len(),
         lattice.n,
         t.elapsed().as_secs_f64()
     );
-    let mut disk_of = vec![usize::MAX; lattice.n];
-    for (i, &e) in lattice.eq.iter().enumerate() {
-        if e != FIXED {
-            disk_of[e] = i / 3;
-        }
-    }
-    let x_pin = bodies[2].centre[0];
-    // x − x_pin of each equation's disk (NaN for the bodies').
-    let x_of = |e: usize| match disk_of[e] {
-        usize::MAX => f64::NAN,
-        d => particles.x[d][0] - x_pin,
-    };
+    let x = lattice.equation_x(test.particles(), test.bodies()[2].centre[0]);
     let held = memory::status_kb("VmRSS");
     memory::reset_peak();
-    let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
     for left in [true, false] {
-        let in_side: Vec<bool> = (0..lattice.n)
-            .map(|e| {
-                let x = x_of(e);
-                x.abs() > band && (x < 0.0) == left
-            })
-            .collect();
-        // Pieces by the distance from the beam's end to the band.
-        let far_end = (0..lattice.n)
-            .filter(|&e| in_side[e])
-            .map(|e| x_of(e).abs())
-            .fold(0.0, f64::max);
-        let piece: Vec<Option<usize>> = (0..lattice.n)
-            .map(|e| {
-                in_side[e].then(|| {
-                    let from_end = (far_end - x_of(e).abs()) / (far_end - band);
-                    ((from_end * pieces as f64) as usize).min(pieces - 1)
-                })
-            })
-            .collect();
-        let layer: Vec<usize> = (0..lattice.n)
-            .filter(|&e| in_side[e] && ri[cp[e]..cp[e + 1]].iter().any(|&r| !in_side[r]))
-            .collect();
+        let (piece, layer) = beam_side(k, &x, band, left, pieces);
         far_field_side::measure(
             k,
             &piece,

@@ -8,8 +8,7 @@ mod common;
 use common::particle_scene::small_particle_beam;
 use common::scratch::scratch_dir;
 use faer::{Mat, Side};
-use fpz::bpm::far_field::FarField;
-use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
+use fpz::bpm::far_field::{beam_side, FarField};
 use fpz::solver::linear::{SparseSolver, Structure};
 
 #[test]
@@ -23,22 +22,8 @@ fn the_band_with_the_condensed_far_field_gives_the_whole_lattices_elastic_increm
     let scene = fpz::scene::particles::ParticleScene::parse(&text, "small beam").unwrap();
     fpz::run::particles::run(&scene, &dir, 1).unwrap();
     let test = fpz::run::particles::checkpointed_test(&dir).unwrap();
-    let (particles, contacts, bodies) = (test.particles(), test.contacts(), test.bodies());
-    let dofs = [
-        [BodyDof::Seated, BodyDof::Held],
-        [BodyDof::Seated, BodyDof::Held],
-        [BodyDof::Seated, BodyDof::Free],
-    ];
-    let lattice = StaticLattice::new(particles, contacts, bodies, dofs, &[]);
-    let frame = lattice.frame(particles, contacts, bodies);
-    let parts = TestParts {
-        particles,
-        contacts,
-        law: test.law(),
-        bodies,
-    };
+    let (lattice, evaluation) = test.tangent_at_rest();
     let n = lattice.n;
-    let evaluation = lattice.evaluate(&frame, &parts, &vec![0.0; n], Matrix::SymmetricTangent);
     let k = lattice.matrix(&evaluation.values);
     // The reference: K d = q, q a unit downward force on the pin.
     let mut q = vec![0.0; n];
@@ -48,33 +33,12 @@ fn the_band_with_the_condensed_far_field_gives_the_whole_lattices_elastic_increm
     let mut d = q.clone();
     whole.solve_in_place(&mut d, 1).unwrap();
     // The band: the disks within 2 mm of the pin's x, and the bodies.
-    let x_pin = bodies[2].centre[0];
-    let mut x_of = vec![f64::NAN; n];
-    for (i, &e) in lattice.eq.iter().enumerate() {
-        if e != FIXED {
-            x_of[e] = particles.x[i / 3][0] - x_pin;
-        }
-    }
-    let band = 2.0;
+    let x = lattice.equation_x(test.particles(), test.bodies()[2].centre[0]);
     let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
     let mut sides = Vec::new();
     for left in [true, false] {
-        let in_side: Vec<bool> = (0..n)
-            .map(|e| x_of[e].abs() > band && (x_of[e] < 0.0) == left)
-            .collect();
-        let far_end = (0..n)
-            .filter(|&e| in_side[e])
-            .map(|e| x_of[e].abs())
-            .fold(0.0, f64::max);
-        let piece: Vec<Option<usize>> = (0..n)
-            .map(|e| {
-                in_side[e].then(|| (2.0 * (far_end - x_of[e].abs()) / (far_end - band)) as usize)
-            })
-            .map(|p| p.map(|p| p.min(1)))
-            .collect();
-        let layer: Vec<usize> = (0..n)
-            .filter(|&e| in_side[e] && ri[cp[e]..cp[e + 1]].iter().any(|&r| !in_side[r]))
-            .collect();
+        let (piece, layer) = beam_side(k, &x, 2.0, left, 2);
+        let in_side: Vec<bool> = piece.iter().map(Option::is_some).collect();
         let ff = FarField::condense(k, &piece, &layer, 1).unwrap();
         assert!(ff.largest_frontier >= ff.layer.len() && ff.equations.len() > 5 * layer.len());
         sides.push((in_side, ff));

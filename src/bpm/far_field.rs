@@ -51,6 +51,42 @@ pub struct FarField {
     threads: usize,
 }
 
+/// One side of a beam's far field by the x of its equations (`x[e]`: the disk's x from the
+/// band's centre, NaN for equations of no disk): the equations with |x| > `band` on the
+/// `left` (x < 0) or right, in `pieces` pieces of equal width numbered from the beam's end,
+/// and the layer, the side's equations coupled in K to one outside it. The arguments of
+/// [`FarField::condense`].
+pub fn beam_side(
+    k: SparseColMatRef<'_, usize, f64>,
+    x: &[f64],
+    band: f64,
+    left: bool,
+    pieces: usize,
+) -> (Vec<Option<usize>>, Vec<usize>) {
+    let n = k.ncols();
+    let in_side: Vec<bool> = x
+        .iter()
+        .map(|&x| x.abs() > band && (x < 0.0) == left)
+        .collect();
+    let far_end = (0..n)
+        .filter(|&e| in_side[e])
+        .map(|e| x[e].abs())
+        .fold(0.0, f64::max);
+    let piece = (0..n)
+        .map(|e| {
+            in_side[e].then(|| {
+                let from_end = (far_end - x[e].abs()) / (far_end - band);
+                ((from_end * pieces as f64) as usize).min(pieces.max(1) - 1)
+            })
+        })
+        .collect();
+    let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
+    let layer = (0..n)
+        .filter(|&e| in_side[e] && ri[cp[e]..cp[e + 1]].iter().any(|&r| !in_side[r]))
+        .collect();
+    (piece, layer)
+}
+
 /// One step of the sweep: the local equations (eliminated first, then the new frontier),
 /// the frontier before it and its dense F.
 struct Step {

@@ -145,6 +145,14 @@ pub struct Evaluation {
     pub indefinite: bool,
 }
 
+/// The bodies' unknowns in a beam test: the supports' c_y held, the pin's c_y an unknown,
+/// every c_x seated.
+pub const BEAM_BODY_DOFS: [[BodyDof; 2]; 3] = [
+    [BodyDof::Seated, BodyDof::Held],
+    [BodyDof::Seated, BodyDof::Held],
+    [BodyDof::Seated, BodyDof::Free],
+];
+
 /// The equation numbers: each disk's free u_x, u_y, θ in disk order, then each body's
 /// unknown c_x, c_y ([`FIXED`] where held); and their count.
 fn number_unknowns(
@@ -288,6 +296,17 @@ impl StaticLattice {
             made_for: (contacts.builds(), contacts.pairs.len()),
             held: held.to_vec(),
         }
+    }
+
+    /// Each equation's disk centre x − `x0` (mm; NaN for the bodies' equations).
+    pub fn equation_x(&self, particles: &Particles, x0: f64) -> Vec<f64> {
+        let mut x = vec![f64::NAN; self.n];
+        for (i, &e) in self.eq.iter().enumerate() {
+            if e != FIXED {
+                x[e] = particles.x[i / 3][0] - x0;
+            }
+        }
+        x
     }
 
     /// Whether this pattern is still the one of `contacts`, `bodies` and the rotation-held

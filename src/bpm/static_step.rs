@@ -79,7 +79,7 @@ use super::beam_test::{BeamState, BeamTest, BpmControl};
 use super::checkpoint::{Decoder, Encoder};
 use super::particles::Particles;
 use super::static_lattice::{
-    BodyDof, Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
+    Evaluation, Frame, Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED, REGULARIZATION,
 };
 use super::supports::touching_height;
 use super::tangent_solver::{solve_bordered, LinearSolverKind, TangentSolver};
@@ -417,17 +417,11 @@ impl BeamTest {
         let fits = (solver.system.as_ref())
             .is_some_and(|(lattice, _)| lattice.fits(&self.contacts, &self.bodies, &self.locked));
         if !fits {
-            // Supports: c_y held; the pin's c_y an unknown; every c_x seated.
-            let held = [
-                [BodyDof::Seated, BodyDof::Held],
-                [BodyDof::Seated, BodyDof::Held],
-                [BodyDof::Seated, BodyDof::Free],
-            ];
             let lattice = StaticLattice::new(
                 &self.particles,
                 &self.contacts,
                 &self.bodies,
-                held,
+                BEAM_BODY_DOFS,
                 &self.locked,
             );
             let linear =
@@ -436,6 +430,24 @@ impl BeamTest {
             solver.stats.patterns += 1;
         }
         Ok(())
+    }
+
+    /// The static system at the committed state (no rotation held) and its evaluation at
+    /// Δ = 0 with the symmetric tangent: K of the beam as it stands, for tools that measure
+    /// it (`bpm::far_field`'s tests and example).
+    pub fn tangent_at_rest(&self) -> (StaticLattice, Evaluation) {
+        let (p, c, b) = (&self.particles, &self.contacts, &self.bodies);
+        let lattice = StaticLattice::new(p, c, b, BEAM_BODY_DOFS, &[]);
+        let frame = lattice.frame(p, c, b);
+        let parts = TestParts {
+            particles: p,
+            contacts: c,
+            law: &self.law,
+            bodies: b,
+        };
+        let zero = vec![0.0; lattice.n];
+        let evaluation = lattice.evaluate(&frame, &parts, &zero, Matrix::SymmetricTangent);
+        (lattice, evaluation)
     }
 
     /// One converged static increment (halved as needed, see the module documentation); the
