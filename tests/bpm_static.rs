@@ -34,6 +34,7 @@
 
 mod common;
 
+use common::directional::directional;
 use common::small_beam::{law, loading, specimen};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
@@ -59,7 +60,14 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
         [BodyDof::Free, BodyDof::Held],
         [BodyDof::Free, BodyDof::Free],
     ];
-    let lattice = StaticLattice::new(test.particles(), test.contacts(), test.bodies(), dofs, &[]);
+    let lattice = StaticLattice::new(
+        test.particles(),
+        test.contacts(),
+        test.bodies(),
+        dofs,
+        &[],
+        None,
+    );
     let frame = lattice.frame(test.particles(), test.contacts(), test.bodies());
     // An increment that bends the beam (u_y ∝ x², u_x ∝ x (y − H/2)) by openings of a few δ_0,
     // plus a deterministic scatter of ±0.3 δ_0 per dof.
@@ -87,9 +95,12 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
         contacts: test.contacts(),
         law: test.law(),
         bodies: test.bodies(),
+        foundation: None,
     };
     let eval = |d: &[f64]| lattice.evaluate(&frame, &parts, d, Matrix::Tangent);
-    let at = eval(&delta);
+    let h = 1e-4 * delta0;
+    let d = directional(&lattice, eval, &delta, &v, h);
+    let at = &d.at;
     let (mut tension, mut softening, mut compression) = (0, 0, 0);
     for r in &at.responses {
         let h = r.history;
@@ -106,22 +117,6 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
         "the increment reaches every branch: {tension} in tension, {softening} softening, \
          {compression} in compression"
     );
-    let h = 1e-4 * delta0;
-    let shifted = |sign: f64| -> Vec<f64> {
-        delta
-            .iter()
-            .zip(&v)
-            .map(|(d, v)| d + sign * h * v)
-            .collect()
-    };
-    let (plus, minus) = (eval(&shifted(1.0)), eval(&shifted(-1.0)));
-    let k = lattice.matrix(&at.values);
-    let mut kv = vec![0.0; lattice.n];
-    for (j, vj) in v.iter().enumerate() {
-        for (i, value) in k.row_idx_of_col(j).zip(k.val_of_col(j)) {
-            kv[i] += value * vj;
-        }
-    }
     // A body pair within NEAR_GAP of touching is in K but not in f_int (by design: a body
     // resting with zero overlap has stiffness in the first iteration): its disk and the
     // bodies are left out of the comparison, which then covers the exact body contacts too.
@@ -133,9 +128,8 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
     }
     let (mut err, mut norm) = (0.0f64, 0.0f64);
     for e in (0..lattice.n).filter(|e| !excluded.contains(e)) {
-        let fd = (plus.f_int[e] - minus.f_int[e]) / (2.0 * h);
-        err = err.max((fd - kv[e]).abs());
-        norm = norm.max(kv[e].abs());
+        err = err.max((d.difference(e, h) - d.kv[e]).abs());
+        norm = norm.max(d.kv[e].abs());
     }
     eprintln!("tangent: ‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}");
     assert!(

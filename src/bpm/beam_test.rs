@@ -87,6 +87,7 @@
 use super::checkpoint::{Decoder, Encoder};
 use super::contact::{ContactHistory, ContactLaw, Failure};
 use super::crack_state::contact_point;
+use super::foundation::Foundation;
 use super::gauges::{GaugeGeometry, Gauges};
 use super::integrator::{critical_time_step_with, Integrator, StepReport, DEFAULT_DAMPING};
 use super::neighbours::{gap, ContactList};
@@ -278,7 +279,7 @@ pub(super) struct Ledger {
 
 /// The control's state.
 #[derive(Clone, Debug, PartialEq)]
-struct Control {
+pub(super) struct Control {
     /// v_pin (mm/s, down positive) for the next step.
     pin_velocity: f64,
     /// Commanded CMOD (mm), under CMOD control.
@@ -310,7 +311,7 @@ pub struct BeamTest {
     pub(super) reference: Vec<[f64; 2]>,
     /// τ (s).
     pub(super) servo_time: f64,
-    control: Control,
+    pub(super) control: Control,
     pub(super) ledger: Ledger,
     pub(super) time: f64,
     pub(super) steps: u64,
@@ -323,6 +324,9 @@ pub struct BeamTest {
     pub(super) last: BeamState,
     pub(super) forces: Vec<[f64; 2]>,
     pub(super) breakages: Vec<Breakage>,
+    /// The condensed far field of a condensed beam (`condensed_beam`), a foundation under
+    /// its layer (the disks from `layer_from` on).
+    pub(super) foundation: Option<Foundation>,
 }
 
 /// CMOD per pin travel assumed for the servo's first phase.
@@ -450,6 +454,7 @@ impl BeamTest {
             last: BeamState::default(),
             forces: Vec::new(),
             breakages: Vec::new(),
+            foundation: None,
             spec,
         };
         test.control.pin_velocity = test.open_loop_speed();
@@ -481,7 +486,9 @@ impl BeamTest {
         }
     }
 
-    /// Advance by `steps` steps; the state after the last one.
+    /// Advance by `steps` steps; the state after the last one. A condensed beam's far field
+    /// acts on its layer by its static response −(g + A u_I) (`foundation`: massless, so it
+    /// follows the layer at once), and U_far is in U.
     pub fn advance(&mut self, steps: usize) -> Result<BeamState> {
         let b = self.particles.thickness;
         let mut state = self.last;
@@ -508,6 +515,7 @@ impl BeamTest {
             }
             let external = summed_forces(&actions);
             self.lock_rotations(&external);
+            let (loads, far) = self.external_loads(&external);
             let cmod = self.gauges.cmod(&self.particles, &self.reference);
             let deflection = self.gauges.deflection(&self.particles, &self.reference);
             let body_energy: f64 = actions.iter().map(|a| a.energy).sum();
@@ -516,7 +524,7 @@ impl BeamTest {
                 &mut self.particles,
                 &mut self.contacts,
                 &self.law,
-                &external,
+                &loads,
             )?;
             self.steps += 1;
             let failures: Vec<_> = self.integrator.failures().collect();
@@ -540,7 +548,7 @@ impl BeamTest {
                 cmod,
                 deflection,
                 kinetic: b * report.kinetic,
-                stored: b * (report.stored + body_energy - self.locked_in),
+                stored: b * (report.stored + body_energy + far - self.locked_in),
                 dissipated_softening: b * self.ledger.softening,
                 dissipated_friction: b * self.ledger.friction,
                 damping_work: b * self.ledger.damping,
@@ -631,6 +639,27 @@ impl BeamTest {
         self.last.time = time;
         self.last.damping_work = self.particles.thickness * self.ledger.damping;
         Ok(steps as u64)
+    }
+
+    /// The loads of an explicit step: the bodies' forces `external` and the far field's
+    /// loads on the layer of a condensed beam, merged by disk (ascending); U_far (0 for a
+    /// whole beam).
+    fn external_loads(&self, external: &[(usize, [f64; 2])]) -> (Vec<(usize, [f64; 3])>, f64) {
+        let bodies = external.iter().map(|&(p, f)| (p, [f[0], f[1], 0.0]));
+        let Some(foundation) = &self.foundation else {
+            return (bodies.collect(), 0.0);
+        };
+        let (far, energy) = foundation.loads(&self.particles);
+        let mut loads: Vec<(usize, [f64; 3])> = bodies.chain(far).collect();
+        loads.sort_by_key(|(p, _)| *p);
+        loads.dedup_by(|(p, f), (q, g)| {
+            let same = p == q;
+            if same {
+                (0..3).for_each(|k| g[k] += f[k]);
+            }
+            same
+        });
+        (loads, energy)
     }
 
     /// Record that contact `c`'s bond broke (in `mode`) at the current step.
@@ -865,6 +894,9 @@ impl BeamTest {
         self.write_control(&mut e)?;
         self.write_ledger(&mut e)?;
         self.write_last_step(&mut e)?;
+        if let Some(f) = &self.foundation {
+            f.write(&mut e)?;
+        }
         e.tag("end")
     }
 
@@ -882,7 +914,16 @@ impl BeamTest {
         let (integrator, servo_time, control) = read_control(&mut d)?;
         let progress = read_ledger(&mut d, n)?;
         let (last, forces, breakages) = read_last_step(&mut d, n)?;
-        d.tag("end")?;
+        let mut contacts = contacts;
+        let foundation = match d.tag_of(&["end", "far field"])? {
+            0 => None,
+            _ => {
+                let f = Foundation::read(&mut d, n)?;
+                d.tag("end")?;
+                contacts.set_passive_from(f.layer_from);
+                Some(f)
+            }
+        };
         Ok(BeamTest {
             particles,
             contacts,
@@ -907,6 +948,7 @@ impl BeamTest {
             last,
             forces,
             breakages,
+            foundation,
         })
     }
 

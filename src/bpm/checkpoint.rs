@@ -87,19 +87,25 @@ impl<'a, R: Read> Decoder<'a, R> {
 
     /// Expect the section tag `tag`.
     pub fn tag(&mut self, tag: &str) -> Result<()> {
+        self.tag_of(&[tag]).map(|_| ())
+    }
+
+    /// Expect one of the section tags `tags`; which one.
+    pub fn tag_of(&mut self, tags: &[&str]) -> Result<usize> {
         let n = self.u64()? as usize;
         let mut found = vec![0u8; n.min(64)];
         self.input
             .read_exact(&mut found)
             .map_err(|e| self.error(&format!("truncated ({e})")))?;
-        if n != tag.len() || found != tag.as_bytes() {
+        let Some(k) = (tags.iter()).position(|t| n == t.len() && found == t.as_bytes()) else {
             return Err(self.error(&format!(
-                "expected the section `{tag}`, found `{}`: not a checkpoint of this version",
+                "expected the section `{}`, found `{}`: not a checkpoint of this version",
+                tags.join("` or `"),
                 String::from_utf8_lossy(&found)
             )));
-        }
-        self.section = tag.to_string();
-        Ok(())
+        };
+        self.section = tags[k].to_string();
+        Ok(k)
     }
 
     pub fn u64(&mut self) -> Result<u64> {

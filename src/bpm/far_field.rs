@@ -150,16 +150,31 @@ impl FarField {
         Ok(ff)
     }
 
-    /// The field u (K's numbering, zero outside the far field) for the layer's displacement
-    /// `u_layer` and the forces `f` (K's numbering) on the rest.
-    pub fn recover(
+    /// The forces `f` (K's numbering) on the far field condensed onto its layer (in the
+    /// order of `layer`): g = f_I − K_IR K_RR⁻¹ f_R. With f the far field's forces at rest
+    /// f₀, its force on the layer at a layer displacement u_I is g + A u_I (the rows of R in
+    /// equilibrium: f₀_R + K_RI u_I + K_RR u_R = 0).
+    pub fn condensed_load(
         &self,
         k: SparseColMatRef<'_, usize, f64>,
-        u_layer: &[f64],
         f: &[f64],
     ) -> Result<Vec<f64>> {
-        let n = k.ncols();
-        // Forward: the sweep again, the loads condensed along (g on the frontier).
+        let (frontier, g, _) = self.forward(k, f)?;
+        let mut at = vec![usize::MAX; k.ncols()];
+        for (i, &e) in frontier.iter().enumerate() {
+            at[e] = i;
+        }
+        Ok(self.layer.iter().map(|&e| g[at[e]]).collect())
+    }
+
+    /// The forward sweep with the loads `f` condensed along: the last frontier, the load g
+    /// on it, and every step with its loads (for the way back).
+    #[allow(clippy::type_complexity)]
+    fn forward(
+        &self,
+        k: SparseColMatRef<'_, usize, f64>,
+        f: &[f64],
+    ) -> Result<(Vec<usize>, Vec<f64>, Vec<(Step, Vec<f64>)>)> {
         let mut steps = Vec::with_capacity(self.pieces);
         let mut sweep = self.sweep(k);
         let (mut previous, mut fm, mut g) = (Vec::new(), Mat::zeros(0, 0), Vec::new());
@@ -177,6 +192,20 @@ impl FarField {
             previous = step.frontier.clone();
             steps.push((step, b));
         }
+        Ok((previous, g, steps))
+    }
+
+    /// The field u (K's numbering, zero outside the far field) for the layer's displacement
+    /// `u_layer` and the forces `f` (K's numbering) on the rest.
+    pub fn recover(
+        &self,
+        k: SparseColMatRef<'_, usize, f64>,
+        u_layer: &[f64],
+        f: &[f64],
+    ) -> Result<Vec<f64>> {
+        let n = k.ncols();
+        // Forward: the sweep again, the loads condensed along (g on the frontier).
+        let (previous, _, steps) = self.forward(k, f)?;
         // Back from the layer.
         let mut u = vec![0.0; n];
         let mut is_layer = vec![false; n];

@@ -204,8 +204,9 @@ impl Integrator {
         self.step_with(particles, contacts, law, &[])
     }
 
-    /// One step with external forces: `external` lists (particle, force at x_n in N/mm),
-    /// ascending particle index, at most one entry per particle; added to ΣF before damping.
+    /// One step with external loads: `external` lists (particle, [F_x, F_y] at x_n in N/mm
+    /// and the moment M in N·mm/mm), ascending particle index, at most one entry per
+    /// particle; added to ΣF and ΣM before damping.
     ///
     /// The contact histories are committed in step 1: after an error (an unstable step) the
     /// particles and the histories are both those of the failed step.
@@ -214,7 +215,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<StepReport> {
         let kernel = if rayon::current_num_threads() == 1 {
             Kernel::Sweep
@@ -230,7 +231,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
         kernel: Kernel,
     ) -> Result<StepReport> {
         if contacts.needs_rebuild(particles) {
@@ -336,7 +337,7 @@ impl Integrator {
         &mut self,
         particles: &mut Particles,
         contacts: &ContactList,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<()> {
         let (dt, alpha, forces) = (self.dt, self.damping, &self.forces[..]);
         let Particles {
@@ -398,7 +399,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         {
@@ -430,7 +431,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<()> {
         self.sweep_body(particles, contacts, law, external)
     }
@@ -447,7 +448,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<()> {
         self.sweep_body(particles, contacts, law, external)
     }
@@ -459,7 +460,7 @@ impl Integrator {
         particles: &mut Particles,
         contacts: &mut ContactList,
         law: &ContactLaw,
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
     ) -> Result<()> {
         let (dt, alpha) = (self.dt, self.damping);
         let n = particles.len();
@@ -631,9 +632,9 @@ mod tests {
                 p.v[q] = [0.0, 2e-4 * r / dt];
             }
         }
-        let external: Vec<(usize, [f64; 2])> = (0..p.len())
+        let external: Vec<(usize, [f64; 3])> = (0..p.len())
             .step_by(7)
-            .map(|q| (q, [1e-3, -2e-3]))
+            .map(|q| (q, [1e-3, -2e-3, 1e-4]))
             .collect();
         let mut integrator = Integrator::new(dt, DEFAULT_DAMPING).unwrap();
         let mut bits = Vec::new();

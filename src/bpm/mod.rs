@@ -82,9 +82,11 @@
 
 pub mod beam_test;
 pub mod checkpoint;
+pub mod condensed_beam;
 pub mod contact;
 pub mod crack_state;
 pub mod far_field;
+pub mod foundation;
 pub mod gauges;
 pub mod genesis;
 pub mod integrator;

@@ -10,6 +10,10 @@
 //! stay in the list at any distance until their bond breaks. Cells have the side
 //! 2 r_max + skin, so every candidate of a particle lies in its own or the 8 adjacent cells.
 //! Pairs are sorted by (i, j): the order, and so every sum, is the same on any thread count.
+//!
+//! A list may leave out the pairs between two *passive* particles (index ≥ `passive_from`,
+//! [`ContactList::set_passive_from`]): a condensed beam's layer, whose mutual contacts are in
+//! the far field's condensed stiffness (`bpm::foundation`).
 
 use super::contact::ContactHistory;
 use super::particles::Particles;
@@ -30,6 +34,8 @@ pub struct ContactList {
     /// How many times the list was built (a change tells a caller that particles moved by up
     /// to skin/2 since its own last look).
     builds: u64,
+    /// Pairs of two particles with index ≥ this are never candidates (`usize::MAX`: none).
+    passive_from: usize,
     /// CSR adjacency: the contacts of particle p are `members[start[p]..start[p + 1]]`,
     /// ascending contact index, each with the side (0: p is i, 1: p is j).
     start: Vec<usize>,
@@ -64,6 +70,7 @@ impl ContactList {
             skin: valid_skin(skin)?,
             built_at: Vec::new(),
             builds: 0,
+            passive_from: usize::MAX,
             start: Vec::new(),
             members: Vec::new(),
             rows: Vec::new(),
@@ -96,6 +103,17 @@ impl ContactList {
         self.builds
     }
 
+    /// Leave out the pairs of two particles with index ≥ `first` from every rebuild (the
+    /// list's present pairs stay as they are).
+    pub fn set_passive_from(&mut self, first: usize) {
+        self.passive_from = first;
+    }
+
+    /// The first passive particle (`usize::MAX` when none is).
+    pub fn passive_from(&self) -> usize {
+        self.passive_from
+    }
+
     /// The centres at the last build (mm).
     pub fn built_at(&self) -> &[[f64; 2]] {
         &self.built_at
@@ -117,6 +135,7 @@ impl ContactList {
             skin,
             built_at,
             builds,
+            passive_from: usize::MAX,
             start: Vec::new(),
             members: Vec::new(),
             rows: Vec::new(),
@@ -141,7 +160,7 @@ impl ContactList {
     /// Find the candidates again; keep the history of the pairs that remain and every bonded
     /// pair.
     pub fn rebuild(&mut self, particles: &Particles) {
-        let found = candidates(particles, self.skin);
+        let found = candidates(particles, self.skin, self.passive_from);
         let bonded = self
             .pairs
             .iter()
@@ -262,8 +281,9 @@ fn valid_skin(skin: f64) -> Result<f64> {
     }
 }
 
-/// Every pair closer than r_i + r_j + skin, sorted, by a cell grid of side 2 r_max + skin.
-fn candidates(particles: &Particles, skin: f64) -> Vec<[u32; 2]> {
+/// Every pair closer than r_i + r_j + skin but of two particles ≥ `passive_from`, sorted, by a
+/// cell grid of side 2 r_max + skin.
+fn candidates(particles: &Particles, skin: f64, passive_from: usize) -> Vec<[u32; 2]> {
     let n = particles.len();
     if n == 0 {
         return Vec::new();
@@ -309,7 +329,8 @@ fn candidates(particles: &Particles, skin: f64) -> Vec<[u32; 2]> {
                 for x in cx.saturating_sub(1)..(cx + 2).min(nx) {
                     let c = y * nx + x;
                     for &j in &members[start[c]..start[c + 1]] {
-                        if (j as usize) > i && gap(particles, [i as u32, j]) < skin {
+                        let passive = i >= passive_from && j as usize >= passive_from;
+                        if (j as usize) > i && !passive && gap(particles, [i as u32, j]) < skin {
                             found.push([i as u32, j]);
                         }
                     }

@@ -30,8 +30,15 @@
 //! A disk dof marked `fixed` (the anchor's u_x) and the supports' c_y are not unknowns. Every
 //! unknown has a spring of [`REGULARIZATION`] K_n (θ: times r̄²) to its committed value, so a
 //! disk that has lost all its contacts stays where it is (its force is ≈ 1e-12 of a contact's).
+//!
+//! # A condensed far field
+//!
+//! A condensed beam (`condensed_beam`) has its far field as a foundation under the layer's
+//! dofs (`foundation`): f_int += g + A u_I and K += A, each side's A a dense block of the
+//! pattern; U += U_far.
 
 use super::contact::{ContactLaw, ContactResponse};
+use super::foundation::Foundation;
 use super::neighbours::ContactList;
 use super::particles::Particles;
 use super::supports::Cylinder;
@@ -55,6 +62,8 @@ pub struct TestParts<'a> {
     pub contacts: &'a ContactList,
     pub law: &'a ContactLaw,
     pub bodies: &'a [Cylinder; 3],
+    /// The condensed far field, in a condensed beam.
+    pub foundation: Option<&'a Foundation>,
 }
 
 /// Each body pair's force k max(δ_b, 0), overlap δ_b and normal n_b.
@@ -107,6 +116,8 @@ pub struct StaticLattice {
     pub body_pairs: Vec<(usize, usize)>,
     /// 16 value slots per body pair (row-major 4 × 4 over (Δx_p, Δc)).
     body_slots: Vec<u32>,
+    /// n_b² value slots per block of the foundation (row-major over its dofs).
+    foundation_slots: Vec<Vec<u32>>,
     /// Whether each unknown is a rotation θ.
     rotation: Vec<bool>,
     /// The mean radius r̄ (mm).
@@ -139,6 +150,8 @@ pub struct Evaluation {
     pub body_forces: Vec<f64>,
     pub body_overlaps: Vec<f64>,
     pub body_normals: Vec<[f64; 2]>,
+    /// U_far of the foundation (0 without one; N·mm/mm).
+    pub foundation_stored: f64,
     /// Whether K is unsymmetric (a sliding contact) or may be indefinite (a bond on its
     /// softening branch; the bodies' curvature terms, ≈ δ_b/R of k, are not counted).
     pub unsymmetric: bool,
@@ -183,14 +196,16 @@ fn number_unknowns(
 
 impl StaticLattice {
     /// The unknowns of `particles` (their `fixed` flags) and of the bodies (`body_fixed`), and
-    /// the pattern of `contacts` and the bodies' candidates; `held` lists the rotation-held
-    /// disks (their flags are in `fixed`; the list tells [`StaticLattice::fits`] a change).
+    /// the pattern of `contacts`, the bodies' candidates and the foundation's blocks; `held`
+    /// lists the rotation-held disks (their flags are in `fixed`; the list tells
+    /// [`StaticLattice::fits`] a change).
     pub fn new(
         particles: &Particles,
         contacts: &ContactList,
         bodies: &[Cylinder; 3],
         body_dofs: [[BodyDof; 2]; 3],
         held: &[usize],
+        foundation: Option<&Foundation>,
     ) -> Self {
         let np = particles.len();
         let (eq, body_eq, n) = number_unknowns(particles, body_dofs);
@@ -207,6 +222,13 @@ impl StaticLattice {
         for &(b, p) in &body_pairs {
             adjacency[p].push((np + b) as u32);
             adjacency[np + b].push(p as u32);
+        }
+        for block in foundation.iter().flat_map(|f| &f.blocks) {
+            let mut disks: Vec<u32> = block.dofs.iter().map(|&d| (d / 3) as u32).collect();
+            disks.dedup();
+            for &p in &disks {
+                adjacency[p as usize].extend(&disks);
+            }
         }
         adjacency.par_iter_mut().for_each(|list| {
             list.sort_unstable();
@@ -277,6 +299,9 @@ impl StaticLattice {
                 slot_of(&local)
             })
             .collect();
+        let foundation_slots = (foundation.iter().flat_map(|f| &f.blocks))
+            .map(|block| slot_of(&block.dofs.iter().map(|&d| eq[d]).collect::<Vec<_>>()))
+            .collect();
         let mean_radius = particles.radius.iter().sum::<f64>() / np.max(1) as f64;
         let mut rotation = vec![false; n];
         (0..np)
@@ -292,6 +317,7 @@ impl StaticLattice {
             contact_slots,
             body_pairs,
             body_slots,
+            foundation_slots,
             mean_radius,
             made_for: (contacts.builds(), contacts.pairs.len()),
             held: held.to_vec(),
@@ -551,6 +577,9 @@ impl StaticLattice {
         let (unsymmetric, indefinite) =
             self.add_contacts(test.contacts, &terms, &mut f_int, &mut values);
         let bodies = self.add_bodies(frame, test.bodies, delta, &mut f_int, &mut values);
+        let foundation_stored = (test.foundation).map_or(0.0, |f| {
+            self.add_foundation(f, test.particles, delta, &mut f_int, &mut values)
+        });
         self.add_regularization(test.law, delta, &mut f_int, &mut values);
         Evaluation {
             f_int,
@@ -559,6 +588,7 @@ impl StaticLattice {
             body_forces: bodies.forces,
             body_overlaps: bodies.overlaps,
             body_normals: bodies.normals,
+            foundation_stored,
             unsymmetric,
             indefinite,
         }
@@ -718,6 +748,39 @@ impl StaticLattice {
             overlaps,
             normals,
         }
+    }
+
+    /// f_int += g + A u_I and K += A of each block of the foundation; U_far.
+    fn add_foundation(
+        &self,
+        foundation: &Foundation,
+        particles: &Particles,
+        delta: &[f64],
+        f_int: &mut [f64],
+        values: &mut [f64],
+    ) -> f64 {
+        let increment = |d: usize| self.value(delta, self.eq[d]);
+        let mut stored = foundation.rest_energy;
+        for (block, slots) in foundation.blocks.iter().zip(&self.foundation_slots) {
+            let (_, au, energy) = block.response(particles, increment);
+            stored += energy;
+            let m = block.dofs.len();
+            for (i, &d) in block.dofs.iter().enumerate() {
+                let e = self.eq[d];
+                if e == FIXED {
+                    continue;
+                }
+                f_int[e] += block.g[i] + au[i];
+                for (j, a) in block.a.col_as_slice(i).iter().enumerate() {
+                    // Row j of column i: slot (j, i) of the row-major n_b × n_b slots.
+                    let s = slots[m * j + i];
+                    if s != NO_SLOT {
+                        values[s as usize] += a;
+                    }
+                }
+            }
+        }
+        stored
     }
 
     /// The regularization ε Δ on every unknown (ε = REGULARIZATION K_n, θ: × r̄²) in f_int

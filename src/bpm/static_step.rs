@@ -423,6 +423,7 @@ impl BeamTest {
                 &self.bodies,
                 BEAM_BODY_DOFS,
                 &self.locked,
+                self.foundation.as_ref(),
             );
             let linear =
                 TangentSolver::new(&lattice, solver.settings.linear_solver, solver.threads)?;
@@ -437,13 +438,15 @@ impl BeamTest {
     /// it (`bpm::far_field`'s tests and example).
     pub fn tangent_at_rest(&self) -> (StaticLattice, Evaluation) {
         let (p, c, b) = (&self.particles, &self.contacts, &self.bodies);
-        let lattice = StaticLattice::new(p, c, b, BEAM_BODY_DOFS, &[]);
+        let foundation = self.foundation.as_ref();
+        let lattice = StaticLattice::new(p, c, b, BEAM_BODY_DOFS, &[], foundation);
         let frame = lattice.frame(p, c, b);
         let parts = TestParts {
             particles: p,
             contacts: c,
             law: &self.law,
             bodies: b,
+            foundation,
         };
         let zero = vec![0.0; lattice.n];
         let evaluation = lattice.evaluate(&frame, &parts, &zero, Matrix::SymmetricTangent);
@@ -557,7 +560,9 @@ impl BeamTest {
         let bodies: f64 = (e.body_forces.iter().zip(&e.body_overlaps))
             .map(|(f, o)| 0.5 * f * o.max(0.0))
             .sum();
-        let stored = e.responses.iter().map(|r| r.stored).sum::<f64>() + bodies - self.locked_in;
+        let stored =
+            e.responses.iter().map(|r| r.stored).sum::<f64>() + e.foundation_stored + bodies
+                - self.locked_in;
         let dissipated: f64 = e.responses.iter().map(|r| r.dissipated).sum();
         (work, work - (stored - self.last.stored / b) - dissipated)
     }
@@ -610,6 +615,7 @@ impl BeamTest {
             contacts: &self.contacts,
             law: &self.law,
             bodies: &self.bodies,
+            foundation: self.foundation.as_ref(),
         };
         let seat = |delta: &mut [f64], around: [f64; 3], keep: f64| {
             lattice
@@ -761,7 +767,7 @@ impl BeamTest {
             }
         }
         self.steps += 1;
-        let mut stored = 0.0;
+        let mut stored = evaluation.foundation_stored;
         let (mut softening, mut dissipated) = (0.0, 0.0);
         self.forces.clear();
         for (c, r) in evaluation.responses.iter().enumerate() {

@@ -87,8 +87,20 @@ fn check_particle_scene(file: &str, scene: &ParticleScene) -> Result<()> {
             Some(st) => format!(
                 " (the time column only); solver static: increments of {:e} mm (smallest \
                  {:e} mm), equilibrium tolerance {:e}, {} Newton iterations, {} breaks per \
-                 increment",
-                st.step, st.min_step, st.tolerance, st.max_iterations, st.max_breaks
+                 increment{}",
+                st.step,
+                st.min_step,
+                st.tolerance,
+                st.max_iterations,
+                st.max_breaks,
+                match scene.far_field()? {
+                    Some(f) => format!(
+                        "; far field condensed beyond |x| > {} mm and R_s + {} mm of the \
+                         rollers ({} pieces a side)",
+                        f.band, f.island, f.pieces
+                    ),
+                    None => String::new(),
+                }
             ),
             None => String::new(),
         }

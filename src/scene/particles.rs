@@ -64,6 +64,11 @@
 //! linear_solver = "auto"         # static: "direct" (sparse factorization), "multigrid"
 //!                                # (GMRES on smoothed aggregation), or "auto" (direct below
 //!                                # 500 000 unknowns)
+//! far_field_band = "3 mm"        # static: condense the elastic far field beyond |x| > band
+//!                                # (and the supports' islands) once, at rest, onto its layer
+//!                                # (`bpm::condensed_beam`); default: the whole beam
+//! far_field_island = "10 mm"     # static: the supports' live islands reach this beyond R_s
+//! far_field_pieces = 4           # static: pieces per side of that condensation
 //!
 //! [output]
 //! record_every = 200             # integrator steps between rows of curve.csv
@@ -317,6 +322,11 @@ pub struct ParticleAnalysisSpec {
     /// Static: the linear solves' backend (default auto: direct below
     /// `bpm::tangent_solver::AUTO_MULTIGRID` unknowns, multigrid above).
     pub linear_solver: Option<crate::bpm::tangent_solver::LinearSolverKind>,
+    /// Static: the half-width of the live band whose far field is condensed
+    /// (`bpm::condensed_beam`), and the condensation's pieces per side (default 4).
+    pub far_field_band: Option<Length>,
+    pub far_field_island: Option<Length>,
+    pub far_field_pieces: Option<usize>,
     /// Quasi-static near the peak: |P − ΣR|/P at most this …
     #[serde(default = "quasi_static_limit")]
     pub max_force_imbalance: f64,
@@ -557,6 +567,9 @@ impl ParticleScene {
                 ("analysis.step", a.step.is_some()),
                 ("analysis.min_step", a.min_step.is_some()),
                 ("analysis.linear_solver", a.linear_solver.is_some()),
+                ("analysis.far_field_band", a.far_field_band.is_some()),
+                ("analysis.far_field_island", a.far_field_island.is_some()),
+                ("analysis.far_field_pieces", a.far_field_pieces.is_some()),
             ] {
                 if given {
                     return Err(Error::input(format!(
@@ -607,6 +620,37 @@ impl ParticleScene {
         Ok(Some(settings))
     }
 
+    /// The condensation of the far field (`far_field_band`, static only): `None` for the whole
+    /// beam; an input error naming the key out of range, or `far_field_island` or
+    /// `far_field_pieces` without a band.
+    pub fn far_field(&self) -> Result<Option<crate::bpm::condensed_beam::CondensationSettings>> {
+        let a = &self.analysis;
+        let origin = &self.origin;
+        let Some(band) = a.far_field_band else {
+            for (key, given) in [
+                ("far_field_island", a.far_field_island.is_some()),
+                ("far_field_pieces", a.far_field_pieces.is_some()),
+            ] {
+                if given {
+                    return Err(Error::input(format!(
+                        "{origin}: analysis.{key} needs analysis.far_field_band"
+                    )));
+                }
+            }
+            return Ok(None);
+        };
+        self.static_settings()?;
+        let settings = crate::bpm::condensed_beam::CondensationSettings {
+            band: band.0,
+            island: a.far_field_island.map_or(10.0, |l| l.0),
+            pieces: a.far_field_pieces.unwrap_or(4),
+        };
+        settings
+            .check()
+            .map_err(|e| Error::input(format!("{origin}: analysis: {e}")))?;
+        Ok(Some(settings))
+    }
+
     /// Value checks, each naming the file and the key, in this order (the first that fails is
     /// reported). The contact law's own checks (through `bpm::contact::ContactLaw::new`) run
     /// when the run is planned.
@@ -620,6 +664,7 @@ impl ParticleScene {
         self.check_loading_ranges()?;
         self.check_schedule()?;
         self.static_settings()?;
+        self.far_field()?;
         if self.analysis.relax_steps == 0 {
             return self.invalid("analysis.relax_steps must be ≥ 1, got 0".into());
         }

@@ -125,7 +125,7 @@ impl ParticlePass<'_> {
         constants: &Constants,
         contacts: &ContactList,
         forces: &[ContactForce],
-        external: &[(usize, [f64; 2])],
+        external: &[(usize, [f64; 3])],
         alpha: f64,
         dt: f64,
         sums: &mut ParticleSums,
@@ -176,6 +176,7 @@ impl ParticlePass<'_> {
                 if let Ok(e) = external.binary_search_by_key(&p, |(q, _)| *q) {
                     f[0] += external[e].1[0];
                     f[1] += external[e].1[1];
+                    f[2] += external[e].1[2];
                 }
             }
             let (m, i) = (mass[p], inertia[p]);

@@ -47,6 +47,7 @@ use super::RunOutcome;
 use crate::bpm::beam_test::{
     check_quasi_static, BeamState, BeamTest, BpmControl, Breakage, LoadingSpec, QuasiStaticLimits,
 };
+use crate::bpm::condensed_beam::CondensationReport;
 use crate::bpm::crack_state::{crack_state, BrokenBond, Notch};
 use crate::bpm::genesis::pack_cell;
 use crate::bpm::schedule::Stage;
@@ -92,38 +93,74 @@ pub fn checkpointed_test(out: &Path) -> Result<BeamTest> {
 pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOutcome> {
     let t0 = Instant::now();
     let plan = plan(scene)?;
-    let ck = checkpoint::read(out, &fingerprint(scene))?;
+    let mut ck = checkpoint::read(out, &fingerprint(scene))?;
     let bad = |e: Error| Error::input(format!("{}: {e}", checkpoint::path(out).display()));
-    let mut bytes = ck.test.as_slice();
-    let test = BeamTest::read_checkpoint(&mut bytes).map_err(bad)?;
+    let saved = std::mem::take(&mut ck.test);
+    let mut bytes = saved.as_slice();
+    let mut test = BeamTest::read_checkpoint(&mut bytes).map_err(bad)?;
     let mut solver = static_solver(scene, threads)?;
     if let Some(s) = &mut solver {
         s.read_state(&mut bytes).map_err(bad)?;
+    }
+    drop(saved);
+    let pool = thread_pool(threads)?;
+    // The far field's condensation is a choice of the static step's, as its linear solver
+    // is: a checkpoint of the whole beam at rest (before its first increment) goes on
+    // condensed, as a fresh run would from the same beam.
+    let mut far_field = None;
+    match (scene.far_field()?, test.is_condensed()) {
+        (Some(settings), false) if test.state().step == 0 => {
+            let condensed = pool.install(|| test.condense_far_field(settings, threads))?;
+            test = condensed.test;
+            far_field = Some(condensed.report);
+        }
+        (Some(_), false) => {
+            return Err(bad(Error::input(
+                "the checkpoint is of the whole beam past its first increment, and \
+                 analysis.far_field_band condenses a beam at rest: resume without it, or \
+                 start again",
+            )))
+        }
+        (None, true) => {
+            return Err(bad(Error::input(
+                "the checkpoint is of a beam with its far field condensed \
+                 (analysis.far_field_band), which the scene does not ask for",
+            )))
+        }
+        _ => {}
     }
     let built = Built {
         test,
         solver,
         genesis: ck.genesis,
         genesis_s: 0.0,
+        far_field,
     };
-    let pool = thread_pool(threads)?;
     pool.install(|| execute(scene, &plan, built, out, threads, t0, Some(ck.recorded)))
 }
 
-/// The scene's values a resumed run must share with the stopped one: all but the stop rules
-/// and the static step's linear-solver backend (a way of computing the same equilibria: a
-/// run that outgrew the direct backend's memory may go on with the multigrid one).
+/// The scene's values a resumed run must share with the stopped one: all but the stop rules,
+/// the static step's linear-solver backend (a way of computing the same equilibria: a run
+/// that outgrew the direct backend's memory may go on with the multigrid one) and its far
+/// field's condensation (checked against the checkpoint by `resume`).
 fn fingerprint(scene: &ParticleScene) -> String {
     let mut a = scene.analysis.clone();
     a.stop_load_fraction = 0.0;
     a.max_cmod = None;
     a.max_steps = 0;
     a.linear_solver = None;
+    a.far_field_band = None;
+    a.far_field_island = None;
+    a.far_field_pieces = None;
     format!(
         "{:?}|{:?}|{:?}|{}",
         scene.particles, scene.thickness.0, a, scene.output.record_every
     )
     .replace(", linear_solver: None", "")
+    .replace(
+        ", far_field_band: None, far_field_island: None, far_field_pieces: None",
+        "",
+    )
     // The genesis stiffness key came later: a run without it resumes checkpoints made before.
     .replace(", stiffness: None", "")
 }
@@ -152,6 +189,8 @@ struct Built {
     genesis: GenesisSummary,
     /// Seconds of genesis (0 for a resumed run: its test comes from the checkpoint).
     genesis_s: f64,
+    /// The far field's condensation, when this process made it.
+    far_field: Option<CondensationReport>,
 }
 
 impl Built {
@@ -163,12 +202,19 @@ impl Built {
         let across = ligament_bonds(&specimen, plan.geometry.notch_length);
         let genesis =
             GenesisSummary::of(plan, &specimen.report, (cell.pressure, cell.steps), across);
-        let test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
+        let mut test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
+        let mut far_field = None;
+        if let Some(settings) = scene.far_field()? {
+            let condensed = test.condense_far_field(settings, threads)?;
+            test = condensed.test;
+            far_field = Some(condensed.report);
+        }
         Ok(Built {
             test,
             solver,
             genesis,
             genesis_s: t.elapsed().as_secs_f64(),
+            far_field,
         })
     }
 }
@@ -407,7 +453,9 @@ fn execute(
         solver,
         genesis,
         genesis_s,
+        far_field,
     } = built;
+    let far_field = far_field_report(out, far_field)?;
     let recorder = Recorder::new(
         out,
         scene.analysis.control,
@@ -458,19 +506,52 @@ fn execute(
         method: scene.analysis.solver,
         static_steps: solver.as_ref().map(|s| s.stats),
         linear_solver: solver.as_ref().and_then(|s| s.linear_backend()),
+        far_field,
     };
     let summary = particle_summary(scene, plan, genesis, &recording, &status, solver);
+    let warnings: Vec<String> = (test.band_edge_softening())
+        .filter(|&n| n > 0)
+        .map(|n| {
+            format!(
+                "{n} bonds between the live band and the condensed far field's layer soften or \
+                 broke: the damage reached the band's edge, where the far field is taken as \
+                 elastic (widen analysis.far_field_band)"
+            )
+        })
+        .into_iter()
+        .collect();
     let summary = ParticleSummary {
         failed_at,
+        warnings: warnings.clone(),
         ..summary
     };
     let summary = super::summary::write(out, &summary)?;
     crate::output::report::write_run_report(out, &scene.title, &scene.source, &summary)?;
     Ok(RunOutcome {
-        warnings: Vec::new(),
+        warnings,
         failed: status.err(),
         summary,
     })
+}
+
+/// The far field's condensation: this process's, written to `OUT/far_field.json`, or a
+/// resumed run's, read from it.
+fn far_field_report(
+    out: &Path,
+    made: Option<CondensationReport>,
+) -> Result<Option<CondensationReport>> {
+    let path = out.join("far_field.json");
+    if let Some(report) = made {
+        let text = serde_json::to_string_pretty(&report).expect("a report serializes");
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+        return Ok(Some(report));
+    }
+    match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| Error::input(format!("{}: {e}", path.display()))),
+        Err(_) => Ok(None),
+    }
 }
 
 /// The bending test under load, its static solver and the recorder of its rows.

@@ -245,4 +245,8 @@ pub struct ParticleSolver {
     /// unknowns per level, operator complexity and bytes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub linear_solver: Option<crate::bpm::static_step::LinearBackend>,
+    /// The condensed far field (analysis.far_field_band): the live, layer and far disks,
+    /// each side's dense A, and the seconds the condensation took (`far_field.json`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub far_field: Option<crate::bpm::condensed_beam::CondensationReport>,
 }
