@@ -3,7 +3,9 @@
 //!   (`fpz::bpm::condensed_beam`, `fpz::bpm::foundation`):
 //!   1. follows the whole beam's static path (REFERENCE: the same beam, uncondensed, by the
 //!      same static step) through the peak, within what the whole beam's far field does
-//!      beyond the linear model of it;
+//!      beyond the linear model of it; the bonds at the band's edge that soften on the way
+//!      are counted (none with the 3 mm band, whose edge bonds on the softening envelope at
+//!      rest do not count; some with a 1 mm band, narrower than the process zone);
 //!   2. its lattice's tangent, the foundation's A included, is the derivative of its f_int,
 //!      and the foundation's f = g + A u is the derivative of its U_far (central
 //!      differences);
@@ -54,7 +56,7 @@ fn settings(step: f64) -> StaticSettings {
 }
 
 /// The states of `increments` static increments of 1 µm of CMOD.
-fn path(mut test: BeamTest, increments: usize) -> Vec<BeamState> {
+fn path(test: &mut BeamTest, increments: usize) -> Vec<BeamState> {
     let mut solver = StaticSolver::new(settings(1e-3), 1).unwrap();
     (0..increments)
         .map(|i| match test.advance_static(&mut solver) {
@@ -77,8 +79,10 @@ fn the_condensed_beam_follows_the_whole_beams_path() {
     assert_eq!(r.disks, whole.particles().len());
     assert_eq!(r.layer_dofs.len(), 2, "{r:?}");
     assert!(r.disks - r.live_disks - r.layer_disks > 200, "{r:?}");
-    let a = path(whole, 120);
-    let b = path(condensed.test, 120);
+    let mut test = condensed.test;
+    assert_eq!(test.band_edge_softening(), Some(0));
+    let a = path(&mut whole.clone(), 120);
+    let b = path(&mut test, 120);
     for (s, t) in a.iter().zip(&b) {
         assert!((s.cmod - t.cmod).abs() <= 1e-12, "{s:?} {t:?}");
     }
@@ -97,6 +101,20 @@ fn the_condensed_beam_follows_the_whole_beams_path() {
     assert!(a.last().unwrap().load < 0.9 * pa, "past the peak");
     assert!((pb - pa).abs() <= 1e-2 * pa, "{pa} {pb}");
     assert!(worst <= 1e-2, "{worst}");
+    // The bonds on the softening envelope at rest are not the damage reaching the band's
+    // edge; no bond there softened further (the whole beam's far field softens beyond it, at
+    // |x| ≥ 6.5 mm). A band of 1 mm, narrower than the process zone, has them soften.
+    assert_eq!(test.band_edge_softening(), Some(0));
+    assert_eq!(whole.band_edge_softening(), None);
+    let narrow = CondensationSettings {
+        band: 1.0,
+        ..settings
+    };
+    let mut narrow = whole.condense_far_field(narrow, 1).unwrap().test;
+    path(&mut narrow, 60);
+    let edge = narrow.band_edge_softening().unwrap();
+    eprintln!("a 1 mm band: {edge} bonds at its edge softened");
+    assert!(edge > 0);
     // The condensed beam's ledger balances, U_far in U.
     let last = b.last().unwrap();
     assert!(

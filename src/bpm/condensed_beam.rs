@@ -117,15 +117,21 @@ impl BeamTest {
         self.foundation.is_some()
     }
 
-    /// In a condensed beam, the bonds between a live disk and the layer that soften or broke
-    /// (κ > δ_0): the damage has reached the band's edge, beyond which the far field is
-    /// taken as elastic. `None` for a whole beam.
+    /// In a condensed beam, the bonds between a live disk and the layer that softened or broke
+    /// since the condensation (κ past both δ_0 and its value then): the damage has reached
+    /// the band's edge, beyond which the far field is taken as elastic. `None` for a whole
+    /// beam.
     pub fn band_edge_softening(&self) -> Option<usize> {
-        let first = self.foundation.as_ref()?.layer_from as u32;
+        let f = self.foundation.as_ref()?;
+        let first = f.layer_from as u32;
         let onset = self.law.peak_opening();
+        let at_rest = |pair: &[u32; 2]| {
+            (f.edge.binary_search_by_key(pair, |(p, _)| *p)).map_or(0.0, |k| f.edge[k].1)
+        };
         let c = &self.contacts;
         let softened = (c.pairs.iter().zip(&c.history))
-            .filter(|(&[i, j], h)| (i < first) != (j < first) && h.kappa > onset)
+            .filter(|(&[i, j], _)| (i < first) != (j < first))
+            .filter(|(p, h)| h.kappa > onset.max(at_rest(p)))
             .count();
         Some(softened)
     }
@@ -280,6 +286,7 @@ impl BeamTest {
             layer_from: live_count,
             blocks,
             rest_energy,
+            edge: Vec::new(),
         };
         let test = self.keep_disks(&kept, &sub, &live, foundation)?;
         Ok(Condensed { test, kept, report })
@@ -292,7 +299,7 @@ impl BeamTest {
         kept: &[usize],
         sub: &[usize],
         live: &[bool],
-        foundation: Foundation,
+        mut foundation: Foundation,
     ) -> Result<BeamTest> {
         let p = &self.particles;
         let particles = Particles {
@@ -328,6 +335,11 @@ impl BeamTest {
             kept.len(),
         );
         list.set_passive_from(foundation.layer_from);
+        let first = foundation.layer_from as u32;
+        foundation.edge = (contacts.iter())
+            .filter(|([i, j], _, _)| (*i < first) != (*j < first))
+            .map(|(p, h, _)| (*p, h.kappa))
+            .collect();
         let renumber = |q: usize, what: &str| -> Result<usize> {
             (sub[q] < foundation.layer_from)
                 .then_some(sub[q])

@@ -41,6 +41,9 @@ pub struct Foundation {
     pub blocks: Vec<FoundationBlock>,
     /// U₀ (N·mm/mm).
     pub rest_energy: f64,
+    /// The contacts between a live disk and the layer at rest, sorted, with their κ then
+    /// (`BeamTest::band_edge_softening`).
+    pub edge: Vec<([u32; 2], f64)>,
 }
 
 /// Disk dof 3p + k's current value: x_k, or θ for k = 2.
@@ -140,7 +143,11 @@ impl Foundation {
             let a: Vec<f64> = (0..n * n).map(|t| b.a[(t % n, t / n)]).collect();
             e.f64s(&a)?;
         }
-        Ok(())
+        let pairs: Vec<usize> = (self.edge.iter())
+            .flat_map(|(p, _)| p.map(|i| i as usize))
+            .collect();
+        e.indices(&pairs)?;
+        e.f64s(&self.edge.iter().map(|(_, k)| *k).collect::<Vec<_>>())
     }
 
     /// Read the section [`Foundation::write`] wrote (its tag already read), for `n` disks.
@@ -168,10 +175,19 @@ impl Foundation {
                 g,
             });
         }
+        let pairs = d.indices(usize::MAX, n)?;
+        let kappa = d.f64s(pairs.len() / 2)?;
+        if pairs.len() != 2 * kappa.len() {
+            return Err(d.error("the band's edge contacts and their κ differ in number"));
+        }
+        let edge = (pairs.chunks(2).zip(kappa))
+            .map(|(p, k)| ([p[0] as u32, p[1] as u32], k))
+            .collect();
         Ok(Foundation {
             layer_from,
             blocks,
             rest_energy,
+            edge,
         })
     }
 }

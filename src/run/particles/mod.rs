@@ -109,10 +109,8 @@ pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOu
     // condensed, as a fresh run would from the same beam.
     let mut far_field = None;
     match (scene.far_field()?, test.is_condensed()) {
-        (Some(settings), false) if test.state().step == 0 => {
-            let condensed = pool.install(|| test.condense_far_field(settings, threads))?;
-            test = condensed.test;
-            far_field = Some(condensed.report);
+        (Some(_), false) if test.state().step == 0 => {
+            (test, far_field) = pool.install(|| condensed_if_asked(scene, test, threads))?;
         }
         (Some(_), false) => {
             return Err(bad(Error::input(
@@ -202,20 +200,32 @@ impl Built {
         let across = ligament_bonds(&specimen, plan.geometry.notch_length);
         let genesis =
             GenesisSummary::of(plan, &specimen.report, (cell.pressure, cell.steps), across);
-        let mut test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
-        let mut far_field = None;
-        if let Some(settings) = scene.far_field()? {
-            let condensed = test.condense_far_field(settings, threads)?;
-            test = condensed.test;
-            far_field = Some(condensed.report);
-        }
+        let test = BeamTest::new(specimen, plan.law.clone(), loading_spec(scene, plan))?;
+        let genesis_s = t.elapsed().as_secs_f64();
+        let (test, far_field) = condensed_if_asked(scene, test, threads)?;
         Ok(Built {
             test,
             solver,
             genesis,
-            genesis_s: t.elapsed().as_secs_f64(),
+            genesis_s,
             far_field,
         })
+    }
+}
+
+/// The beam with its far field condensed when the scene asks for it
+/// (`analysis.far_field_band`), and the condensation's report.
+fn condensed_if_asked(
+    scene: &ParticleScene,
+    test: BeamTest,
+    threads: usize,
+) -> Result<(BeamTest, Option<CondensationReport>)> {
+    match scene.far_field()? {
+        Some(settings) => {
+            let condensed = test.condense_far_field(settings, threads)?;
+            Ok((condensed.test, Some(condensed.report)))
+        }
+        None => Ok((test, None)),
     }
 }
 
