@@ -41,16 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let x = lattice.equation_x(test.particles(), test.bodies()[2].centre[0]);
     let held = memory::status_kb("VmRSS");
     memory::reset_peak();
-    for left in [true, false] {
-        let (piece, layer) = beam_side(k, &x, band, left, pieces);
-        far_field_side::measure(
-            k,
-            &piece,
-            &layer,
-            threads,
-            if left { "left" } else { "right" },
-        )?;
-    }
+    far_field_side::measure_sides(k, threads, |left| beam_side(k, &x, band, left, pieces))?;
     memory::print_peak(held, "condensing and recovering");
     Ok(())
 }

@@ -134,7 +134,7 @@ fn far_field(
     // The peak memory of the condensation alone: the high-water mark reset after K is built.
     let held = memory::status_kb("VmRSS");
     memory::reset_peak();
-    for left in [true, false] {
+    far_field_side::measure_sides(k, threads, |left| {
         let width = if left {
             mid - band
         } else {
@@ -151,14 +151,8 @@ fn far_field(
         let layer: Vec<usize> = (0..k.ncols())
             .filter(|&e| column(e) == layer_column)
             .collect();
-        far_field_side::measure(
-            k,
-            &piece,
-            &layer,
-            threads,
-            if left { "left" } else { "right" },
-        )?;
-    }
+        (piece, layer)
+    })?;
     memory::print_peak(held, "condensing and recovering");
     Ok(())
 }

@@ -35,25 +35,14 @@ mod common;
 
 use common::directional::directional;
 use common::scratch::scratch_dir;
-use common::small_beam::{law, loading, specimen};
+use common::small_beam::{law, loading, specimen, static_settings as settings};
 use fpz::bpm::beam_test::{BeamState, BeamTest, BpmControl};
 use fpz::bpm::condensed_beam::CondensationSettings;
 use fpz::bpm::foundation::dof_value;
 use fpz::bpm::static_lattice::{Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED};
-use fpz::bpm::static_step::{StaticSettings, StaticSolver};
+use fpz::bpm::static_step::StaticSolver;
 use fpz::run::particles::{resume, run};
 use fpz::scene::particles::ParticleScene;
-
-fn settings(step: f64) -> StaticSettings {
-    StaticSettings {
-        step,
-        min_step: step / 64.0,
-        max_iterations: 40,
-        tolerance: 1e-8,
-        max_breaks: 5,
-        linear_solver: Default::default(),
-    }
-}
 
 /// The states of `increments` static increments of 1 µm of CMOD.
 fn path(test: &mut BeamTest, increments: usize) -> Vec<BeamState> {
@@ -195,7 +184,7 @@ fn the_condensed_lattices_tangent_and_the_foundations_force_are_derivatives() {
             assert_eq!(dof_value(p, d), r);
         }
     }
-    assert_eq!(f.energy(p, |_| 0.0), f.rest_energy);
+    assert_eq!(f.loads(p).1, f.rest_energy);
 }
 
 #[test]

@@ -35,22 +35,11 @@
 mod common;
 
 use common::directional::directional;
-use common::small_beam::{law, loading, specimen};
+use common::small_beam::{law, loading, specimen, static_settings as settings};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
 use fpz::bpm::static_step::{StaticSettings, StaticSolver};
 use fpz::error::Error;
-
-fn settings(step: f64) -> StaticSettings {
-    StaticSettings {
-        step,
-        min_step: step / 64.0,
-        max_iterations: 40,
-        tolerance: 1e-8,
-        max_breaks: 5,
-        linear_solver: Default::default(),
-    }
-}
 
 #[test]
 fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {

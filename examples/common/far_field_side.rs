@@ -4,9 +4,28 @@
 use fpz::bpm::far_field::FarField;
 use std::time::Instant;
 
+/// [`measure`] the left side, then the right: `side(left)` gives its `piece` and `layer`.
+pub fn measure_sides(
+    k: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    threads: usize,
+    side: impl Fn(bool) -> (Vec<Option<usize>>, Vec<usize>),
+) -> Result<(), Box<dyn std::error::Error>> {
+    for left in [true, false] {
+        let (piece, layer) = side(left);
+        measure(
+            k,
+            &piece,
+            &layer,
+            threads,
+            if left { "left" } else { "right" },
+        )?;
+    }
+    Ok(())
+}
+
 /// Condense the side (`piece`, `layer` as `FarField::condense` takes them), recover its field
 /// for a layer displacement of 1e-4 and no forces, and print one line.
-pub fn measure(
+fn measure(
     k: faer::sparse::SparseColMatRef<'_, usize, f64>,
     piece: &[Option<usize>],
     layer: &[usize],

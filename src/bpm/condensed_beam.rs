@@ -111,6 +111,45 @@ fn live_disks(test: &BeamTest, settings: CondensationSettings) -> Vec<bool> {
     live
 }
 
+/// The far field's stiffness and forces at rest over the whole beam's equations.
+struct FarSystem {
+    lattice: StaticLattice,
+    /// K's values and f₀.
+    values: Vec<f64>,
+    f0: Vec<f64>,
+    /// U₀ (N·mm/mm).
+    rest_energy: f64,
+    /// The disk dof 3p + k of each equation.
+    dof_of: Vec<usize>,
+}
+
+/// One side's pieces, numbered from the beam's end in `settings.pieces` of equal width from
+/// the band's edge, and its layer: the arguments of [`FarField::condense`] for the equations
+/// `in_side` (`x` their disk's x, `is_layer` whether their disk is in the layer).
+fn side_pieces(
+    x: &[f64],
+    in_side: impl Fn(usize) -> bool,
+    is_layer: impl Fn(usize) -> bool,
+    settings: CondensationSettings,
+) -> (Vec<Option<usize>>, Vec<usize>) {
+    let n = x.len();
+    let far_end = (0..n)
+        .filter(|&e| in_side(e))
+        .map(|e| x[e].abs())
+        .fold(0.0, f64::max);
+    let width = (far_end - settings.band).max(f64::MIN_POSITIVE);
+    let piece = (0..n)
+        .map(|e| {
+            in_side(e).then(|| {
+                let from_end = (far_end - x[e].abs()) / width;
+                ((from_end * settings.pieces as f64) as usize).min(settings.pieces - 1)
+            })
+        })
+        .collect();
+    let layer = (0..n).filter(|&e| in_side(e) && is_layer(e)).collect();
+    (piece, layer)
+}
+
 impl BeamTest {
     /// Whether the far field is condensed.
     pub fn is_condensed(&self) -> bool {
@@ -159,56 +198,11 @@ impl BeamTest {
         self.integrator = Integrator::new(self.integrator.dt, self.integrator.damping)?;
         let n = self.particles.len();
         let live = live_disks(&self, settings);
-        // The far field's contacts and the layer: the non-live partners of live disks.
-        let mut layer = vec![false; n];
-        let (mut far_pairs, mut far_history) = (Vec::new(), Vec::new());
-        for (&[i, j], h) in self.contacts.pairs.iter().zip(&self.contacts.history) {
-            let (li, lj) = (live[i as usize], live[j as usize]);
-            if !li && !lj {
-                far_pairs.push([i, j]);
-                far_history.push(*h);
-            }
-            layer[i as usize] |= lj && !li;
-            layer[j as usize] |= li && !lj;
-        }
         let t = Instant::now();
-        let far = ContactList::from_parts(
-            far_pairs,
-            far_history,
-            self.contacts.skin(),
-            self.contacts.built_at().to_vec(),
-            self.contacts.builds(),
-            n,
-        );
-        // K and f₀ of the far field's contacts at rest (the symmetric tangent: their bonds
-        // are elastic, nothing slides).
-        let lattice = StaticLattice::new(
-            &self.particles,
-            &far,
-            &self.bodies,
-            BEAM_BODY_DOFS,
-            &[],
-            None,
-        );
-        let frame = lattice.frame(&self.particles, &far, &self.bodies);
-        let parts = TestParts {
-            particles: &self.particles,
-            contacts: &far,
-            law: &self.law,
-            bodies: &self.bodies,
-            foundation: None,
-        };
-        let mut at_rest = lattice.evaluate(
-            &frame,
-            &parts,
-            &vec![0.0; lattice.n],
-            Matrix::SymmetricTangent,
-        );
-        let rest_energy: f64 = at_rest.responses.iter().map(|r| r.stored).sum();
-        at_rest.responses = Vec::new();
-        drop((far, frame));
+        let (layer, far) = self.far_contacts(&live);
+        let system = self.far_system(far);
         let assemble_s = t.elapsed().as_secs_f64();
-        // The kept disks: live, then the layer; the dof of each equation.
+        // The kept disks: live, then the layer.
         let kept: Vec<usize> = (0..n)
             .filter(|&p| live[p])
             .chain((0..n).filter(|&p| layer[p]))
@@ -218,15 +212,9 @@ impl BeamTest {
         for (s, &p) in kept.iter().enumerate() {
             sub[p] = s;
         }
-        let mut dof_of = vec![usize::MAX; lattice.n];
-        for (d, &e) in lattice.eq.iter().enumerate() {
-            if e != FIXED {
-                dof_of[e] = d;
-            }
-        }
         let t = Instant::now();
-        let k = lattice.matrix(&at_rest.values);
-        let x = lattice.equation_x(&self.particles, 0.0);
+        let k = system.lattice.matrix(&system.values);
+        let x = system.lattice.equation_x(&self.particles, 0.0);
         let mut blocks = Vec::new();
         let mut report = CondensationReport {
             settings,
@@ -240,56 +228,97 @@ impl BeamTest {
         };
         for left in [true, false] {
             let in_side = |e: usize| {
-                let d = dof_of[e];
+                let d = system.dof_of[e];
                 d != usize::MAX && !live[d / 3] && (x[e] < 0.0) == left
             };
-            let far_end = (0..lattice.n)
-                .filter(|&e| in_side(e))
-                .map(|e| x[e].abs())
-                .fold(0.0, f64::max);
-            let width = (far_end - settings.band).max(f64::MIN_POSITIVE);
-            let piece: Vec<Option<usize>> = (0..lattice.n)
-                .map(|e| {
-                    in_side(e).then(|| {
-                        let from_end = (far_end - x[e].abs()) / width;
-                        ((from_end * settings.pieces as f64) as usize).min(settings.pieces - 1)
-                    })
-                })
-                .collect();
-            let side_layer: Vec<usize> = (0..lattice.n)
-                .filter(|&e| in_side(e) && layer[dof_of[e] / 3])
-                .collect();
+            let (piece, side_layer) =
+                side_pieces(&x, in_side, |e| layer[system.dof_of[e] / 3], settings);
             if side_layer.is_empty() {
                 continue;
             }
             let ff = FarField::condense(k, &piece, &side_layer, threads)?;
-            let g = ff.condensed_load(k, &at_rest.f_int)?;
-            let dofs: Vec<usize> = (ff.layer.iter())
-                .map(|&e| 3 * sub[dof_of[e] / 3] + dof_of[e] % 3)
-                .collect();
-            let rest = (ff.layer.iter())
-                .map(|&e| dof_value(&self.particles, dof_of[e]))
-                .collect();
-            report.layer_dofs.push(dofs.len());
+            let g = ff.condensed_load(k, &system.f0)?;
+            let dof = |e: usize| system.dof_of[e];
+            report.layer_dofs.push(ff.layer.len());
             report.largest_frontier.push(ff.largest_frontier);
             blocks.push(FoundationBlock {
-                dofs,
-                rest,
+                dofs: (ff.layer.iter())
+                    .map(|&e| 3 * sub[dof(e) / 3] + dof(e) % 3)
+                    .collect(),
+                rest: (ff.layer.iter())
+                    .map(|&e| dof_value(&self.particles, dof(e)))
+                    .collect(),
                 a: ff.a,
                 g,
             });
         }
         report.condense_s = t.elapsed().as_secs_f64();
-        drop(at_rest);
-        drop(lattice);
         let foundation = Foundation {
             layer_from: live_count,
             blocks,
-            rest_energy,
+            rest_energy: system.rest_energy,
             edge: Vec::new(),
         };
+        drop(system);
         let test = self.keep_disks(&kept, &sub, &live, foundation)?;
         Ok(Condensed { test, kept, report })
+    }
+
+    /// The layer (the non-live partners of live disks) and the far field's contacts (those
+    /// of two non-live disks).
+    fn far_contacts(&self, live: &[bool]) -> (Vec<bool>, ContactList) {
+        let n = self.particles.len();
+        let mut layer = vec![false; n];
+        let (mut pairs, mut history) = (Vec::new(), Vec::new());
+        for (&[i, j], h) in self.contacts.pairs.iter().zip(&self.contacts.history) {
+            let (li, lj) = (live[i as usize], live[j as usize]);
+            if !li && !lj {
+                pairs.push([i, j]);
+                history.push(*h);
+            }
+            layer[i as usize] |= lj && !li;
+            layer[j as usize] |= li && !lj;
+        }
+        let c = &self.contacts;
+        let far = ContactList::from_parts(
+            pairs,
+            history,
+            c.skin(),
+            c.built_at().to_vec(),
+            c.builds(),
+            n,
+        );
+        (layer, far)
+    }
+
+    /// K and f₀ of the contacts `far` at rest, over the whole beam's equations (the symmetric
+    /// tangent: their bonds are elastic, nothing slides), and their U₀.
+    fn far_system(&self, far: ContactList) -> FarSystem {
+        let (p, b) = (&self.particles, &self.bodies);
+        let lattice = StaticLattice::new(p, &far, b, BEAM_BODY_DOFS, &[], None);
+        let frame = lattice.frame(p, &far, b);
+        let parts = TestParts {
+            particles: p,
+            contacts: &far,
+            law: &self.law,
+            bodies: b,
+            foundation: None,
+        };
+        let zero = vec![0.0; lattice.n];
+        let at_rest = lattice.evaluate(&frame, &parts, &zero, Matrix::SymmetricTangent);
+        let mut dof_of = vec![usize::MAX; lattice.n];
+        for (d, &e) in lattice.eq.iter().enumerate() {
+            if e != FIXED {
+                dof_of[e] = d;
+            }
+        }
+        FarSystem {
+            rest_energy: at_rest.responses.iter().map(|r| r.stored).sum(),
+            values: at_rest.values,
+            f0: at_rest.f_int,
+            dof_of,
+            lattice,
+        }
     }
 
     /// The beam of the disks `kept` (`sub` the inverse map) and the contacts with a live disk,

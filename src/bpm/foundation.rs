@@ -100,14 +100,6 @@ impl FoundationBlock {
 }
 
 impl Foundation {
-    /// U_far at the particles' state plus `increment(dof)` (N·mm/mm).
-    pub fn energy(&self, particles: &Particles, increment: impl Fn(usize) -> f64 + Copy) -> f64 {
-        let far: f64 = (self.blocks.iter())
-            .map(|b| b.response(particles, increment).2)
-            .sum();
-        self.rest_energy + far
-    }
-
     /// The far field's loads on the layer's disks, −(g + A u_I) as (disk, [F_x, F_y, M]),
     /// ascending disk, and U_far, at the particles' state (the explicit steps).
     pub fn loads(&self, particles: &Particles) -> (Vec<(usize, [f64; 3])>, f64) {

@@ -194,6 +194,38 @@ fn number_unknowns(
     (eq, body_eq, n)
 }
 
+/// Each node's neighbours in K (disks 0..np, bodies np..np + 3), sorted and with itself:
+/// through a contact, a body's candidate, or a block of the foundation (every disk of a block
+/// with every other).
+fn node_adjacency(
+    np: usize,
+    contacts: &ContactList,
+    body_pairs: &[(usize, usize)],
+    foundation: Option<&Foundation>,
+) -> Vec<Vec<u32>> {
+    let mut adjacency: Vec<Vec<u32>> = (0..np + 3).map(|a| vec![a as u32]).collect();
+    for &[i, j] in &contacts.pairs {
+        adjacency[i as usize].push(j);
+        adjacency[j as usize].push(i);
+    }
+    for &(b, p) in body_pairs {
+        adjacency[p].push((np + b) as u32);
+        adjacency[np + b].push(p as u32);
+    }
+    for block in foundation.iter().flat_map(|f| &f.blocks) {
+        let mut disks: Vec<u32> = block.dofs.iter().map(|&d| (d / 3) as u32).collect();
+        disks.dedup();
+        for &p in &disks {
+            adjacency[p as usize].extend(&disks);
+        }
+    }
+    adjacency.par_iter_mut().for_each(|list| {
+        list.sort_unstable();
+        list.dedup();
+    });
+    adjacency
+}
+
 impl StaticLattice {
     /// The unknowns of `particles` (their `fixed` flags) and of the bodies (`body_fixed`), and
     /// the pattern of `contacts`, the bodies' candidates and the foundation's blocks; `held`
@@ -213,27 +245,7 @@ impl StaticLattice {
         let body_pairs: Vec<(usize, usize)> = (0..3)
             .flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)))
             .collect();
-        // Node adjacency (disks 0..np, bodies np..np + 3), each list sorted and with itself.
-        let mut adjacency: Vec<Vec<u32>> = (0..np + 3).map(|a| vec![a as u32]).collect();
-        for &[i, j] in &contacts.pairs {
-            adjacency[i as usize].push(j);
-            adjacency[j as usize].push(i);
-        }
-        for &(b, p) in &body_pairs {
-            adjacency[p].push((np + b) as u32);
-            adjacency[np + b].push(p as u32);
-        }
-        for block in foundation.iter().flat_map(|f| &f.blocks) {
-            let mut disks: Vec<u32> = block.dofs.iter().map(|&d| (d / 3) as u32).collect();
-            disks.dedup();
-            for &p in &disks {
-                adjacency[p as usize].extend(&disks);
-            }
-        }
-        adjacency.par_iter_mut().for_each(|list| {
-            list.sort_unstable();
-            list.dedup();
-        });
+        let adjacency = node_adjacency(np, contacts, &body_pairs, foundation);
         // The node's unknowns of K (held and seated dofs are not in it).
         let node_eqs = |a: usize| -> Vec<usize> {
             let all = if a < np {

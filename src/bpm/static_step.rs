@@ -701,27 +701,19 @@ impl BeamTest {
                 &mut solver.stats,
             )?;
             solver.stats.factor_s += t.elapsed().as_secs_f64();
-            let (a, b) = rhs.split_at(n);
-            let cb = dot(&c, b);
-            if !(cb.is_finite() && cb != 0.0) {
-                return Err(Error::Numerical(format!(
-                    "the load does not move the controlled quantity (cᵀK⁻¹q = {cb:e}): the \
-                     pin touches no disk (its nearest gap {:.3e} mm)",
-                    pin_gap(lattice, &evaluation)
-                )));
-            }
-            let dl = (s - dot(&c, &delta) - dot(&c, a)) / cb;
-            // A trust region: no disk or body moves by more than TRUST r̄ in one iteration
-            // (the correction is scaled down; the constraint then holds at the next one).
-            let correction: Vec<f64> = a.iter().zip(b).map(|(a, b)| a + dl * b).collect();
-            let largest = largest_move(lattice, self.particles.len(), &correction);
-            let scale = (TRUST * mean_radius / largest).min(1.0);
+            let control = Prescribed {
+                c: &c,
+                s,
+                mean_radius,
+            };
+            let (correction, dl) =
+                bordered_correction(lattice, &evaluation, &control, &delta, &rhs)?;
             let before = body_x(&delta);
             for (d, x) in delta.iter_mut().zip(&correction) {
-                *d += scale * x;
+                *d += x;
             }
             seat(&mut delta, before, SEAT_KEEP * mean_radius)?;
-            lambda += scale * dl;
+            lambda += dl;
             iterations += 1;
             solver.stats.iterations += 1;
         }
@@ -823,6 +815,43 @@ impl BeamTest {
         };
         self.last
     }
+}
+
+/// What an increment prescribes: c, the controlled quantity's gradient, its increment s
+/// (mm), and r̄ (mm) for the trust region.
+struct Prescribed<'a> {
+    c: &'a [f64],
+    s: f64,
+    mean_radius: f64,
+}
+
+/// The bordered Newton correction from `rhs` = [a; b] (K a = −R, K b = q):
+/// δλ = (s − cᵀΔ − cᵀa)/(cᵀb) and d = a + δλ b, both scaled down so that no disk or body
+/// moves by more than [`TRUST`] r̄ (the constraint then holds at the next iteration);
+/// (d, δλ). An error when the load does not move the controlled quantity.
+fn bordered_correction(
+    lattice: &StaticLattice,
+    evaluation: &Evaluation,
+    control: &Prescribed<'_>,
+    delta: &[f64],
+    rhs: &[f64],
+) -> Result<(Vec<f64>, f64)> {
+    let (a, b) = rhs.split_at(lattice.n);
+    let c = control.c;
+    let cb = dot(c, b);
+    if !(cb.is_finite() && cb != 0.0) {
+        return Err(Error::Numerical(format!(
+            "the load does not move the controlled quantity (cᵀK⁻¹q = {cb:e}): the pin \
+             touches no disk (its nearest gap {:.3e} mm)",
+            pin_gap(lattice, evaluation)
+        )));
+    }
+    let dl = (control.s - dot(c, delta) - dot(c, a)) / cb;
+    let correction: Vec<f64> = a.iter().zip(b).map(|(a, b)| a + dl * b).collect();
+    let disks = lattice.eq.len() / 3;
+    let largest = largest_move(lattice, disks, &correction);
+    let scale = (TRUST * control.mean_radius / largest).min(1.0);
+    Ok((correction.iter().map(|x| scale * x).collect(), scale * dl))
 }
 
 /// Where a frictionless cylinder of radius R resting on the particles from above at x_0 comes

@@ -1,13 +1,15 @@
 //! The small bonded beam of the beam-test and static-step tests: a 300-disk cell (radii
 //! 0.3–0.4 mm, p = 10 MPa, seed 14) filled into a 24 × 12 mm beam with a 2 × 3.44 mm notch
 //! (about 500 disks), span 20 mm, pin and supports of radius 2 mm, K_n = 1e4 MPa,
-//! K_s = 2.5e3 MPa, K_np = 50 MPa, μ = 0.5, α = 0.7, Δt = 0.5 Δt_crit.
+//! K_s = 2.5e3 MPa, K_np = 50 MPa, μ = 0.5, α = 0.7, Δt = 0.5 Δt_crit; the static step's test
+//! settings.
 
 use fpz::bpm::beam_test::{BpmControl, LoadingSpec};
 use fpz::bpm::contact::ContactLaw;
 use fpz::bpm::genesis::{pack_cell, CellSpec, PackedCell};
 use fpz::bpm::schedule::RateSchedule;
 use fpz::bpm::specimen::{fill_beam, BeamSpec, Specimen};
+use fpz::bpm::static_step::StaticSettings;
 use std::sync::OnceLock;
 
 pub const THICKNESS: f64 = 30.9;
@@ -42,6 +44,19 @@ pub fn specimen() -> Specimen {
         thickness: THICKNESS,
     };
     fill_beam(cell(), &spec).unwrap()
+}
+
+/// The static step's settings of the tests: increments of `step` (mm), halved down to
+/// step/64, 40 Newton iterations, the tolerance 1e-8, 5 breaks per increment.
+pub fn static_settings(step: f64) -> StaticSettings {
+    StaticSettings {
+        step,
+        min_step: step / 64.0,
+        max_iterations: 40,
+        tolerance: 1e-8,
+        max_breaks: 5,
+        linear_solver: Default::default(),
+    }
 }
 
 /// The law with normal bond strength n_b (N/mm), s_b = 10 n_b.
