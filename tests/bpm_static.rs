@@ -11,7 +11,10 @@
 //!   4. a settling by explicit dynamics with the bodies held (the static step's way across a
 //!      disk that snaps through) comes to rest at the static equilibrium of the same pin
 //!      travel, and its ledger balances with the damping's work;
-//!   5. bad settings are an input error naming the setting.
+//!   5. bad settings are an input error naming the setting;
+//!   6. a seated body touches a disk where it is seated: a roller whose beam is lifted until
+//!      its deepest contact overlaps 1e-9 mm is seated on a disk or refused, never put where
+//!      it touches nothing.
 //!
 //! SETUP
 //!   The small bonded beam of `tests/common/small_beam.rs` (about 500 disks).
@@ -37,7 +40,7 @@ mod common;
 use common::directional::directional;
 use common::small_beam::{law, loading, specimen, static_settings as settings};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
-use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, FIXED};
+use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED};
 use fpz::bpm::static_step::{StaticSettings, StaticSolver};
 use fpz::error::Error;
 
@@ -312,6 +315,89 @@ fn bad_static_settings_are_an_input_error_naming_the_setting() {
             Err(Error::Input(m)) => assert!(m.contains(name), "{name}: {m}"),
             Err(e) => panic!("{name}: not an input error: {e}"),
             Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+}
+
+#[test]
+fn a_seated_body_touches_a_disk_or_finds_no_seat() {
+    let test = BeamTest::new(specimen(), law(2.0), loading(BpmControl::Cmod, 1.0)).unwrap();
+    let (particles, bodies) = (test.particles(), test.bodies());
+    let lattice = StaticLattice::new(
+        particles,
+        test.contacts(),
+        bodies,
+        BEAM_BODY_DOFS,
+        &[],
+        None,
+    );
+    let frame = lattice.frame(particles, test.contacts(), bodies);
+    let parts = TestParts {
+        particles,
+        contacts: test.contacts(),
+        law: test.law(),
+        bodies,
+        foundation: None,
+    };
+    let roller = lattice.body_eq[1][0];
+    // The right roller's overlaps, by candidate disk, at the increment `delta`.
+    let overlaps = |delta: &[f64]| {
+        let e = lattice.evaluate(&frame, &parts, delta, Matrix::SymmetricTangent);
+        (lattice.body_pairs.iter().zip(e.body_overlaps))
+            .filter(|((b, _), _)| *b == 1)
+            .map(|(&(_, p), o)| (p, o))
+            .collect::<Vec<(usize, f64)>>()
+    };
+    // The roller moved under a disk A, the candidate that overlaps it most there, 1e-5 mm to
+    // either side of A's lowest point; the beam lifted until A overlaps it by 1e-9 mm and no
+    // other disk touches it. A's contact then opens within √(2 (R + r) 1e-9) ≈ 7e-5 mm of
+    // that place either way, well inside the seat's first scan step (r̄/50 ≈ 7e-3 mm), and no
+    // other disk is within reach: the roller is on the very top of A, h(c_x) = δ n_x ≈ 4e-15.
+    // (The seat once took the first scan step's h = 0, where the roller touches nothing, for
+    // a sign change, and put the roller at the edge of A's contact: measured, overlap 0.)
+    let mut delta = vec![0.0; lattice.n];
+    let (mut best, mut a, mut lift) = (f64::MIN, usize::MAX, 0.0);
+    for (p, _) in overlaps(&delta) {
+        delta[roller] = particles.x[p][0] - bodies[1].centre[0];
+        let here = overlaps(&delta);
+        let own = here.iter().find(|(q, _)| *q == p).unwrap().1;
+        let others = here
+            .iter()
+            .filter(|(q, _)| *q != p)
+            .fold(f64::MIN, |m, o| m.max(o.1));
+        if own - others > best {
+            (best, a, lift) = (own - others, p, own - 1e-9);
+        }
+    }
+    assert!(
+        best > 1e-6,
+        "a disk stands out under the roller by {best:e} mm"
+    );
+    for offset in [-1e-5, 1e-5] {
+        let centre = particles.x[a][0] - bodies[1].centre[0] + offset;
+        for p in 0..particles.len() {
+            let e = lattice.eq[3 * p + 1];
+            if e != FIXED {
+                delta[e] = lift;
+            }
+        }
+        delta[roller] = centre;
+        let before = overlaps(&delta);
+        let touching: Vec<_> = before.iter().filter(|(_, o)| *o > 0.0).collect();
+        assert!(touching.len() == 1 && touching[0].0 == a, "{before:?}");
+        // Only the right roller is seated (the others have not moved from `around`).
+        let around = [0.0, centre, 0.0];
+        delta[roller] = centre + 1e-12;
+        match lattice.seat(&frame, &mut delta, around, 0.0) {
+            Ok(()) => {
+                let after = overlaps(&delta);
+                assert!(
+                    after.iter().any(|(_, o)| *o > 0.0),
+                    "the roller was seated at c_x = {:e} mm, touching no disk: {after:?}",
+                    delta[roller]
+                );
+            }
+            Err(message) => assert!(message.contains("body 1"), "{message}"),
         }
     }
 }

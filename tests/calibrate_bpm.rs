@@ -469,8 +469,8 @@ fn small_static_beam(knp: &str) -> fpz::scene::particles::ParticleScene {
 /// The beam's peak block recovers K_np from the peak it gives: the small beam at
 /// K_n/K_np = 200 (the truth) peaks at P; calibrated from K_n/K_np = 1e4/70 to `peak = P` alone
 /// (the lab blocks hold every other parameter), it returns K_n/K_np within the parameter
-/// error its tolerance implies, |δ ln ρ_p| ≤ tol / |d ln P/d ln ρ_p|, the slope measured
-/// between the truth and the start.
+/// error its tolerance and the steps of P(ρ_p) imply, |δ ln ρ_p| ≤ (tol + step) / |d ln P/d
+/// ln ρ_p|, the slope measured between the truth and the start.
 #[test]
 fn the_beam_peak_block_recovers_the_softening_slope() {
     let truth = small_static_beam("0.05");
@@ -508,7 +508,11 @@ fn the_beam_peak_block_recovers_the_softening_slope() {
         b.runs.len()
     );
     assert!(b.converged && (b.peak_n / p_true).ln().abs() <= 1e-3);
-    assert!(err.abs() <= 1e-3 / slope + 1e-9, "K_n/K_np off by {err}");
+    // P(ρ_p) is a staircase rather than a smooth curve: a bond breaking just before or just
+    // after the peak moves it by up to 0.3 % between neighbouring ρ_p (measured on this beam:
+    // 18.594 N at ρ_p = 202.705, 18.650 N at 202.84). A fit within the tolerance of P* may
+    // then sit one step further from the truth: |δ ln ρ_p| ≤ (tol + 3e-3)/|slope|.
+    assert!(err.abs() <= (1e-3 + 3e-3) / slope, "K_n/K_np off by {err}");
     assert!((c.fitted.micro.knp_ratio - b.knp_ratio).abs() < 1e-12);
     // The reported sensitivity is that of the runs near the fit: within a factor 2 of the
     // slope between the truth and the start (the peak is a chain of kinks in ρ_p).

@@ -73,8 +73,9 @@ struct BodyContacts {
     normals: Vec<[f64; 2]>,
 }
 
-/// One contact's law response, B's two rows and D = ∂F/∂δ.
-type ContactTerm = (ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2]);
+/// A contact's response, B's two rows, D (the assembled matrix's) and whether it slides
+/// (the consistent tangent's D unsymmetric).
+type ContactTerm = (ContactResponse, [[f64; 6]; 2], [[f64; 2]; 2], bool);
 
 /// Which matrix [`StaticLattice::evaluate`] assembles with f_int.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -155,6 +156,9 @@ pub struct Evaluation {
     /// Whether K is unsymmetric (a sliding contact) or may be indefinite (a bond on its
     /// softening branch; the bodies' curvature terms, ≈ δ_b/R of k, are not counted).
     pub unsymmetric: bool,
+    /// Whether a contact slides (K unsymmetric with `Matrix::Tangent`; the symmetric tangent
+    /// drops the sliding coupling).
+    pub sliding: bool,
     pub indefinite: bool,
 }
 
@@ -487,6 +491,11 @@ impl StaticLattice {
         [0, 1, 2].map(|k| self.value(delta, self.eq[3 * p + k]))
     }
 
+    /// Whether body b's c_x is seated ([`StaticLattice::seat`]) rather than solved for.
+    pub fn is_seated(&self, b: usize) -> bool {
+        self.seated[b]
+    }
+
     /// The increment of body b's (c_x, c_y) in `delta`.
     pub fn body_increment(&self, delta: &[f64], b: usize) -> [f64; 2] {
         [0, 1].map(|k| self.value(delta, self.body_eq[b][k]))
@@ -522,26 +531,27 @@ impl StaticLattice {
                 .filter(|&k| self.body_pairs[k].0 == b)
                 .collect();
             let mut trial = delta.to_vec();
-            let mut h = |cx: f64| -> f64 {
+            // h(c_x), and whether the body touches a disk there (where it touches none, h = 0
+            // is no seat: the body would carry nothing).
+            let mut h = |cx: f64| -> (f64, bool) {
                 trial[e] = cx;
-                pairs
-                    .iter()
-                    .map(|&k| {
-                        let (n, _, overlap) = self.body_contact(frame, k, &trial);
-                        overlap.max(0.0) * n[0]
-                    })
-                    .sum()
+                pairs.iter().fold((0.0, false), |(h, touching), &k| {
+                    let (n, _, overlap) = self.body_contact(frame, k, &trial);
+                    (h + overlap.max(0.0) * n[0], touching || overlap > 0.0)
+                })
             };
             let reach = 2.0 * self.mean_radius;
-            let h0 = h(*centre);
+            let (h0, _) = h(*centre);
             if h0 == 0.0 {
                 // No force along x (no contact, or balanced): seated where it is.
                 delta[e] = *centre;
                 continue;
             }
-            // The nearest sign change of h, scanning outwards in steps of r̄/50 on both sides.
+            // The nearest sign change of h where the body touches, scanning outwards in steps
+            // of r̄/50 on both sides.
             let step = 0.02 * self.mean_radius;
-            let opposite = |v: f64| v == 0.0 || v.signum() != h0.signum();
+            let opposite =
+                |(v, touching): (f64, bool)| touching && (v == 0.0 || v.signum() != h0.signum());
             let mut bracket = None;
             let mut k = 1.0;
             while bracket.is_none() && k * step <= reach {
@@ -560,7 +570,8 @@ impl StaticLattice {
                      only: it slides off the beam's face)"
                 ));
             };
-            // Bisection: h(lo) has h0's sign, h(hi) the other (or 0).
+            // Bisection: h(lo) has h0's sign (or the body touches nothing there), h(hi) the
+            // other (or 0) with a contact.
             for _ in 0..60 {
                 let mid = 0.5 * (lo + hi);
                 if opposite(h(mid)) {
@@ -593,15 +604,17 @@ impl StaticLattice {
             self.add_foundation(f, test.particles, delta, &mut f_int, &mut values)
         });
         self.add_regularization(test.law, delta, &mut f_int, &mut values);
+        let sliding = terms.iter().any(|t| t.3);
         Evaluation {
             f_int,
             values,
-            responses: terms.into_iter().map(|(r, _, _)| r).collect(),
+            responses: terms.into_iter().map(|(r, _, _, _)| r).collect(),
             body_forces: bodies.forces,
             body_overlaps: bodies.overlaps,
             body_normals: bodies.normals,
             foundation_stored,
             unsymmetric,
+            sliding,
             indefinite,
         }
     }
@@ -633,14 +646,13 @@ impl StaticLattice {
                 let d = [di[0], di[1], di[2], dj[0], dj[1], dj[2]];
                 let dot = |row: &[f64; 6]| row.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>();
                 let (un, us) = (u0 + dot(&b[0]), h.shear + dot(&b[1]));
+                let full = law.tangent(un, us, h);
+                let slides = full[0][1] != full[1][0];
                 let d = match matrix {
-                    Matrix::Tangent => law.tangent(un, us, h),
-                    Matrix::SymmetricTangent => {
-                        let [[nn, _], [_, ss]] = law.tangent(un, us, h);
-                        [[nn, 0.0], [0.0, ss]]
-                    }
+                    Matrix::Tangent => full,
+                    Matrix::SymmetricTangent => [[full[0][0], 0.0], [0.0, full[1][1]]],
                 };
-                (law.eval(un, us, h), b, d)
+                (law.eval(un, us, h), b, d, slides)
             })
             .collect()
     }
@@ -655,7 +667,7 @@ impl StaticLattice {
         values: &mut [f64],
     ) -> (bool, bool) {
         let (mut unsymmetric, mut indefinite) = (false, false);
-        for (c, ([i, j], (r, b, dm))) in contacts.pairs.iter().zip(terms).enumerate() {
+        for (c, ([i, j], (r, b, dm, _))) in contacts.pairs.iter().zip(terms).enumerate() {
             if r.normal == 0.0 && r.shear == 0.0 && *dm == [[0.0; 2]; 2] {
                 continue;
             }

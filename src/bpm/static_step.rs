@@ -13,7 +13,12 @@
 //! tangent (`Matrix::SymmetricTangent`: the sliding contacts' coupling dropped, so LLᵀ or,
 //! with softening bonds, LDLᵀ), and where that quasi-Newton fails the consistent tangent,
 //! solved by GMRES on the factored symmetric tangent when contacts slide (`TangentSolver`;
-//! LU the fallback).
+//! LU the fallback). The quasi-Newton is abandoned at its first iteration that grows the
+//! residual while contacts slide: on the seed's beam every one of its attempts went from an
+//! unbalanced-force ratio of 2e-2 to 0.2–0.4 in two iterations and then ran to the stall
+//! test (3–8 iterations lost an attempt), where on the scaled CN5-1 it mostly converges
+//! (the consistent tangent at every sliding iteration cost 3.7 × GMRES's iterations and 19 %
+//! more time there).
 //!
 //! **Converged** when the unbalanced-force ratio — the mean |R| of a disk (its θ part over r̄)
 //! over the mean |F| of a loaded contact, the explicit integrator's measure — is at most the
@@ -21,7 +26,10 @@
 //! committed history), so a converged increment is consistent with its bond states.
 //!
 //! **Safeguards.** A Newton correction that would move a disk or a body by more than
-//! [`TRUST`] r̄ is scaled down to that, an increment whose regularization springs carry
+//! [`TRUST`] r̄ is scaled down to that (a seated c_x does not count: the seat sets it; on the
+//! seed's beam K's correction of a roller's c_x, about the stiffness of a contact's n_x² on
+//! its seat, reached the limit at every iteration and held every step to 0.2–0.5 of
+//! Newton's), an increment whose regularization springs carry
 //! [`MAX_REGULARIZATION`] of the load is refused (the beam would have lost a support; a loose
 //! disk moves at no cost), and after every update each body's c_x is seated exactly
 //! (`StaticLattice::seat`: a body on a single disk has no stiffness along the contact's
@@ -667,6 +675,14 @@ impl BeamTest {
                 start_residual = Some(residual.clone());
             }
             let previous = progress.previous;
+            if matrix == Matrix::SymmetricTangent && evaluation.sliding && unbalanced > previous {
+                // The quasi-Newton misses the sliding coupling, and it grew the residual:
+                // the consistent tangent instead, from the start.
+                return Err(Error::Numerical(format!(
+                    "the symmetric tangent's iteration {iterations} grew the unbalanced-force \
+                     ratio to {unbalanced:.2e} where contacts slide"
+                )));
+            }
             let hopeless = progress.hopeless(unbalanced, iterations);
             if iterations == settings.max_iterations || hopeless {
                 return Err(Error::Numerical(format!(
@@ -941,7 +957,11 @@ fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
     (0..3)
         .map(|b| {
             let d = lattice.body_increment(delta, b);
-            d[0].hypot(d[1])
+            if lattice.is_seated(b) {
+                d[1].abs()
+            } else {
+                d[0].hypot(d[1])
+            }
         })
         .fold(disk, f64::max)
 }

@@ -24,10 +24,15 @@ use crate::sparse::amg::{Amg, Summary};
 use crate::sparse::{gmres, Method, SparseSolver, Structure};
 
 /// GMRES on the factored symmetric part: the unsymmetric K is factored by LU instead when
-/// it does not converge in 60 iterations.
+/// it does not converge in 60 iterations. A solve that stagnates by rounding is accepted up
+/// to 1e-6, as a direct solve is: Newton's own test decides convergence. Measured on the
+/// seed's beam: the LDLᵀ of K_sym solves K_sym x = b itself only to a relative residual of
+/// 2.6e-7 (its softening bonds make it indefinite and ill-conditioned), where GMRES on K
+/// stagnated too (2.6e-7 after 9–11 iterations); at an acceptance of 1e-11 every one of those
+/// solves fell to an LU of 3–5 s (30 in the first four increments; 1 at 1e-6).
 const DIRECT_GMRES: gmres::Settings = gmres::Settings {
     tolerance: 1e-11,
-    accept: 1e-11,
+    accept: 1e-6,
     restart: 30,
     max_iterations: 60,
 };
