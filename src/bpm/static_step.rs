@@ -676,12 +676,7 @@ impl BeamTest {
             }
             let previous = progress.previous;
             if matrix == Matrix::SymmetricTangent && evaluation.sliding && unbalanced > previous {
-                // The quasi-Newton misses the sliding coupling, and it grew the residual:
-                // the consistent tangent instead, from the start.
-                return Err(Error::Numerical(format!(
-                    "the symmetric tangent's iteration {iterations} grew the unbalanced-force \
-                     ratio to {unbalanced:.2e} where contacts slide"
-                )));
+                return Err(quasi_newton_diverges(iterations, unbalanced));
             }
             let hopeless = progress.hopeless(unbalanced, iterations);
             if iterations == settings.max_iterations || hopeless {
@@ -947,6 +942,15 @@ fn pin_gap(lattice: &StaticLattice, evaluation: &Evaluation) -> f64 {
 }
 
 /// The largest |Δx| of a disk or a body in `delta` (mm).
+/// The symmetric quasi-Newton misses the sliding coupling, and its last iteration grew the
+/// residual: Newton on the consistent tangent instead, from the start.
+fn quasi_newton_diverges(iterations: usize, unbalanced: f64) -> Error {
+    Error::Numerical(format!(
+        "the symmetric tangent's iteration {iterations} grew the unbalanced-force ratio to \
+         {unbalanced:.2e} where contacts slide"
+    ))
+}
+
 fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
     let disk = (0..disks)
         .map(|p| {
