@@ -941,7 +941,6 @@ fn pin_gap(lattice: &StaticLattice, evaluation: &Evaluation) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The largest |Δx| of a disk or a body in `delta` (mm).
 /// The symmetric quasi-Newton misses the sliding coupling, and its last iteration grew the
 /// residual: Newton on the consistent tangent instead, from the start.
 fn quasi_newton_diverges(iterations: usize, unbalanced: f64) -> Error {
@@ -951,6 +950,8 @@ fn quasi_newton_diverges(iterations: usize, unbalanced: f64) -> Error {
     ))
 }
 
+/// The largest |Δx| of a disk or a body in `delta` (mm); a seated c_x does not count (the
+/// seat sets it after the update).
 fn largest_move(lattice: &StaticLattice, disks: usize, delta: &[f64]) -> f64 {
     let disk = (0..disks)
         .map(|p| {
