@@ -597,8 +597,7 @@ impl StaticLattice {
         let terms = self.contact_terms(frame, test, delta, matrix);
         let mut f_int = vec![0.0; self.n];
         let mut values = vec![0.0; self.nnz()];
-        let (unsymmetric, indefinite) =
-            self.add_contacts(test.contacts, &terms, &mut f_int, &mut values);
+        let indefinite = self.add_contacts(test.contacts, &terms, &mut f_int, &mut values);
         let bodies = self.add_bodies(frame, test.bodies, delta, &mut f_int, &mut values);
         let foundation_stored = (test.foundation).map_or(0.0, |f| {
             self.add_foundation(f, test.particles, delta, &mut f_int, &mut values)
@@ -606,6 +605,7 @@ impl StaticLattice {
         self.add_regularization(test.law, delta, &mut f_int, &mut values);
         let sliding = terms.iter().any(|t| t.3);
         Evaluation {
+            unsymmetric: sliding && matrix == Matrix::Tangent,
             f_int,
             values,
             responses: terms.into_iter().map(|(r, _, _, _)| r).collect(),
@@ -613,7 +613,6 @@ impl StaticLattice {
             body_overlaps: bodies.overlaps,
             body_normals: bodies.normals,
             foundation_stored,
-            unsymmetric,
             sliding,
             indefinite,
         }
@@ -657,16 +656,15 @@ impl StaticLattice {
             .collect()
     }
 
-    /// f_int += Bᵀ F and K += Bᵀ D B of every contact; whether K became unsymmetric or may be
-    /// indefinite.
+    /// f_int += Bᵀ F and K += Bᵀ D B of every contact; whether K may be indefinite.
     fn add_contacts(
         &self,
         contacts: &ContactList,
         terms: &[ContactTerm],
         f_int: &mut [f64],
         values: &mut [f64],
-    ) -> (bool, bool) {
-        let (mut unsymmetric, mut indefinite) = (false, false);
+    ) -> bool {
+        let mut indefinite = false;
         for (c, ([i, j], (r, b, dm, _))) in contacts.pairs.iter().zip(terms).enumerate() {
             if r.normal == 0.0 && r.shear == 0.0 && *dm == [[0.0; 2]; 2] {
                 continue;
@@ -681,7 +679,6 @@ impl StaticLattice {
                     f_int[e] += b[0][a] * r.normal + b[1][a] * r.shear;
                 }
             }
-            unsymmetric |= dm[0][1] != dm[1][0];
             indefinite |= dm[0][0] < 0.0;
             let slots = &self.contact_slots[36 * c..36 * c + 36];
             for a in 0..6 {
@@ -697,7 +694,7 @@ impl StaticLattice {
                 }
             }
         }
-        (unsymmetric, indefinite)
+        indefinite
     }
 
     /// f_int and K of the body contacts (exact in the positions, see the module

@@ -563,23 +563,20 @@ impl ParticleScene {
         let a = &self.analysis;
         let origin = &self.origin;
         if a.solver == ParticleSolverKind::Explicit {
-            for (key, given) in [
+            let keys = [
                 ("analysis.step", a.step.is_some()),
                 ("analysis.min_step", a.min_step.is_some()),
                 ("analysis.linear_solver", a.linear_solver.is_some()),
                 ("analysis.far_field_band", a.far_field_band.is_some()),
                 ("analysis.far_field_island", a.far_field_island.is_some()),
                 ("analysis.far_field_pieces", a.far_field_pieces.is_some()),
-            ] {
-                if given {
-                    return Err(Error::input(format!(
-                        "{origin}: {key} applies to solver = \"static\" (this scene's solver is explicit)"
-                    )));
-                }
-            }
+            ];
+            self.refuse_given(&keys, |key| {
+                format!("{key} applies to solver = \"static\" (this scene's solver is explicit)")
+            })?;
             return Ok(None);
         }
-        for (key, given) in [
+        let keys = [
             ("analysis.fast_rate", a.fast_rate.is_some()),
             ("analysis.post_peak_rate", a.post_peak_rate.is_some()),
             ("analysis.switch_tangent", a.switch_tangent.is_some()),
@@ -592,14 +589,13 @@ impl ParticleScene {
                 "analysis.switch_dissipation_share",
                 a.switch_dissipation_share.is_some(),
             ),
-        ] {
-            if given {
-                return Err(Error::input(format!(
-                    "{origin}: {key} is a key of the explicit dynamics; solver = \"static\" \
-                     steps in equilibrium (remove it, or use solver = \"explicit\")"
-                )));
-            }
-        }
+        ];
+        self.refuse_given(&keys, |key| {
+            format!(
+                "{key} is a key of the explicit dynamics; solver = \"static\" steps in \
+                 equilibrium (remove it, or use solver = \"explicit\")"
+            )
+        })?;
         let step = a.step.ok_or_else(|| {
             Error::input(format!(
                 "{origin}: solver = \"static\" needs analysis.step (the increment of the \
@@ -627,16 +623,11 @@ impl ParticleScene {
         let a = &self.analysis;
         let origin = &self.origin;
         let Some(band) = a.far_field_band else {
-            for (key, given) in [
-                ("far_field_island", a.far_field_island.is_some()),
-                ("far_field_pieces", a.far_field_pieces.is_some()),
-            ] {
-                if given {
-                    return Err(Error::input(format!(
-                        "{origin}: analysis.{key} needs analysis.far_field_band"
-                    )));
-                }
-            }
+            let keys = [
+                ("analysis.far_field_island", a.far_field_island.is_some()),
+                ("analysis.far_field_pieces", a.far_field_pieces.is_some()),
+            ];
+            self.refuse_given(&keys, |key| format!("{key} needs analysis.far_field_band"))?;
             return Ok(None);
         };
         self.static_settings()?;
@@ -674,6 +665,14 @@ impl ParticleScene {
     /// An input error naming the scene: "<origin>: <message>".
     fn invalid(&self, message: String) -> Result<()> {
         Err(Error::input(format!("{}: {message}", self.origin)))
+    }
+
+    /// An input error for the first of `keys` that the scene gives, worded by `why(key)`.
+    fn refuse_given(&self, keys: &[(&str, bool)], why: impl Fn(&str) -> String) -> Result<()> {
+        match keys.iter().find(|(_, given)| *given) {
+            Some((key, _)) => self.invalid(why(key)),
+            None => Ok(()),
+        }
     }
 
     /// An input error naming `key` unless v > 0 (and finite).
