@@ -40,7 +40,8 @@ use fpz::bpm::beam_test::{BeamState, BeamTest, BpmControl};
 use fpz::bpm::condensed_beam::CondensationSettings;
 use fpz::bpm::foundation::dof_value;
 use fpz::bpm::static_lattice::{Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED};
-use fpz::bpm::static_step::StaticSolver;
+use fpz::bpm::static_step::{StaticSettings, StaticSolver};
+use fpz::bpm::supports::BodyContact;
 use fpz::run::particles::{resume, run};
 use fpz::scene::particles::ParticleScene;
 
@@ -190,7 +191,12 @@ fn the_condensed_lattices_tangent_and_the_foundations_force_are_derivatives() {
 #[test]
 fn a_checkpoint_of_the_condensed_beam_resumes_to_the_same_increment() {
     let mut test = condensed_small_beam();
-    let mut solver = StaticSolver::new(settings(1e-3), 1).unwrap();
+    // The bodies' vertical contact: the checkpoint carries both optional sections.
+    let vertical = StaticSettings {
+        body_contact: BodyContact::Vertical,
+        ..settings(1e-3)
+    };
+    let mut solver = StaticSolver::new(vertical, 1).unwrap();
     for _ in 0..3 {
         test.advance_static(&mut solver).unwrap();
     }
@@ -199,12 +205,13 @@ fn a_checkpoint_of_the_condensed_beam_resumes_to_the_same_increment() {
     let mut state = Vec::new();
     solver.write_state(&mut state).unwrap();
     let mut back = BeamTest::read_checkpoint(&mut bytes.as_slice()).unwrap();
-    assert!(back.is_condensed());
+    assert!(back.is_condensed() && back.has_vertical_contact());
+    assert_eq!(back.bodies(), test.bodies());
     assert_eq!(
         back.contacts().passive_from(),
         test.foundation().unwrap().layer_from
     );
-    let mut resumed = StaticSolver::new(settings(1e-3), 1).unwrap();
+    let mut resumed = StaticSolver::new(vertical, 1).unwrap();
     resumed.read_state(&mut state.as_slice()).unwrap();
     let (a, b) = (
         test.advance_static(&mut solver).unwrap(),
@@ -277,6 +284,17 @@ fn a_scene_condenses_its_beam_and_a_resume_checks_the_checkpoint() {
         .unwrap()
         .to_string();
     assert!(e.contains("past its first increment"), "{e}");
+    assert_eq!(curve("whole"), before);
+    // Nor do its exact bodies take up the vertical contact (`supports`, "Vertical contact").
+    let vertical = small_scene(&format!(
+        "{STATIC}body_contact = \"vertical\"\nmax_steps = 4\n"
+    ))
+    .unwrap();
+    let e = resume(&vertical, &dir.join("whole"), 1)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("analysis.body_contact = \"vertical\""), "{e}");
     assert_eq!(curve("whole"), before);
     // Nor does a condensed run go on whole.
     let whole = small_scene(&format!("{STATIC}max_steps = 6\n")).unwrap();

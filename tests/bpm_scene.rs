@@ -240,7 +240,7 @@ fn both_shipped_particle_scenes_check_with_the_closed_form_openings_and_time_ste
 }
 
 /// The static solver's keys: `step` is required with solver = "static" and belongs to it
-/// alone (as is `linear_solver`); the keys of the explicit dynamics are refused with it; a bad
+/// alone (as are `linear_solver` and `body_contact`); the keys of the explicit dynamics are refused with it; a bad
 /// setting names its key.
 #[test]
 fn the_static_solver_keys_are_checked() {
@@ -276,6 +276,18 @@ solver = "static""#;
             r#"control = "cmod""#,
             "control = \"cmod\"\nlinear_solver = \"multigrid\"",
             "analysis.linear_solver",
+        ),
+        (
+            "explicit_body_contact",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nbody_contact = \"vertical\"",
+            "analysis.body_contact",
+        ),
+        (
+            "static_unknown_body_contact",
+            r#"control = "cmod""#,
+            "control = \"cmod\"\nsolver = \"static\"\nstep = \"1 um\"\nbody_contact = \"rolling\"",
+            "unknown variant `rolling`, expected `exact` or `vertical`",
         ),
         (
             "static_unknown_linear_solver",

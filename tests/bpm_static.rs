@@ -2,15 +2,17 @@
 //!   The implicit quasi-static step of the beam test (`fpz::bpm::static_step`,
 //!   `fpz::bpm::static_lattice`):
 //!   1. the lattice's tangent K is the derivative of its f_int (central differences), with
-//!      bonds in compression, elastic tension, softening and unloading;
+//!      bonds in compression, elastic tension, softening and unloading, with the bodies'
+//!      exact contact and with their vertical one (`supports`, "Vertical contact");
 //!   2. the static equilibrium at a pin travel is the one the explicit dynamics comes to rest
 //!      at (the same beam, loaded by the pin and damped to rest): the same load;
 //!   3. through the peak under CMOD control, every converged increment is in equilibrium (pin
 //!      force = Σ support reactions, no horizontal force on the bodies), the CMOD is the
-//!      commanded one, and the energy balances (W = U + D);
+//!      commanded one, and the energy balances (W = U + D), with the bodies' exact contact
+//!      and with their vertical one, and the two peaks agree;
 //!   4. a settling by explicit dynamics with the bodies held (the static step's way across a
 //!      disk that snaps through) comes to rest at the static equilibrium of the same pin
-//!      travel, and its ledger balances with the damping's work;
+//!      travel, pushed down or up, and its ledger balances with the damping's work;
 //!   5. bad settings are an input error naming the setting;
 //!   6. a seated body touches a disk where it is seated: a roller whose beam is lifted until
 //!      its deepest contact overlaps 1e-9 mm is seated on a disk or refused, never put where
@@ -33,7 +35,12 @@
 //!      |P − ΣR| and each body's F_x ≤ 1e-4 max(P, 1 N) (the bodies are seated exactly). The CMOD is a linear function
 //!      of the increment, held exactly by the bordered system: ≤ 1e-9 mm. W is the trapezoid of
 //!      P over the pin's travel, U and D are exact: the trapezoid's error, with increments of
-//!      ≈ 1 % of the peak's CMOD, is asserted ≤ 1 % of W.
+//!      ≈ 1 % of the peak's CMOD, is asserted ≤ 1 % of W. The vertical contact drops
+//!      the horizontal pushes of the seats' inclined normals: at the pin, whose two contacts
+//!      (|n_x/n_y| = 0.14 here) each push their half of the beam aside by (P/2) n_x/n_y at the
+//!      top face, a wedge that opens the notch. Its moment about the ligament's middle, over
+//!      the load's P S/4, is (n_x/n_y)(H − a₀)/S = 0.061: the exact contact's peak is the
+//!      lower, by at most that; measured +4.4 %.
 
 mod common;
 
@@ -42,25 +49,33 @@ use common::small_beam::{law, loading, specimen, static_settings as settings};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED};
 use fpz::bpm::static_step::{StaticSettings, StaticSolver};
+use fpz::bpm::supports::{BodyContact, Cylinder, VERTICAL_MARGIN};
 use fpz::error::Error;
 
 #[test]
 fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
     let test = BeamTest::new(specimen(), law(2.0), loading(BpmControl::Cmod, 1.0)).unwrap();
-    let dofs = [
+    let free = [
         [BodyDof::Free, BodyDof::Held],
         [BodyDof::Free, BodyDof::Held],
         [BodyDof::Free, BodyDof::Free],
     ];
-    let lattice = StaticLattice::new(
-        test.particles(),
-        test.contacts(),
-        test.bodies(),
-        dofs,
-        &[],
-        None,
-    );
-    let frame = lattice.frame(test.particles(), test.contacts(), test.bodies());
+    tangent_matches_differences(&test, test.bodies(), free);
+    // The bodies' vertical contact (`supports`, "Vertical contact"): c_x is no unknown.
+    let mut vertical = test.bodies().clone();
+    let margin = VERTICAL_MARGIN * test.particles().max_radius();
+    for body in &mut vertical {
+        body.freeze_vertical(test.particles(), margin);
+    }
+    let held_x = free.map(|[_, y]| [BodyDof::Held, y]);
+    tangent_matches_differences(&test, &vertical, held_x);
+}
+
+/// K v against the central difference of f_int along v, with `bodies` and their unknowns
+/// `dofs`.
+fn tangent_matches_differences(test: &BeamTest, bodies: &[Cylinder; 3], dofs: [[BodyDof; 2]; 3]) {
+    let lattice = StaticLattice::new(test.particles(), test.contacts(), bodies, dofs, &[], None);
+    let frame = lattice.frame(test.particles(), test.contacts(), bodies);
     // An increment that bends the beam (u_y ∝ x², u_x ∝ x (y − H/2)) by openings of a few δ_0,
     // plus a deterministic scatter of ±0.3 δ_0 per dof.
     let delta0 = test.law().softening_onset();
@@ -82,11 +97,13 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
             v[e] = ((p * 7 + k) as f64 * 0.414_214).fract() - 0.5;
         }
     }
+    // The pin pressed 2 δ_0 into the beam: its contacts are in the comparison too.
+    delta[lattice.body_eq[2][1]] = -2.0 * delta0;
     let parts = TestParts {
         particles: test.particles(),
         contacts: test.contacts(),
         law: test.law(),
-        bodies: test.bodies(),
+        bodies,
         foundation: None,
     };
     let eval = |d: &[f64]| lattice.evaluate(&frame, &parts, d, Matrix::Tangent);
@@ -111,7 +128,7 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
     );
     // A body pair within NEAR_GAP of touching is in K but not in f_int (by design: a body
     // resting with zero overlap has stiffness in the first iteration): its disk and the
-    // bodies are left out of the comparison, which then covers the exact body contacts too.
+    // bodies are left out of the comparison, which then covers the body contacts too.
     let mut excluded: Vec<usize> = lattice.body_eq.iter().flatten().copied().collect();
     for (&(_, p), overlap) in lattice.body_pairs.iter().zip(&at.body_overlaps) {
         if *overlap <= 0.0 {
@@ -123,7 +140,16 @@ fn the_lattice_tangent_is_the_derivative_of_the_internal_force() {
         err = err.max((d.difference(e, h) - d.kv[e]).abs());
         norm = norm.max(d.kv[e].abs());
     }
-    eprintln!("tangent: ‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}");
+    let touching = at.body_forces.iter().filter(|f| **f > 0.0).count();
+    eprintln!(
+        "tangent (vertical: {}): ‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}, {touching} body \
+         contacts",
+        bodies[0].contact_heights().is_some()
+    );
+    assert!(
+        touching >= 3,
+        "the bodies press the beam: {touching} contacts"
+    );
     assert!(
         err <= 1e-6 * norm,
         "‖K v − FD‖∞ = {err:e}, ‖K v‖∞ = {norm:e}"
@@ -183,9 +209,28 @@ fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the
     let step = 2e-4;
     let mut settled = start.clone();
     let mut solver = StaticSolver::new(settings(step), 1).unwrap();
-    for _ in 0..3 {
-        settled.advance_static(&mut solver).unwrap();
+    let mut two = None;
+    for k in 0..3 {
+        let state = settled.advance_static(&mut solver).unwrap();
+        if k == 1 {
+            two = Some(state);
+        }
     }
+    let two = two.unwrap();
+    // Up as well (the push of a path that snaps back): from the third increment's travel back
+    // to the second's, where the elastic beam (no bond softens at n_b = 50 N/mm) carries the
+    // load it carried there.
+    let mut lifted = settled.clone();
+    let back = two.pin_displacement - settled.state().pin_displacement;
+    lifted.settle_held(back, 1e-7, 2_000, 400_000).unwrap();
+    let up = *lifted.state();
+    assert!(back < 0.0 && (up.pin_displacement - two.pin_displacement).abs() <= 1e-10);
+    assert!(
+        (up.load - two.load).abs() <= 2e-3 * two.load,
+        "lifted: {} N against {} N",
+        up.load,
+        two.load
+    );
     let mut reference = settled.clone();
     let before = *settled.state();
     let steps = settled.settle_held(step, 1e-7, 2_000, 400_000).unwrap();
@@ -233,17 +278,26 @@ fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the
     );
 }
 
-#[test]
-fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() {
+/// The small beam under CMOD control through the peak to half of it, with the bodies'
+/// `contact`: every increment in equilibrium, the CMOD the commanded one, the energy
+/// balanced (TOLERANCES 3); the peak (N).
+fn through_the_peak(contact: BodyContact) -> f64 {
     let mut test = BeamTest::new(specimen(), law(0.5), loading(BpmControl::Cmod, 1.0)).unwrap();
-    let mut solver = StaticSolver::new(settings(2e-4), 1).unwrap();
+    let mut solver = StaticSolver::new(
+        StaticSettings {
+            body_contact: contact,
+            ..settings(2e-4)
+        },
+        1,
+    )
+    .unwrap();
     let (mut peak, mut commanded, mut broke_after_peak) = (0.0f64, 0.0, false);
     let mut states = Vec::new();
     for _ in 0..400 {
         let before = test.state().cmod;
         let state = match test.advance_static(&mut solver) {
             Ok(state) => state,
-            Err(e) => panic!("increment {}: {e}", states.len()),
+            Err(e) => panic!("{contact:?}: increment {}: {e}", states.len()),
         };
         commanded += state.cmod - before;
         let sum = state.reactions[0] + state.reactions[1];
@@ -266,6 +320,11 @@ fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() 
             break;
         }
     }
+    assert_eq!(
+        test.has_vertical_contact(),
+        contact == BodyContact::Vertical,
+        "the bodies' contact is frozen as asked"
+    );
     let last = states.last().unwrap();
     assert!(
         last.load < 0.5 * peak,
@@ -283,9 +342,39 @@ fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() 
         "the bonds dissipate: {last:?}"
     );
     eprintln!(
-        "peak {peak:.3} N, {} increments, stats {:?}, last {last:?}",
+        "{contact:?}: peak {peak:.3} N, {} increments, stats {:?}, last {last:?}",
         states.len(),
         solver.stats
+    );
+    peak
+}
+
+/// With the bodies' vertical contact too; and the two peaks agree (TOLERANCES 3).
+#[test]
+fn through_the_peak_every_increment_is_in_equilibrium_and_the_energy_balances() {
+    let exact = through_the_peak(BodyContact::Exact);
+    let vertical = through_the_peak(BodyContact::Vertical);
+    // The wedge of the pin's seat (TOLERANCES 3): its largest |n_x| at the start.
+    let test = BeamTest::new(specimen(), law(0.5), loading(BpmControl::Cmod, 1.0)).unwrap();
+    let (particles, pin) = (test.particles(), &test.bodies()[2]);
+    let n_x = (pin.candidates().iter())
+        .filter(|&&p| pin.gap_to(particles, p) <= 1e-9)
+        .map(|&p| {
+            let d = [
+                particles.x[p][0] - pin.centre[0],
+                particles.x[p][1] - pin.centre[1],
+            ];
+            (d[0] / d[1]).abs()
+        })
+        .fold(0.0f64, f64::max);
+    let spec = test.spec();
+    let bound = n_x * (spec.height - spec.notch_depth) / spec.span;
+    let change = (vertical - exact) / exact;
+    eprintln!("peaks: exact {exact} N, vertical {vertical} N, +{change:.4} (bound {bound:.4})");
+    assert!(
+        change > 0.0 && change <= bound,
+        "peak with the vertical contact {vertical} N, with the exact one {exact} N: +{change} \
+         against (0, {bound}]"
     );
 }
 

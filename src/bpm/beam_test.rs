@@ -15,7 +15,10 @@
 //! couple on the beam. As the FE beam's pin–roller pair (u_x = 0 at the left
 //! support), the disk that touches the left support (the anchor) holds its horizontal
 //! velocity at zero: frictionless bodies alone would leave the beam's horizontal translation
-//! free; with seated bodies it carries no force at rest. Load and
+//! free; with seated bodies it carries no force at rest. A static test may instead freeze the
+//! bodies' contact when its loading starts (`supports`, "Vertical contact": each body acts on
+//! the disks near it then by vertical springs, carries no horizontal force, and its c_x stays
+//! where it is). Load and
 //! reactions are the bodies' contact forces: P = −B Σ_p F_{p,y}(pin),
 //! R_k = B Σ_p F_{p,y}(support k) (N). No particle is clamped: the beam may rotate on the
 //! supports, the crack may open at the bottom face, as on the rollers of the experiment.
@@ -95,6 +98,7 @@ use super::particles::Particles;
 use super::schedule::{Observation, RateSchedule, ScheduleState};
 use super::servo::CmodServo;
 use super::specimen::Specimen;
+use super::static_lattice::{BodyDof, BEAM_BODY_DOFS};
 use super::supports::{seated_place, touching_height, Cylinder};
 use crate::error::{Error, Result};
 use std::io::{Read, Write};
@@ -591,9 +595,9 @@ impl BeamTest {
     }
 
     /// Explicit steps (`advance`: damped, the bodies seating in x) under pin control, in
-    /// chunks: the pin moves down by `pin_travel` at a constant speed over `min_steps`, then is
-    /// held until the unbalanced-force ratio is at most `tolerance` (at most `max_steps` in
-    /// all); the steps taken. The static step's way across a disk that snaps through: the
+    /// chunks: the pin moves down by `pin_travel` (up where it is negative) at a constant
+    /// speed over `min_steps`, then is held until the unbalanced-force ratio is at most
+    /// `tolerance` (at most `max_steps` in all); the steps taken. The static step's way across a disk that snaps through: the
     /// disks move as dynamics moves them, the ledger takes the bonds' dissipation and the
     /// damping's work, and the kinetic energy left at the end is counted as damping (the
     /// state, `state()`, is at rest; the time column does not move).
@@ -880,7 +884,8 @@ const LIMIT: usize = 1 << 32;
 impl BeamTest {
     /// Write the whole state (bit patterns): [`BeamTest::read_checkpoint`] resumes exactly.
     /// The sections in order: the spec, the law, the particles, the contacts, the bodies, the
-    /// gauges, the control, the ledger, the last step's state.
+    /// gauges, the control, the ledger, the last step's state; then the far field and the
+    /// bodies' vertical contact, where there are.
     pub fn write_checkpoint(&self, w: &mut impl Write) -> Result<()> {
         let mut e = Encoder::new(w);
         e.tag(CHECKPOINT_TAG)?;
@@ -897,7 +902,31 @@ impl BeamTest {
         if let Some(f) = &self.foundation {
             f.write(&mut e)?;
         }
+        if self.has_vertical_contact() {
+            e.tag("vertical contact")?;
+            for b in &self.bodies {
+                e.f64s(b.contact_heights().unwrap_or_default())?;
+            }
+        }
         e.tag("end")
+    }
+
+    /// Whether the bodies' contact is vertical, frozen (`supports`, "Vertical contact").
+    pub fn has_vertical_contact(&self) -> bool {
+        self.bodies.iter().any(|b| b.contact_heights().is_some())
+    }
+
+    /// The bodies' unknowns of a static increment: the supports' c_y held, the pin's c_y
+    /// free, every c_x seated, or held once the bodies' contact is vertical (it carries no
+    /// horizontal force).
+    pub fn body_dofs(&self) -> [[BodyDof; 2]; 3] {
+        let mut dofs = BEAM_BODY_DOFS;
+        for (d, body) in dofs.iter_mut().zip(&self.bodies) {
+            if body.contact_heights().is_some() {
+                d[0] = BodyDof::Held;
+            }
+        }
+        dofs
     }
 
     /// Read a checkpoint written by [`BeamTest::write_checkpoint`].
@@ -915,22 +944,34 @@ impl BeamTest {
         let progress = read_ledger(&mut d, n)?;
         let (last, forces, breakages) = read_last_step(&mut d, n)?;
         let mut contacts = contacts;
-        let foundation = match d.tag_of(&["end", "far field"])? {
-            0 => None,
-            _ => {
-                let f = Foundation::read(&mut d, n)?;
-                d.tag("end")?;
-                contacts.set_passive_from(f.layer_from);
-                Some(f)
+        let (mut foundation, mut bodies) = (None, placed.bodies);
+        // The optional sections, in the order written, then the end.
+        let mut tags = vec!["far field", "vertical contact", "end"];
+        loop {
+            let k = d.tag_of(&tags)?;
+            match tags[k] {
+                "far field" => {
+                    let f = Foundation::read(&mut d, n)?;
+                    contacts.set_passive_from(f.layer_from);
+                    foundation = Some(f);
+                }
+                "vertical contact" => {
+                    for body in &mut bodies {
+                        let heights = d.f64s(body.candidates().len())?;
+                        body.set_contact_heights(heights).map_err(|e| d.error(&e))?;
+                    }
+                }
+                _ => break,
             }
-        };
+            tags.drain(..=k);
+        }
         Ok(BeamTest {
             particles,
             contacts,
             law,
             spec,
             integrator,
-            bodies: placed.bodies,
+            bodies,
             pin_start: placed.pin_start,
             body_previous: placed.previous,
             body_force_previous: placed.force_previous,

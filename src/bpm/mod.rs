@@ -22,7 +22,8 @@
 //!   it, measured as the FE interface's crack state.
 //! * [`specimen`]: the beam (or the lab rectangle) filled with mirror copies of the cell, floaters removed, bonds
 //!   installed, the counts reported.
-//! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact.
+//! * [`supports`]: rigid cylinders (supports, loading pin) with a frictionless penalty contact,
+//!   exact or vertical (an ideal roller, frozen when the loading starts).
 //! * [`gauges`]: CMOD and neutral-axis deflection from particle groups (the FE probes' match).
 //! * [`schedule`]: the loading's rate schedule: a latched switch from a fast rate to the
 //!   nominal one (tangent, dissipation or load trigger), and a post-peak rate.
@@ -65,6 +66,7 @@
 //! | R_p, R_s | `pin_radius`, `support_radius` | radii of the rigid pin and supports | mm |
 //! | k_b | `body_stiffness` | penalty stiffness of a body–disk contact (K_n by default) | MPa |
 //! | δ | — | overlap of a disk and a body, R + r − \|x − c\| | mm |
+//! | h_p | `contact_heights` | a body's vertical contact with disk p: δ = h_p − \|y_p − c_y\| (`supports`, "Vertical contact") | mm |
 //! | P, R_k | `load`, `reactions` | pin force and support reactions × B | N |
 //! | δ_pin | `pin_displacement` | the pin's travel (down positive) | mm |
 //! | CMOD | `cmod` | α_right − α_left: the notch flanks' u_x lines at y = 0 | mm |

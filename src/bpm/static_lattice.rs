@@ -23,7 +23,10 @@
 //! n_b = (x_p − c)/|x_p − c|, the energy ½ k δ_b² while δ_b > 0, so f_int = k δ_b (−n_b, n_b)
 //! over (Δx_p, Δc) and K = [A −A; −A A], A = k n_b n_bᵀ − (k δ_b/|x_p − c|)(I − n_b n_bᵀ). A pair within [`NEAR_GAP`] of touching enters K (not
 //! f_int) already: a body that rests on the beam with zero overlap has stiffness in the first
-//! iteration. The converged state is exact: f_int has only the real forces.
+//! iteration. The converged state is exact: f_int has only the real forces. A body's vertical
+//! contact (`supports`, "Vertical contact") is the same with n_b = (0, ±1) fixed and no
+//! curvature term, δ_b = h_p − |y_p − c_y|; its near pairs enter K only while the body touches
+//! nothing.
 //!
 //! # Held motion
 //!
@@ -106,7 +109,9 @@ pub struct StaticLattice {
     pub eq: Vec<usize>,
     /// body_eq[b][k]: the equation of body b's c_x, c_y, or [`FIXED`].
     pub body_eq: [[usize; 2]; 3],
-    /// Whether body b's c_x is seated after every Newton update ([`StaticLattice::seat`]).
+    /// The bodies' unknowns, and whether body b's c_x is seated after every Newton update
+    /// ([`StaticLattice::seat`]).
+    body_dofs: [[BodyDof; 2]; 3],
     seated: [bool; 3],
     /// The number of unknowns.
     pub n: usize,
@@ -134,9 +139,11 @@ pub struct Frame {
     /// n and u_n⁰ of every contact.
     pub normals: Vec<[f64; 2]>,
     pub openings: Vec<f64>,
-    /// x_p − c and R + r_p of every body pair (committed).
+    /// x_p − c and R + r_p of every body pair (committed), and its h_p where the body's
+    /// contact is vertical (`supports`, "Vertical contact").
     pub body_offsets: Vec<[f64; 2]>,
     pub body_reach: Vec<f64>,
+    pub body_heights: Vec<Option<f64>>,
 }
 
 /// f_int and K at one increment.
@@ -328,6 +335,7 @@ impl StaticLattice {
             eq,
             body_eq,
             n,
+            body_dofs,
             seated,
             symbolic,
             contact_slots,
@@ -351,11 +359,19 @@ impl StaticLattice {
         x
     }
 
-    /// Whether this pattern is still the one of `contacts`, `bodies` and the rotation-held
-    /// disks `held` (the contact list not rebuilt, the candidates and `held` unchanged).
-    pub fn fits(&self, contacts: &ContactList, bodies: &[Cylinder; 3], held: &[usize]) -> bool {
+    /// Whether this pattern is still the one of `contacts`, `bodies` with `body_dofs` and the
+    /// rotation-held disks `held` (the contact list not rebuilt, the candidates, the bodies'
+    /// unknowns and `held` unchanged).
+    pub fn fits(
+        &self,
+        contacts: &ContactList,
+        bodies: &[Cylinder; 3],
+        body_dofs: [[BodyDof; 2]; 3],
+        held: &[usize],
+    ) -> bool {
         let pairs = (0..3).flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)));
         self.made_for == (contacts.builds(), contacts.pairs.len())
+            && self.body_dofs == body_dofs
             && self.held == held
             && pairs.eq(self.body_pairs.iter().copied())
     }
@@ -455,32 +471,40 @@ impl StaticLattice {
                 ([d[0] / dist, d[1] / dist], opening)
             })
             .unzip();
-        let (body_offsets, body_reach) = self
-            .body_pairs
-            .iter()
-            .map(|&(b, p)| {
-                let (x, c) = (particles.x[p], bodies[b].centre);
-                (
-                    [x[0] - c[0], x[1] - c[1]],
-                    bodies[b].radius + particles.radius[p],
-                )
-            })
-            .unzip();
+        let m = self.body_pairs.len();
+        let mut body_offsets = Vec::with_capacity(m);
+        let mut body_reach = Vec::with_capacity(m);
+        let mut body_heights = Vec::with_capacity(m);
+        // In the order of `body_pairs`: each body's candidates.
+        for body in bodies {
+            let c = body.centre;
+            for (k, &p) in body.candidates().iter().enumerate() {
+                let x = particles.x[p];
+                body_offsets.push([x[0] - c[0], x[1] - c[1]]);
+                body_reach.push(body.radius + particles.radius[p]);
+                body_heights.push(body.contact_heights().map(|h| h[k]));
+            }
+        }
         Frame {
             normals,
             openings,
             body_offsets,
             body_reach,
+            body_heights,
         }
     }
 
     /// Body pair k at the increment: the normal n_b (body → disk), the distance and the
-    /// overlap δ_b = R + r_p − |x_p − c|, exact in the positions.
+    /// overlap δ_b = R + r_p − |x_p − c|, exact in the positions; for a vertical contact
+    /// n_b = (0, ±1), δ_b = h_p − |y_p − c_y| and the distance ∞ (no curvature).
     fn body_contact(&self, frame: &Frame, k: usize, delta: &[f64]) -> ([f64; 2], f64, f64) {
         let (b, p) = self.body_pairs[k];
         let (dp, dc) = (self.disk_increment(delta, p), self.body_increment(delta, b));
         let o = frame.body_offsets[k];
         let d = [o[0] + dp[0] - dc[0], o[1] + dp[1] - dc[1]];
+        if let Some(h) = frame.body_heights[k] {
+            return ([0.0, d[1].signum()], f64::INFINITY, h - d[1].abs());
+        }
         let dist = d[0].hypot(d[1]);
         ([d[0] / dist, d[1] / dist], dist, frame.body_reach[k] - dist)
     }
@@ -707,21 +731,34 @@ impl StaticLattice {
         f_int: &mut [f64],
         values: &mut [f64],
     ) -> BodyContacts {
-        let near = NEAR_GAP * self.mean_radius;
         let m = self.body_pairs.len();
+        let contacts: Vec<_> = (0..m).map(|k| self.body_contact(frame, k, delta)).collect();
+        // A body of vertical contact that touches the beam has no near pairs in K: its
+        // candidates stay, and one that hovers within NEAR_GAP of touching for many
+        // increments would hold Newton to a linear rate (measured on the small beam: 0.92 per
+        // iteration, with a spurious spring k to the ground under a face disk).
+        let touches = [0, 1, 2].map(|b| {
+            (self.body_pairs.iter().zip(&contacts)).any(|(&(c, _), t)| c == b && t.2 > 0.0)
+        });
         let (mut forces, mut overlaps, mut normals) = (
             Vec::with_capacity(m),
             Vec::with_capacity(m),
             Vec::with_capacity(m),
         );
         for (k, &(bi, p)) in self.body_pairs.iter().enumerate() {
-            let (n, dist, overlap) = self.body_contact(frame, k, delta);
+            let (n, dist, overlap) = contacts[k];
             let bvec = [-n[0], -n[1], n[0], n[1]];
             let kb = bodies[bi].stiffness;
             let force = kb * overlap.max(0.0);
             forces.push(force);
             overlaps.push(overlap);
             normals.push(n);
+            let vertical = frame.body_heights[k].is_some();
+            let near = if vertical && touches[bi] {
+                0.0
+            } else {
+                NEAR_GAP * self.mean_radius
+            };
             if overlap <= -near {
                 continue;
             }

@@ -87,9 +87,9 @@ use super::beam_test::{BeamState, BeamTest, BpmControl};
 use super::checkpoint::{Decoder, Encoder};
 use super::particles::Particles;
 use super::static_lattice::{
-    Evaluation, Frame, Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED, REGULARIZATION,
+    Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
-use super::supports::touching_height;
+use super::supports::{touching_height, BodyContact, VERTICAL_MARGIN};
 use super::tangent_solver::{solve_bordered, LinearSolverKind, TangentSolver};
 use crate::error::{Error, Result};
 use crate::sparse::csr::dot;
@@ -141,6 +141,9 @@ pub struct StaticSettings {
     pub max_breaks: usize,
     /// The backend of the linear solves (`tangent_solver`).
     pub linear_solver: LinearSolverKind,
+    /// How the bodies act on the disks: exact cylinders, or vertical from the first
+    /// increment on (`supports`, "Vertical contact").
+    pub body_contact: BodyContact,
 }
 
 impl StaticSettings {
@@ -412,6 +415,13 @@ impl BeamTest {
         for body in &mut self.bodies {
             collected |= body.collect_within(&self.particles, margin, moved);
         }
+        if solver.settings.body_contact == BodyContact::Vertical && !self.has_vertical_contact() {
+            let margin = VERTICAL_MARGIN * self.particles.max_radius();
+            for body in &mut self.bodies {
+                body.freeze_vertical(&self.particles, margin);
+            }
+            collected = true;
+        }
         if collected || moved {
             solver.collected_at = Some(self.particles.x.clone());
         }
@@ -422,14 +432,15 @@ impl BeamTest {
         touched.sort_by_key(|(p, _)| *p);
         touched.dedup_by_key(|(p, _)| *p);
         self.lock_rotations(&touched);
-        let fits = (solver.system.as_ref())
-            .is_some_and(|(lattice, _)| lattice.fits(&self.contacts, &self.bodies, &self.locked));
+        let fits = (solver.system.as_ref()).is_some_and(|(lattice, _)| {
+            lattice.fits(&self.contacts, &self.bodies, self.body_dofs(), &self.locked)
+        });
         if !fits {
             let lattice = StaticLattice::new(
                 &self.particles,
                 &self.contacts,
                 &self.bodies,
-                BEAM_BODY_DOFS,
+                self.body_dofs(),
                 &self.locked,
                 self.foundation.as_ref(),
             );
@@ -447,7 +458,7 @@ impl BeamTest {
     pub fn tangent_at_rest(&self) -> (StaticLattice, Evaluation) {
         let (p, c, b) = (&self.particles, &self.contacts, &self.bodies);
         let foundation = self.foundation.as_ref();
-        let lattice = StaticLattice::new(p, c, b, BEAM_BODY_DOFS, &[], foundation);
+        let lattice = StaticLattice::new(p, c, b, self.body_dofs(), &[], foundation);
         let frame = lattice.frame(p, c, b);
         let parts = TestParts {
             particles: p,
@@ -501,11 +512,14 @@ impl BeamTest {
             let failed = matches!(attempt, Err(Error::Numerical(_)));
             if s <= settings.min_step && failed && solver.settles_in_a_row < MAX_SETTLES {
                 // No equilibrium at the smallest increment: a disk snapping through as its
-                // last bond softens. The pin moves by a nominal increment's travel and the
-                // disks settle by explicit dynamics with the pin held; then the static step
-                // goes on from where they came to rest.
+                // last bond softens. The pin moves by a nominal increment's travel along the
+                // path (down, or up where the path snaps back: the pin's travel falls as the
+                // CMOD grows; measured on the seed's beam past its peak, a push of 0 there left
+                // three settlings where they started) and the disks settle by explicit
+                // dynamics with the pin held; then the static step goes on from where they
+                // came to rest.
                 let t = Instant::now();
-                let travel = (solver.travel_rate * settings.step).max(0.0);
+                let travel = solver.travel_rate * settings.step;
                 let steps = self.settle_held(
                     travel,
                     self.spec.relax_tolerance,

@@ -34,12 +34,53 @@
 //! a frictionless roller does. The rate is β H_xx/(k N) per step: in a valley between two disks
 //! of radius r under a body of radius R, n_x ≈ ±r/(R + r): for R = 2 mm,
 //! r = 0.35 mm, β = ½ (n_x² = 0.022), 1 % per step: seated within a few hundred steps.
+//!
+//! # Vertical contact
+//!
+//! On a face of small disks a seated body rolls from seat to seat: as the beam's end turns on
+//! its support, the seat's two contacts unload unevenly; where one disk's top is all that is
+//! left, the body jumps into the next valley a disk further on — a snap (the energy of c_x
+//! has lost its local minimum: H_xx < 0 on a top). Measured on the seed's beam (disks of
+//! radius 0.075 mm under 5 mm rollers): Newton cannot follow it at any increment.
+//!
+//! [`Cylinder::freeze_vertical`] makes the body an ideal frictionless roller, whose reaction
+//! is normal to the face it rolls along: from the start of the loading it acts on the disks
+//! within a margin of it then (its candidates, fixed from then on) by vertical penalty
+//! springs, with the overlap of each counted from that state,
+//!
+//!   δ_p = h_p − |y_p − c_y|,  h_p = δ_p⁰ + |y_p − c_y|⁰,  F_p = k max(δ_p, 0) (0, ±1),
+//!
+//! δ_p⁰ = R + r_p − |x_p − c|⁰ the exact overlap then (a gap, ≈ −(x_p − c_x)²/(2(R + r_p)),
+//! for the disks beside the seat). The cylinder's shape is kept in those initial gaps: as the
+//! beam's end turns by θ, the contact moves along the face to where the gap closes,
+//! x ≈ (R + r) θ, as a rolling cylinder's contact does to first order. The seat's inclined
+//! normals (±n_x, their horizontal pushes cancelling on the body) become vertical: the body
+//! carries no horizontal force (H = 0 identically), its c_x is not an unknown, and nothing is
+//! left to snap. The energy ½ k max(δ, 0)² is that of the forces, so the ledger holds.
 
 use super::neighbours::ContactList;
 use super::particles::Particles;
 
 /// β of the seating update (0 < β ≤ 1: no overshoot).
 pub const SEATING_GAIN: f64 = 0.5;
+
+/// How the bodies of a static beam test act on the disks (see the module documentation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BodyContact {
+    /// The exact cylinder: a frictionless body seated where its horizontal force vanishes.
+    #[default]
+    Exact,
+    /// From the start of the loading, vertical springs to the disks within
+    /// [`VERTICAL_MARGIN`] r_max ([`Cylinder::freeze_vertical`]).
+    Vertical,
+}
+
+/// The margin of a body's frozen candidates, in r_max: the disks whose gap is below it when
+/// the loading starts. A 5 mm body over disks of radius r is (x² / (2(R + r))) from a disk x
+/// beside its seat: the margin reaches x ≈ √(R r_max) ≈ 0.6 mm at the seed's radii, a
+/// turn of the beam's end of 0.1 rad, beyond any 3PB test.
+pub const VERTICAL_MARGIN: f64 = 0.5;
 
 /// A rigid cylinder with its candidate particles.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,6 +97,8 @@ pub struct Cylinder {
     collected_at: [f64; 2],
     /// The contact list's build count then.
     collected_builds: u64,
+    /// Each candidate's h_p ([`Cylinder::freeze_vertical`]), or `None`: the exact cylinder.
+    vertical: Option<Vec<f64>>,
 }
 
 /// The cylinder's action on the particles at one configuration.
@@ -79,6 +122,55 @@ impl Cylinder {
             candidates: Vec::new(),
             collected_at: [f64::NAN; 2],
             collected_builds: u64::MAX,
+            vertical: None,
+        }
+    }
+
+    /// Freeze the vertical contact (see the module documentation): the candidates become
+    /// those whose gap is below `margin` (mm) now, each with h_p = δ_p⁰ + |y_p − c_y|.
+    pub fn freeze_vertical(&mut self, particles: &Particles, margin: f64) {
+        let mut candidates = std::mem::take(&mut self.candidates);
+        candidates.retain(|&p| self.gap(particles, p, self.centre) < margin);
+        self.candidates = candidates;
+        let heights = (self.candidates.iter())
+            .map(|&p| {
+                let dy = (particles.x[p][1] - self.centre[1]).abs();
+                dy - self.gap(particles, p, self.centre)
+            })
+            .collect();
+        self.vertical = Some(heights);
+    }
+
+    /// Each candidate's h_p once the vertical contact is frozen (mm).
+    pub fn contact_heights(&self) -> Option<&[f64]> {
+        self.vertical.as_deref()
+    }
+
+    /// Set h_p read back from a checkpoint (one per candidate: an error otherwise).
+    pub fn set_contact_heights(&mut self, heights: Vec<f64>) -> Result<(), String> {
+        if heights.len() != self.candidates.len() {
+            return Err(format!(
+                "{} contact heights for {} candidates",
+                heights.len(),
+                self.candidates.len()
+            ));
+        }
+        self.vertical = Some(heights);
+        Ok(())
+    }
+
+    /// Candidate k against the body centred at c: the normal n (body → disk), the distance
+    /// |x_p − c| that turns it (∞ for the vertical contact) and the overlap δ.
+    pub fn contact_at(&self, particles: &Particles, k: usize, c: [f64; 2]) -> ([f64; 2], f64, f64) {
+        let p = self.candidates[k];
+        let d = [particles.x[p][0] - c[0], particles.x[p][1] - c[1]];
+        match &self.vertical {
+            Some(h) => ([0.0, d[1].signum()], f64::INFINITY, h[k] - d[1].abs()),
+            None => {
+                let dist = d[0].hypot(d[1]);
+                let n = [d[0] / dist, d[1] / dist];
+                (n, dist, self.radius + particles.radius[p] - dist)
+            }
         }
     }
 
@@ -88,13 +180,15 @@ impl Cylinder {
     }
 
     /// Collect the candidates again if the contact list was rebuilt or the cylinder moved by
-    /// more than skin/2 since the last collection.
+    /// more than skin/2 since the last collection (never once the vertical contact is frozen).
     pub fn update_candidates(&mut self, particles: &Particles, contacts: &ContactList) {
         let margin = contacts.skin();
         let moved =
             (self.centre[0] - self.collected_at[0]).hypot(self.centre[1] - self.collected_at[1]);
         // A NaN `moved` (never collected) fails the comparison and collects.
-        if contacts.builds() == self.collected_builds && moved <= 0.5 * margin {
+        if self.vertical.is_some()
+            || contacts.builds() == self.collected_builds && moved <= 0.5 * margin
+        {
             return;
         }
         self.candidates = (0..particles.len())
@@ -107,12 +201,12 @@ impl Cylinder {
     /// Collect the candidates with the margin m (mm) — the particles whose gap is below m (a
     /// static increment's bodies may slide along the face by more than a skin) — when the
     /// body has moved by more than m/4 since the last collection, or `particles` moved by
-    /// more than m/4 (`moved`); whether it collected.
+    /// more than m/4 (`moved`), unless the vertical contact is frozen; whether it collected.
     pub fn collect_within(&mut self, particles: &Particles, margin: f64, moved: bool) -> bool {
         let shift =
             (self.centre[0] - self.collected_at[0]).hypot(self.centre[1] - self.collected_at[1]);
         // A NaN shift (never collected) fails the comparison and collects.
-        if !moved && shift <= 0.25 * margin {
+        if self.vertical.is_some() || !moved && shift <= 0.25 * margin {
             return false;
         }
         self.candidates = (0..particles.len())
@@ -136,14 +230,11 @@ impl Cylinder {
     /// Forces, the force on the body and the energy at the current centre.
     pub fn action(&self, particles: &Particles) -> CylinderAction {
         let mut action = CylinderAction::default();
-        for &p in &self.candidates {
-            let x = particles.x[p];
-            let d = [x[0] - self.centre[0], x[1] - self.centre[1]];
-            let dist = d[0].hypot(d[1]);
-            let overlap = self.radius + particles.radius[p] - dist;
+        for (k, &p) in self.candidates.iter().enumerate() {
+            let (n, dist, overlap) = self.contact_at(particles, k, self.centre);
             if overlap > 0.0 && dist > 0.0 {
                 let f = self.stiffness * overlap;
-                let force = [f * d[0] / dist, f * d[1] / dist];
+                let force = [f * n[0], f * n[1]];
                 action.forces.push((p, force));
                 action.on_body[0] -= force[0];
                 action.on_body[1] -= force[1];
@@ -163,16 +254,8 @@ impl Cylinder {
         SEATING_GAIN * action.on_body[0] / (self.stiffness * contacts as f64)
     }
 
-    /// Σ ½ k δ² with the cylinder centred at `centre` (the particles where they are).
-    pub fn energy_at(&self, particles: &Particles, centre: [f64; 2]) -> f64 {
-        self.candidates
-            .iter()
-            .map(|&p| (-self.gap(particles, p, centre)).max(0.0))
-            .map(|overlap| 0.5 * self.stiffness * overlap * overlap)
-            .sum()
-    }
-
-    /// The saved parts (centre, radius, stiffness, candidates, collection centre and builds).
+    /// The saved parts (centre, radius, stiffness, candidates, collection centre and builds;
+    /// h_p: [`Cylinder::contact_heights`]).
     pub fn parts(&self) -> ([f64; 2], f64, f64, &[usize], [f64; 2], u64) {
         (
             self.centre,
@@ -200,6 +283,7 @@ impl Cylinder {
             candidates,
             collected_at,
             collected_builds,
+            vertical: None,
         }
     }
 }

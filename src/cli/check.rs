@@ -87,12 +87,18 @@ fn check_particle_scene(file: &str, scene: &ParticleScene) -> Result<()> {
             Some(st) => format!(
                 " (the time column only); solver static: increments of {:e} mm (smallest \
                  {:e} mm), equilibrium tolerance {:e}, {} Newton iterations, {} breaks per \
-                 increment{}",
+                 increment, {}{}",
                 st.step,
                 st.min_step,
                 st.tolerance,
                 st.max_iterations,
                 st.max_breaks,
+                match st.body_contact {
+                    fpz::bpm::supports::BodyContact::Exact => "bodies seated on the face",
+                    fpz::bpm::supports::BodyContact::Vertical => {
+                        "bodies in vertical contact from the first increment"
+                    }
+                },
                 match scene.far_field()? {
                     Some(f) => format!(
                         "; far field condensed beyond |x| > {} mm and R_s + {} mm of the \

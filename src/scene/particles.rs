@@ -64,6 +64,11 @@
 //! linear_solver = "auto"         # static: "direct" (sparse factorization), "multigrid"
 //!                                # (GMRES on smoothed aggregation), or "auto" (direct below
 //!                                # 500 000 unknowns)
+//! body_contact = "vertical"      # static: "exact" (default: frictionless cylinders, each
+//!                                # seated where its horizontal force vanishes) or "vertical"
+//!                                # (from the first increment each body acts on the disks near
+//!                                # it then by vertical springs, `bpm::supports`: an ideal
+//!                                # roller, which cannot jump from seat to seat)
 //! far_field_band = "3 mm"        # static: condense the elastic far field beyond |x| > band
 //!                                # (and the supports' islands) once, at rest, onto its layer
 //!                                # (`bpm::condensed_beam`); default: the whole beam
@@ -322,6 +327,9 @@ pub struct ParticleAnalysisSpec {
     /// Static: the linear solves' backend (default auto: direct below
     /// `bpm::tangent_solver::AUTO_MULTIGRID` unknowns, multigrid above).
     pub linear_solver: Option<crate::bpm::tangent_solver::LinearSolverKind>,
+    /// Static: how the bodies act on the disks (default exact; "vertical" from the first
+    /// increment on, `bpm::supports`).
+    pub body_contact: Option<crate::bpm::supports::BodyContact>,
     /// Static: the half-width of the live band whose far field is condensed
     /// (`bpm::condensed_beam`), and the condensation's pieces per side (default 4).
     pub far_field_band: Option<Length>,
@@ -352,8 +360,10 @@ pub enum ParticleSolverKind {
 
 /// The static step's default equilibrium tolerance (an unbalanced-force ratio: with it the
 /// pin force and the support reactions agree within about 1e-6, tests/bpm_static.rs).
+pub const DEFAULT_EQUILIBRIUM_TOLERANCE: f64 = 1e-8;
+
 fn equilibrium_tolerance() -> f64 {
-    1e-8
+    DEFAULT_EQUILIBRIUM_TOLERANCE
 }
 fn max_iterations() -> usize {
     30
@@ -567,6 +577,7 @@ impl ParticleScene {
                 ("analysis.step", a.step.is_some()),
                 ("analysis.min_step", a.min_step.is_some()),
                 ("analysis.linear_solver", a.linear_solver.is_some()),
+                ("analysis.body_contact", a.body_contact.is_some()),
                 ("analysis.far_field_band", a.far_field_band.is_some()),
                 ("analysis.far_field_island", a.far_field_island.is_some()),
                 ("analysis.far_field_pieces", a.far_field_pieces.is_some()),
@@ -609,6 +620,7 @@ impl ParticleScene {
             tolerance: a.equilibrium_tolerance,
             max_breaks: a.max_breaks,
             linear_solver: a.linear_solver.unwrap_or_default(),
+            body_contact: a.body_contact.unwrap_or_default(),
         };
         settings
             .check()

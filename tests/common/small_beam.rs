@@ -56,6 +56,7 @@ pub fn static_settings(step: f64) -> StaticSettings {
         tolerance: 1e-8,
         max_breaks: 5,
         linear_solver: Default::default(),
+        body_contact: Default::default(),
     }
 }
 

@@ -53,6 +53,7 @@ use crate::bpm::genesis::pack_cell;
 use crate::bpm::schedule::Stage;
 use crate::bpm::specimen::{fill_beam, Specimen};
 use crate::bpm::static_step::StaticSolver;
+use crate::bpm::supports::BodyContact;
 use crate::error::{Error, Result};
 use crate::output::particles_vtu::{self, BpmFields};
 use crate::post::crack_state::CrackState;
@@ -127,6 +128,19 @@ pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOu
         }
         _ => {}
     }
+    let vertical = solver
+        .as_ref()
+        .is_some_and(|s| s.settings.body_contact == BodyContact::Vertical);
+    if test.has_vertical_contact() != vertical && test.state().step > 0 {
+        return Err(bad(Error::input(if vertical {
+            "the checkpoint's bodies are exact cylinders past the first increment, and \
+             analysis.body_contact = \"vertical\" freezes their contact when the loading \
+             starts: resume without it, or start again"
+        } else {
+            "the checkpoint's bodies have a vertical contact (analysis.body_contact = \
+             \"vertical\"), which the scene does not ask for"
+        })));
+    }
     let built = Built {
         test,
         solver,
@@ -138,15 +152,19 @@ pub fn resume(scene: &ParticleScene, out: &Path, threads: usize) -> Result<RunOu
 }
 
 /// The scene's values a resumed run must share with the stopped one: all but the stop rules,
-/// the static step's linear-solver backend (a way of computing the same equilibria: a run
-/// that outgrew the direct backend's memory may go on with the multigrid one) and its far
-/// field's condensation (checked against the checkpoint by `resume`).
+/// the static step's linear-solver backend and equilibrium tolerance (ways of computing the
+/// same equilibria: a run that outgrew the direct backend's memory may go on with the
+/// multigrid one, one whose Newton stalled at its rounding floor with a looser tolerance),
+/// its far field's condensation and its bodies' contact (both checked against the checkpoint
+/// by `resume`: a beam at rest may take them up).
 fn fingerprint(scene: &ParticleScene) -> String {
     let mut a = scene.analysis.clone();
     a.stop_load_fraction = 0.0;
     a.max_cmod = None;
     a.max_steps = 0;
     a.linear_solver = None;
+    a.equilibrium_tolerance = crate::scene::particles::DEFAULT_EQUILIBRIUM_TOLERANCE;
+    a.body_contact = None;
     a.far_field_band = None;
     a.far_field_island = None;
     a.far_field_pieces = None;
@@ -155,6 +173,7 @@ fn fingerprint(scene: &ParticleScene) -> String {
         scene.particles, scene.thickness.0, a, scene.output.record_every
     )
     .replace(", linear_solver: None", "")
+    .replace(", body_contact: None", "")
     .replace(
         ", far_field_band: None, far_field_island: None, far_field_pieces: None",
         "",
