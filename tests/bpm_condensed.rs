@@ -278,11 +278,10 @@ fn a_scene_condenses_its_beam_and_a_resume_checks_the_checkpoint() {
     )
     .unwrap();
     let curve = |d: &str| std::fs::read_to_string(dir.join(d).join("curve.csv")).unwrap();
+    let refused =
+        |scene: &ParticleScene, d: &str| resume(scene, &dir.join(d), 1).err().unwrap().to_string();
     let before = curve("whole");
-    let e = resume(&condensed, &dir.join("whole"), 1)
-        .err()
-        .unwrap()
-        .to_string();
+    let e = refused(&condensed, "whole");
     assert!(e.contains("past its first increment"), "{e}");
     assert_eq!(curve("whole"), before);
     // Nor do its exact bodies take up the vertical contact (`supports`, "Vertical contact").
@@ -290,17 +289,11 @@ fn a_scene_condenses_its_beam_and_a_resume_checks_the_checkpoint() {
         "{STATIC}body_contact = \"vertical\"\nmax_steps = 4\n"
     ))
     .unwrap();
-    let e = resume(&vertical, &dir.join("whole"), 1)
-        .err()
-        .unwrap()
-        .to_string();
+    let e = refused(&vertical, "whole");
     assert!(e.contains("analysis.body_contact = \"vertical\""), "{e}");
     assert_eq!(curve("whole"), before);
     // Nor does a condensed run go on whole.
     let whole = small_scene(&format!("{STATIC}max_steps = 6\n")).unwrap();
-    let e = resume(&whole, &dir.join("fresh"), 1)
-        .err()
-        .unwrap()
-        .to_string();
+    let e = refused(&whole, "fresh");
     assert!(e.contains("which the scene does not ask for"), "{e}");
 }

@@ -109,10 +109,9 @@ pub struct StaticLattice {
     pub eq: Vec<usize>,
     /// body_eq[b][k]: the equation of body b's c_x, c_y, or [`FIXED`].
     pub body_eq: [[usize; 2]; 3],
-    /// The bodies' unknowns, and whether body b's c_x is seated after every Newton update
-    /// ([`StaticLattice::seat`]).
+    /// The bodies' unknowns (a seated c_x is set after every Newton update,
+    /// [`StaticLattice::seat`]).
     body_dofs: [[BodyDof; 2]; 3],
-    seated: [bool; 3],
     /// The number of unknowns.
     pub n: usize,
     symbolic: SymbolicSparseColMat<usize>,
@@ -252,7 +251,6 @@ impl StaticLattice {
     ) -> Self {
         let np = particles.len();
         let (eq, body_eq, n) = number_unknowns(particles, body_dofs);
-        let seated = body_dofs.map(|dofs| dofs[0] == BodyDof::Seated);
         let body_pairs: Vec<(usize, usize)> = (0..3)
             .flat_map(|b| bodies[b].candidates().iter().map(move |&p| (b, p)))
             .collect();
@@ -336,7 +334,6 @@ impl StaticLattice {
             body_eq,
             n,
             body_dofs,
-            seated,
             symbolic,
             contact_slots,
             body_pairs,
@@ -517,7 +514,7 @@ impl StaticLattice {
 
     /// Whether body b's c_x is seated ([`StaticLattice::seat`]) rather than solved for.
     pub fn is_seated(&self, b: usize) -> bool {
-        self.seated[b]
+        self.body_dofs[b][0] == BodyDof::Seated
     }
 
     /// The increment of body b's (c_x, c_y) in `delta`.
@@ -548,7 +545,7 @@ impl StaticLattice {
     ) -> Result<(), String> {
         for (b, centre) in around.iter().enumerate() {
             let e = self.body_eq[b][0];
-            if !self.seated[b] || (delta[e] - centre).abs() <= keep {
+            if !self.is_seated(b) || (delta[e] - centre).abs() <= keep {
                 continue;
             }
             let pairs: Vec<usize> = (0..self.body_pairs.len())
