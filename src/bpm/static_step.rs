@@ -512,14 +512,19 @@ impl BeamTest {
             let failed = matches!(attempt, Err(Error::Numerical(_)));
             if s <= settings.min_step && failed && solver.settles_in_a_row < MAX_SETTLES {
                 // No equilibrium at the smallest increment: a disk snapping through as its
-                // last bond softens. The pin moves by a nominal increment's travel along the
-                // path (down, or up where the path snaps back: the pin's travel falls as the
-                // CMOD grows; measured on the seed's beam past its peak, a push of 0 there left
-                // three settlings where they started) and the disks settle by explicit
-                // dynamics with the pin held; then the static step goes on from where they
-                // came to rest.
+                // last bond softens. The pin moves along the path and the disks settle by
+                // explicit dynamics with the pin held; then the static step goes on from where
+                // they came to rest. Down, by a nominal increment's travel; up where the path
+                // snaps back (the pin's travel falls as the CMOD grows), by the smallest
+                // increment's. Measured on the seed's beam past its peak: with no push there,
+                // three settlings stayed where they started; pushed up by a nominal
+                // increment's travel, the beam unloaded (CMOD back from 0.0315 to 0.0259 mm).
                 let t = Instant::now();
-                let travel = solver.travel_rate * settings.step;
+                let travel = if solver.travel_rate >= 0.0 {
+                    solver.travel_rate * settings.step
+                } else {
+                    solver.travel_rate * settings.min_step
+                };
                 let steps = self.settle_held(
                     travel,
                     self.spec.relax_tolerance,
