@@ -425,10 +425,12 @@ fn the_schedule_keys_are_checked_and_printed() {
 fn a_run_resumed_before_the_switch_gives_the_uninterrupted_rows() {
     let dir = scratch_dir("resume-switch");
     // The switch load: the load the fast rate alone reaches at step 500 (row 5), so that the
-    // switch comes between the interruption at step 300 and the end at step 800.
+    // switch comes between the interruption at step 300 and the end at step 800. Less 1e-6 of
+    // it: curve.csv rounds to 10 digits (5e-10 relative, either way), and the load grows by
+    // far more than 1e-6 of it per row.
     solve_ok(&dir, &scene("200 mm/s", 800, 0), "probe", false);
     let loads = rows(&read(&dir.join("probe/curve.csv")));
-    let target = loads[5][1];
+    let target = loads[5][1] * (1.0 - 1e-6);
     let at_most = |steps: usize| {
         scene("50 mm/s", steps, 3).replace(
             "max_steps",
