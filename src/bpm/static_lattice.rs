@@ -44,7 +44,7 @@ use super::contact::{ContactLaw, ContactResponse};
 use super::foundation::Foundation;
 use super::neighbours::ContactList;
 use super::particles::Particles;
-use super::supports::Cylinder;
+use super::supports::{contact_geometry, Cylinder};
 use crate::sparse::aggregation::Nodes;
 use crate::sparse::csr::CsrRef;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
@@ -499,11 +499,7 @@ impl StaticLattice {
         let (dp, dc) = (self.disk_increment(delta, p), self.body_increment(delta, b));
         let o = frame.body_offsets[k];
         let d = [o[0] + dp[0] - dc[0], o[1] + dp[1] - dc[1]];
-        if let Some(h) = frame.body_heights[k] {
-            return ([0.0, d[1].signum()], f64::INFINITY, h - d[1].abs());
-        }
-        let dist = d[0].hypot(d[1]);
-        ([d[0] / dist, d[1] / dist], dist, frame.body_reach[k] - dist)
+        contact_geometry(d, frame.body_reach[k], frame.body_heights[k])
     }
 
     /// The increment of disk p's (u_x, u_y, θ) in `delta` (0 for a held dof, and for a dof

@@ -164,14 +164,8 @@ impl Cylinder {
     pub fn contact_at(&self, particles: &Particles, k: usize, c: [f64; 2]) -> ([f64; 2], f64, f64) {
         let p = self.candidates[k];
         let d = [particles.x[p][0] - c[0], particles.x[p][1] - c[1]];
-        match &self.vertical {
-            Some(h) => ([0.0, d[1].signum()], f64::INFINITY, h[k] - d[1].abs()),
-            None => {
-                let dist = d[0].hypot(d[1]);
-                let n = [d[0] / dist, d[1] / dist];
-                (n, dist, self.radius + particles.radius[p] - dist)
-            }
-        }
+        let height = self.vertical.as_ref().map(|h| h[k]);
+        contact_geometry(d, self.radius + particles.radius[p], height)
     }
 
     /// The candidate particles (for the critical time step).
@@ -284,6 +278,21 @@ impl Cylinder {
             collected_at,
             collected_builds,
             vertical: None,
+        }
+    }
+}
+
+/// A body's contact with a disk at offset d = x_p − c: the normal n (body → disk), the
+/// distance |d| that turns it and the overlap δ. Exact: n = d/|d|, δ = `reach` − |d|
+/// (reach = R + r_p); vertical, with the disk's h_p (`height`): n = (0, ±1), the distance ∞
+/// (no curvature), δ = h_p − |d_y|. The static lattice evaluates the same contact at an
+/// increment's offset.
+pub fn contact_geometry(d: [f64; 2], reach: f64, height: Option<f64>) -> ([f64; 2], f64, f64) {
+    match height {
+        Some(h) => ([0.0, d[1].signum()], f64::INFINITY, h - d[1].abs()),
+        None => {
+            let dist = d[0].hypot(d[1]);
+            ([d[0] / dist, d[1] / dist], dist, reach - dist)
         }
     }
 }
