@@ -594,7 +594,7 @@ fn assert_rows_at_rest(out: &Path) {
 }
 
 /// The static scene with Newton cut to 3 iterations and no halving: increments that need more
-/// settle by explicit dynamics (`BeamTest::settle_held`) before the static step goes on, up
+/// settle by explicit dynamics (`BeamTest::settle`) before the static step goes on, up
 /// to CMOD `max_cmod` (mm).
 fn settling_scene(max_cmod: f64) -> String {
     let text = static_scene(1_000_000);

@@ -47,6 +47,7 @@ mod common;
 use common::directional::directional;
 use common::small_beam::{law, loading, specimen, static_settings as settings};
 use fpz::bpm::beam_test::{BeamTest, BpmControl};
+use fpz::bpm::settling::Settling;
 use fpz::bpm::static_lattice::{BodyDof, Matrix, StaticLattice, TestParts, BEAM_BODY_DOFS, FIXED};
 use fpz::bpm::static_step::{StaticSettings, StaticSolver};
 use fpz::bpm::supports::{BodyContact, Cylinder, VERTICAL_MARGIN};
@@ -202,7 +203,7 @@ fn the_static_equilibrium_is_where_the_explicit_dynamics_comes_to_rest() {
 #[test]
 fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the_ledger() {
     // Both beams: static increments of the pin to a travel T. Then one moves the pin by e and
-    // settles by explicit dynamics (`settle_held`, the static step's way across a snap-through),
+    // settles by explicit dynamics (`settle`, the static step's way across a snap-through),
     // the other takes the static increment e: the same equilibrium, reached two ways.
     let start =
         BeamTest::new(specimen(), law(50.0), loading(BpmControl::PinVelocity, 1.0)).unwrap();
@@ -222,7 +223,9 @@ fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the
     // load it carried there.
     let mut lifted = settled.clone();
     let back = two.pin_displacement - settled.state().pin_displacement;
-    lifted.settle_held(back, 1e-7, 2_000, 400_000).unwrap();
+    lifted
+        .settle(Settling::PinTravel(back), 1e-7, 2_000, 400_000)
+        .unwrap();
     let up = *lifted.state();
     assert!(back < 0.0 && (up.pin_displacement - two.pin_displacement).abs() <= 1e-10);
     assert!(
@@ -233,7 +236,9 @@ fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the
     );
     let mut reference = settled.clone();
     let before = *settled.state();
-    let steps = settled.settle_held(step, 1e-7, 2_000, 400_000).unwrap();
+    let steps = settled
+        .settle(Settling::PinTravel(step), 1e-7, 2_000, 400_000)
+        .unwrap();
     let rest = *settled.state();
     let mut once = StaticSolver::new(settings(step), 1).unwrap();
     let target = reference.advance_static(&mut once).unwrap();
@@ -274,6 +279,64 @@ fn a_settling_with_the_bodies_held_rests_at_the_static_equilibrium_and_keeps_the
     assert!(next.pin_displacement > rest.pin_displacement, "{next:?}");
     assert!(
         next.energy_error().abs() <= 1e-2 * next.external_work,
+        "{next:?}"
+    );
+}
+
+#[test]
+fn a_settling_of_the_damaged_zone_moves_only_the_zone_and_keeps_the_ledger() {
+    // Static increments until bonds soften; then one increment to a loose tolerance, whose
+    // disks are out of balance everywhere. Settling its damaged zone (`Settling::DamagedZone`,
+    // the static step's way across a snap where the path snaps back): the pin and every disk
+    // outside the zone stay where they are, the zone comes to rest, and with no work done
+    // W − U − D − damping is unchanged.
+    // n_b = 5 N/mm: δ_0 = n_b/K_n above the genesis gap tolerance, so that no bond is past it
+    // at rest.
+    let mut test = BeamTest::new(specimen(), law(5.0), loading(BpmControl::Cmod, 1.0)).unwrap();
+    let mut solver = StaticSolver::new(settings(2e-4), 1).unwrap();
+    while test.state().bonds_softening < 20 {
+        test.advance_static(&mut solver).unwrap();
+    }
+    let loose = StaticSettings {
+        tolerance: 1e-4,
+        ..settings(2e-4)
+    };
+    test.advance_static(&mut StaticSolver::new(loose, 1).unwrap())
+        .unwrap();
+    let before = *test.state();
+    let (x0, pin0) = (test.particles().x.clone(), test.bodies()[2].centre);
+    let fixed0 = test.particles().fixed.clone();
+    let steps = (test.settle(Settling::DamagedZone, 1e-9, 2_000, 400_000)).unwrap();
+    let rest = *test.state();
+    let x1 = &test.particles().x;
+    let moved = (0..x0.len()).filter(|&p| x1[p] != x0[p]).count();
+    eprintln!(
+        "{steps} steps, {moved} of {} disks moved; ratio {:.1e} → {:.1e}; damping {:.3e}, \
+         energy error {:.3e} → {:.3e} N·mm",
+        x0.len(),
+        before.unbalanced_force_ratio,
+        rest.unbalanced_force_ratio,
+        rest.damping_work - before.damping_work,
+        before.energy_error(),
+        rest.energy_error()
+    );
+    assert!(moved > 0 && moved < x0.len(), "{moved} of {}", x0.len());
+    assert_eq!(test.bodies()[2].centre[1], pin0[1], "the pin is held");
+    // The bodies seat in x as the disks under them move (work of their F_x ≈ 0).
+    let work = rest.external_work - before.external_work;
+    assert!(work.abs() <= 1e-6 * before.external_work, "ΔW = {work:e}");
+    assert_eq!(test.particles().fixed, fixed0, "the zone's hold is let go");
+    assert!(rest.damping_work > before.damping_work);
+    // U of the static state is the linearized lattice's, U after the settling the exact
+    // kinematics' (measured: 2e-5 W apart at these states).
+    assert!(
+        (rest.energy_error() - before.energy_error()).abs() <= 1e-4 * before.external_work,
+        "{before:?} {rest:?}"
+    );
+    // The static step goes on from the settled state, held no more.
+    let next = test.advance_static(&mut solver).unwrap();
+    assert!(
+        next.cmod > rest.cmod && next.unbalanced_force_ratio <= 1e-8,
         "{next:?}"
     );
 }

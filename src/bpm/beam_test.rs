@@ -594,57 +594,6 @@ impl BeamTest {
         Ok(state)
     }
 
-    /// Explicit steps (`advance`: damped, the bodies seating in x) under pin control, in
-    /// chunks: the pin moves down by `pin_travel` (up where it is negative) at a constant
-    /// speed over `min_steps`, then is held until the unbalanced-force ratio is at most
-    /// `tolerance` (at most `max_steps` in all); the steps taken. The static step's way across a disk that snaps through: the
-    /// disks move as dynamics moves them, the ledger takes the bonds' dissipation and the
-    /// damping's work, and the kinetic energy left at the end is counted as damping (the
-    /// state, `state()`, is at rest; the time column does not move).
-    pub fn settle_held(
-        &mut self,
-        pin_travel: f64,
-        tolerance: f64,
-        min_steps: usize,
-        max_steps: usize,
-    ) -> Result<u64> {
-        let (spec, time) = (self.spec.clone(), self.time);
-        let min_steps = min_steps.div_ceil(RELAX_CHUNK).max(1) * RELAX_CHUNK;
-        self.spec.control = BpmControl::PinVelocity;
-        self.spec.schedule = RateSchedule::default();
-        self.spec.rate = pin_travel / (min_steps as f64 * self.integrator.dt);
-        let mut steps = 0;
-        let mut state = self.last;
-        let settled = loop {
-            if steps >= min_steps && state.unbalanced_force_ratio <= tolerance {
-                break Ok(());
-            }
-            if steps >= max_steps {
-                break Ok(());
-            }
-            if steps == min_steps {
-                self.spec.rate = 0.0;
-            }
-            match self.advance(RELAX_CHUNK) {
-                Ok(s) => state = s,
-                Err(e) => break Err(e),
-            }
-            steps += RELAX_CHUNK;
-        };
-        self.spec = spec;
-        self.time = time;
-        settled?;
-        self.ledger.damping += state.kinetic / self.particles.thickness;
-        for p in 0..self.particles.len() {
-            self.particles.v[p] = [0.0; 2];
-            self.particles.omega[p] = 0.0;
-        }
-        self.last.kinetic = 0.0;
-        self.last.time = time;
-        self.last.damping_work = self.particles.thickness * self.ledger.damping;
-        Ok(steps as u64)
-    }
-
     /// The loads of an explicit step: the bodies' forces `external` and the far field's
     /// loads on the layer of a condensed beam, merged by disk (ascending); U_far (0 for a
     /// whole beam).

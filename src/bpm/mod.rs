@@ -28,6 +28,8 @@
 //! * [`schedule`]: the loading's rate schedule: a latched switch from a fast rate to the
 //!   nominal one (tangent, dissipation or load trigger), and a post-peak rate.
 //! * [`servo`]: the PI servo that drives the pin so that the CMOD follows its commanded ramp.
+//! * [`settling`]: explicit steps from a static state to rest across a snap-through: the whole
+//!   beam under a pushed and held pin, or the damaged zone alone, the rest held.
 //! * [`static_lattice`]: the beam test as a static system: the unknowns, the tangent's
 //!   pattern, f_int(Δ) and K(Δ) of the contacts and bodies, linear in the increment.
 //! * [`static_step`]: the implicit quasi-static increment: Newton on f_int = λ q bordered by
@@ -101,6 +103,7 @@ pub mod particles;
 pub mod random;
 pub mod schedule;
 pub mod servo;
+pub mod settling;
 pub mod specimen;
 pub mod static_lattice;
 pub mod static_step;

@@ -146,6 +146,7 @@ pub struct Frame {
 }
 
 /// f_int and K at one increment.
+#[derive(Clone)]
 pub struct Evaluation {
     /// f_int over the unknowns (N/mm; θ: N·mm/mm).
     pub f_int: Vec<f64>,

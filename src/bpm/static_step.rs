@@ -43,11 +43,15 @@
 //! softening bond). Neither a dissipation-controlled increment (Gutiérrez 2004) nor an arc
 //! length on the disks' translations found a path from there (tried, measured): the event is
 //! local and dynamic. So where an increment at `min_step` finds no equilibrium, the disks
-//! settle by explicit dynamics (`BeamTest::settle_held`): the pin moves down by one nominal
-//! increment's travel over [`MIN_SETTLE_STEPS`] steps, then is held until the
-//! unbalanced-force ratio is the scene's `relax_tolerance` (at most [`MAX_SETTLE_STEPS`]);
-//! the supports seat as in the explicit step, the ledger takes the bonds' dissipation and
-//! the damping's work, and the static step goes on from where the disks came to rest. At most
+//! settle by explicit dynamics (`settling`): the pin moves by one nominal increment's travel
+//! over [`MIN_SETTLE_STEPS`] steps, then is held until the unbalanced-force ratio is the
+//! scene's `relax_tolerance` (at most [`MAX_SETTLE_STEPS`] steps); the supports seat as in
+//! the explicit step, the ledger takes the bonds' dissipation and the damping's work, and the
+//! static step goes on from where the disks came to rest. Where the path snaps back (under
+//! CMOD control the pin rises as the CMOD grows), a held pin lets the crack run; there the
+//! failed attempt's least-residual iterate, when it is within `relax_tolerance` of balance,
+//! is taken as the state at the increment's CMOD, and its damaged zone alone settles, the
+//! rest of the beam and the pin held (`Settling::DamagedZone`). At most
 //! [`MAX_SETTLES`] settlings before an increment converges, else a numerical failure.
 //! Newton is abandoned early when it stalls ([`STALL`]: a bond or contact switching branch
 //! sends it round a 2-cycle) or diverges, so that a hopeless increment costs few
@@ -86,6 +90,7 @@
 use super::beam_test::{BeamState, BeamTest, BpmControl};
 use super::checkpoint::{Decoder, Encoder};
 use super::particles::Particles;
+use super::settling::Settling;
 use super::static_lattice::{
     Evaluation, Frame, Matrix, StaticLattice, TestParts, FIXED, REGULARIZATION,
 };
@@ -206,11 +211,14 @@ pub struct StaticSolver {
     collected_at: Option<Vec<[f64; 2]>>,
     /// Settlings since the last converged increment.
     settles_in_a_row: usize,
+    /// The least-residual iterate of the last attempt at `min_step` that did not converge:
+    /// where a settling of the damaged zone starts (`settling`).
+    best_failure: Option<Trial>,
     /// The pin's travel per unit of the controlled quantity in the last increment.
     travel_rate: f64,
 }
 
-/// The most settlings (`BeamTest::settle_held`) before an increment converges; the explicit
+/// The most settlings (`BeamTest::settle`) before an increment converges; the explicit
 /// steps of one: the pin's push, and the most in all (the scaled CN5-1's settlings took
 /// 2 000–8 000 steps).
 const MAX_SETTLES: usize = 3;
@@ -232,6 +240,32 @@ struct Trial {
     /// ½ (λ₀ + λ₁) qᵀΔ + ½ R₀ᵀΔ = W + ½ R₀ᵀΔ. Negligible from a converged state (R₀ at the
     /// tolerance); not from the relaxed specimen ([`BeamTest::advance_static`]).
     settling: f64,
+}
+
+/// A Newton iterate that did not converge, kept for a settling of its damaged zone
+/// ([`StaticSolver::best_failure`]).
+struct Iterate {
+    delta: Vec<f64>,
+    lambda: f64,
+    evaluation: Evaluation,
+    iterations: usize,
+    unbalanced: f64,
+}
+
+impl Iterate {
+    /// The iterate as a state to commit, in its increment's frame.
+    fn into_trial(self, frame: Frame) -> Trial {
+        Trial {
+            delta: self.delta,
+            lambda: self.lambda,
+            evaluation: self.evaluation,
+            frame,
+            iterations: self.iterations,
+            unbalanced: self.unbalanced,
+            breaks: 0,
+            settling: 0.0,
+        }
+    }
 }
 
 /// The unbalanced-force ratios of one attempt's Newton iterations, to abandon it early.
@@ -282,6 +316,7 @@ impl StaticSolver {
             system: None,
             collected_at: None,
             settles_in_a_row: 0,
+            best_failure: None,
             travel_rate: 0.0,
         })
     }
@@ -512,21 +547,29 @@ impl BeamTest {
             let failed = matches!(attempt, Err(Error::Numerical(_)));
             if s <= settings.min_step && failed && solver.settles_in_a_row < MAX_SETTLES {
                 // No equilibrium at the smallest increment: a disk snapping through as its
-                // last bond softens. The pin moves along the path and the disks settle by
-                // explicit dynamics with the pin held; then the static step goes on from where
-                // they came to rest. Down, by a nominal increment's travel; up where the path
-                // snaps back (the pin's travel falls as the CMOD grows), by the smallest
-                // increment's. Measured on the seed's beam past its peak: with no push there,
-                // three settlings stayed where they started; pushed up by a nominal
-                // increment's travel, the beam unloaded (CMOD back from 0.0315 to 0.0259 mm).
+                // last bond softens (module documentation). Measured on the seed's beam past
+                // its peak, the whole beam settling under a held pin: pushed up by the
+                // smallest increment's travel, three settlings did not leave a kink of the
+                // path; by a nominal increment's, the beam unloaded (CMOD back from 0.0315 to
+                // 0.0259 mm) or the crack ran (1 842.9 N to 1 394.9 N).
                 let t = Instant::now();
-                let travel = if solver.travel_rate >= 0.0 {
-                    solver.travel_rate * settings.step
-                } else {
-                    solver.travel_rate * settings.min_step
+                let zone_start = match self.spec.control {
+                    BpmControl::Cmod if solver.travel_rate < 0.0 => solver.best_failure.take(),
+                    _ => None,
+                }
+                .filter(|best| best.unbalanced <= self.spec.relax_tolerance);
+                let settling = match zone_start {
+                    Some(best) => {
+                        self.commit_static(solver, s, best);
+                        Settling::DamagedZone
+                    }
+                    None if solver.travel_rate >= 0.0 => {
+                        Settling::PinTravel(solver.travel_rate * settings.step)
+                    }
+                    None => Settling::PinTravel(solver.travel_rate * settings.min_step),
                 };
-                let steps = self.settle_held(
-                    travel,
+                let steps = self.settle(
+                    settling,
                     self.spec.relax_tolerance,
                     MIN_SETTLE_STEPS,
                     MAX_SETTLE_STEPS,
@@ -664,6 +707,9 @@ impl BeamTest {
         let mut progress = NewtonProgress::default();
         // R₀, the committed state's residual (at the tolerance, but for the relaxed specimen).
         let mut start_residual: Option<Vec<f64>> = None;
+        solver.best_failure = None;
+        let keep_best = s <= settings.min_step;
+        let mut best = None;
         loop {
             let t = Instant::now();
             let evaluation = lattice.evaluate(&frame, &parts, &delta, matrix);
@@ -693,12 +739,28 @@ impl BeamTest {
             if start_residual.is_none() {
                 start_residual = Some(residual.clone());
             }
+            if keep_best
+                && iterations > 0
+                && best
+                    .as_ref()
+                    .is_none_or(|b: &Iterate| unbalanced < b.unbalanced)
+            {
+                best = Some(Iterate {
+                    delta: delta.clone(),
+                    lambda,
+                    evaluation: evaluation.clone(),
+                    iterations,
+                    unbalanced,
+                });
+            }
             let previous = progress.previous;
             if matrix == Matrix::SymmetricTangent && evaluation.sliding && unbalanced > previous {
+                solver.best_failure = best.map(|b| b.into_trial(frame));
                 return Err(quasi_newton_diverges(iterations, unbalanced));
             }
             let hopeless = progress.hopeless(unbalanced, iterations);
             if iterations == settings.max_iterations || hopeless {
+                solver.best_failure = best.map(|b| b.into_trial(frame));
                 return Err(Error::Numerical(format!(
                     "not converged in {iterations} iterations (unbalanced-force ratio \
                      {unbalanced:.2e}, tolerance {:.1e})",
