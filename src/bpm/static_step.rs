@@ -242,8 +242,8 @@ struct Trial {
     settling: f64,
 }
 
-/// A Newton iterate that did not converge, kept for a settling of its damaged zone
-/// ([`StaticSolver::best_failure`]).
+/// A Newton iterate: a converged one, or one that did not converge kept for a settling of
+/// its damaged zone ([`StaticSolver::best_failure`]).
 struct Iterate {
     delta: Vec<f64>,
     lambda: f64,
@@ -252,9 +252,38 @@ struct Iterate {
     unbalanced: f64,
 }
 
+/// An attempt's least-residual iterate since its first correction, when it is `kept` (at
+/// `min_step`: only there can it start a settling).
+struct LeastResidual {
+    kept: bool,
+    best: Option<Iterate>,
+}
+
+impl LeastResidual {
+    fn kept_if(kept: bool) -> Self {
+        LeastResidual { kept, best: None }
+    }
+
+    fn offer(&mut self, delta: &[f64], lambda: f64, e: &Evaluation, iterations: usize, r: f64) {
+        if self.kept && iterations > 0 && self.best.as_ref().is_none_or(|b| r < b.unbalanced) {
+            self.best = Some(Iterate {
+                delta: delta.to_vec(),
+                lambda,
+                evaluation: e.clone(),
+                iterations,
+                unbalanced: r,
+            });
+        }
+    }
+}
+
 impl Iterate {
-    /// The iterate as a state to commit, in its increment's frame.
+    /// The iterate as a state to commit, in its increment's frame (its breaks counted, no
+    /// settling term).
     fn into_trial(self, frame: Frame) -> Trial {
+        let breaks = (self.evaluation.responses.iter())
+            .filter(|r| r.failure.is_some())
+            .count();
         Trial {
             delta: self.delta,
             lambda: self.lambda,
@@ -262,7 +291,7 @@ impl Iterate {
             frame,
             iterations: self.iterations,
             unbalanced: self.unbalanced,
-            breaks: 0,
+            breaks,
             settling: 0.0,
         }
     }
@@ -693,13 +722,11 @@ impl BeamTest {
                 .map_err(Error::Numerical)
         };
         let body_x = |delta: &[f64]| [0, 1, 2].map(|b| lattice.body_increment(delta, b)[0]);
-        let pin_y = lattice.body_eq[2][1];
         let mut q = vec![0.0; n];
-        q[pin_y] = -1.0;
+        q[lattice.body_eq[2][1]] = -1.0; // the pin's c_y
         let c = self.control_gradient(lattice);
-        let thickness = self.particles.thickness;
         let mean_radius = self.particles.radius.iter().sum::<f64>() / self.particles.len() as f64;
-        let mut lambda = self.last.load / thickness;
+        let mut lambda = self.last.load / self.particles.thickness;
         let mut delta = vec![0.0; n];
         seat(&mut delta, [0.0; 3], -1.0)?;
         let mut rhs = vec![0.0; 2 * n];
@@ -708,8 +735,7 @@ impl BeamTest {
         // R₀, the committed state's residual (at the tolerance, but for the relaxed specimen).
         let mut start_residual: Option<Vec<f64>> = None;
         solver.best_failure = None;
-        let keep_best = s <= settings.min_step;
-        let mut best = None;
+        let mut least = LeastResidual::kept_if(s <= settings.min_step);
         loop {
             let t = Instant::now();
             let evaluation = lattice.evaluate(&frame, &parts, &delta, matrix);
@@ -721,51 +747,38 @@ impl BeamTest {
                 unbalanced_ratio(lattice, &self.particles.radius, &evaluation, &residual);
             self.check_regularization(lattice, &delta, lambda)?;
             if iterations > 0 && unbalanced <= settings.tolerance {
-                let breaks = (evaluation.responses.iter())
-                    .filter(|r| r.failure.is_some())
-                    .count();
                 let r0 = start_residual.as_deref().unwrap_or(&residual);
-                return Ok(Trial {
-                    settling: 0.5 * dot(r0, &delta),
+                let settling = 0.5 * dot(r0, &delta);
+                let converged = Iterate {
                     delta,
                     lambda,
                     evaluation,
-                    frame,
                     iterations,
                     unbalanced,
-                    breaks,
+                };
+                return Ok(Trial {
+                    settling,
+                    ..converged.into_trial(frame)
                 });
             }
             if start_residual.is_none() {
                 start_residual = Some(residual.clone());
             }
-            if keep_best
-                && iterations > 0
-                && best
-                    .as_ref()
-                    .is_none_or(|b: &Iterate| unbalanced < b.unbalanced)
-            {
-                best = Some(Iterate {
-                    delta: delta.clone(),
-                    lambda,
-                    evaluation: evaluation.clone(),
-                    iterations,
-                    unbalanced,
-                });
-            }
+            least.offer(&delta, lambda, &evaluation, iterations, unbalanced);
             let previous = progress.previous;
-            if matrix == Matrix::SymmetricTangent && evaluation.sliding && unbalanced > previous {
-                solver.best_failure = best.map(|b| b.into_trial(frame));
-                return Err(quasi_newton_diverges(iterations, unbalanced));
-            }
-            let hopeless = progress.hopeless(unbalanced, iterations);
-            if iterations == settings.max_iterations || hopeless {
-                solver.best_failure = best.map(|b| b.into_trial(frame));
-                return Err(Error::Numerical(format!(
-                    "not converged in {iterations} iterations (unbalanced-force ratio \
-                     {unbalanced:.2e}, tolerance {:.1e})",
-                    settings.tolerance
-                )));
+            let diverges = matrix == Matrix::SymmetricTangent && evaluation.sliding;
+            let failure = if diverges && unbalanced > previous {
+                Some(quasi_newton_diverges(iterations, unbalanced))
+            } else if progress.hopeless(unbalanced, iterations)
+                || iterations == settings.max_iterations
+            {
+                Some(not_converged(iterations, unbalanced, settings.tolerance))
+            } else {
+                None
+            };
+            if let Some(e) = failure {
+                solver.best_failure = least.best.map(|b| b.into_trial(frame));
+                return Err(e);
             }
             // Modified Newton: K is factored at the first iteration and again only when the
             // last iteration reduced the residual by less than REFACTOR (as in a
@@ -1024,6 +1037,14 @@ fn pin_gap(lattice: &StaticLattice, evaluation: &Evaluation) -> f64 {
 
 /// The symmetric quasi-Newton misses the sliding coupling, and its last iteration grew the
 /// residual: Newton on the consistent tangent instead, from the start.
+/// Newton did not reach the tolerance: its last ratio.
+fn not_converged(iterations: usize, unbalanced: f64, tolerance: f64) -> Error {
+    Error::Numerical(format!(
+        "not converged in {iterations} iterations (unbalanced-force ratio {unbalanced:.2e}, \
+         tolerance {tolerance:.1e})"
+    ))
+}
+
 fn quasi_newton_diverges(iterations: usize, unbalanced: f64) -> Error {
     Error::Numerical(format!(
         "the symmetric tangent's iteration {iterations} grew the unbalanced-force ratio to \
