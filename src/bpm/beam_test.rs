@@ -345,8 +345,8 @@ const GAIN_RANGE: [f64; 2] = [0.05, 5.0];
 /// face disks of radius r under a body of radius R has |n_x| ≈ r/(R + r), 0.15 for R = 2 mm,
 /// r = 0.35 mm; twice that is a hole in the face layer).
 const STEEP_SEAT: f64 = 0.3;
-/// Steps between two checks of the relaxation.
-const RELAX_CHUNK: usize = 100;
+/// Steps between two checks of the relaxation (and of a settling's rest).
+pub(super) const RELAX_CHUNK: usize = 100;
 
 impl LoadingSpec {
     fn check(&self) -> Result<()> {
@@ -585,7 +585,7 @@ impl BeamTest {
                 .contacts
                 .history
                 .iter()
-                .filter(|h| h.bonded && h.kappa > onset)
+                .filter(|h| h.is_softening(onset))
                 .count();
             self.forces.clear();
             self.forces.extend(self.integrator.contact_forces());

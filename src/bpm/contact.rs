@@ -68,6 +68,14 @@ pub struct ContactHistory {
     pub dissipated: f64,
 }
 
+impl ContactHistory {
+    /// Whether this is an intact bond past its peak opening δ_0 (`onset`, the law's
+    /// [`ContactLaw::peak_opening`]): on its softening branch.
+    pub fn is_softening(&self, onset: f64) -> bool {
+        self.bonded && self.kappa > onset
+    }
+}
+
 /// How a bond failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Failure {

@@ -116,7 +116,7 @@ pub fn crack_state(
     let mut points: Vec<[f64; 2]> = broken.iter().map(|b| b.point).collect();
     let n_broken = points.len();
     for (c, h) in contacts.history.iter().enumerate() {
-        if h.bonded && h.kappa > onset && gap(particles, contacts.pairs[c]) >= 0.0 {
+        if h.is_softening(onset) && gap(particles, contacts.pairs[c]) >= 0.0 {
             points.push(contact_point(particles, contacts.pairs[c]));
         }
     }

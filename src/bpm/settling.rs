@@ -20,7 +20,7 @@
 //!   peak load and off the pin; one long enough, as the explicit runs' 20 spans, would take
 //!   some 20 min a settling.) The unbalanced-force ratio is then taken over the zone's disks.
 
-use super::beam_test::{BeamTest, BpmControl};
+use super::beam_test::{BeamTest, BpmControl, RELAX_CHUNK};
 use super::schedule::RateSchedule;
 use crate::error::Result;
 
@@ -35,8 +35,6 @@ pub enum Settling {
 
 /// The rings of contact partners around the damaged disks that settle with them.
 pub const ZONE_RINGS: usize = 2;
-/// Steps between two checks of the rest.
-const CHUNK: usize = 100;
 
 impl BeamTest {
     /// Settle from the current state (`settling`: what moves): the push over `min_steps`
@@ -50,7 +48,7 @@ impl BeamTest {
         max_steps: usize,
     ) -> Result<u64> {
         let (spec, time) = (self.spec.clone(), self.time);
-        let min_steps = min_steps.div_ceil(CHUNK).max(1) * CHUNK;
+        let min_steps = min_steps.div_ceil(RELAX_CHUNK).max(1) * RELAX_CHUNK;
         self.spec.control = BpmControl::PinVelocity;
         self.spec.schedule = RateSchedule::default();
         let n = self.particles.len();
@@ -71,11 +69,11 @@ impl BeamTest {
             if steps == min_steps {
                 self.spec.rate = 0.0;
             }
-            match self.advance(CHUNK) {
+            match self.advance(RELAX_CHUNK) {
                 Ok(s) => state = s,
                 Err(e) => break Err(e),
             }
-            steps += CHUNK;
+            steps += RELAX_CHUNK;
         };
         for (p, fixed) in held {
             self.particles.fixed[p] = fixed;
@@ -102,7 +100,7 @@ impl BeamTest {
         let mut zone = vec![false; n];
         let c = &self.contacts;
         for (&[i, j], h) in c.pairs.iter().zip(&c.history) {
-            if h.bonded && h.kappa > onset {
+            if h.is_softening(onset) {
                 zone[i as usize] = true;
                 zone[j as usize] = true;
             }

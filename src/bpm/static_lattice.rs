@@ -146,7 +146,6 @@ pub struct Frame {
 }
 
 /// f_int and K at one increment.
-#[derive(Clone)]
 pub struct Evaluation {
     /// f_int over the unknowns (N/mm; θ: N·mm/mm).
     pub f_int: Vec<f64>,

@@ -247,7 +247,6 @@ struct Trial {
 struct Iterate {
     delta: Vec<f64>,
     lambda: f64,
-    evaluation: Evaluation,
     iterations: usize,
     unbalanced: f64,
 }
@@ -264,12 +263,14 @@ impl LeastResidual {
         LeastResidual { kept, best: None }
     }
 
-    fn offer(&mut self, delta: &[f64], lambda: f64, e: &Evaluation, iterations: usize, r: f64) {
+    /// Keep (Δ, λ) when its ratio r is the least so far (f_int and K are evaluated again
+    /// only for the iterate a settling takes: a copy at every new least would cost the
+    /// pattern's values, with a condensed beam's dense blocks some 50 MB).
+    fn offer(&mut self, delta: &[f64], lambda: f64, iterations: usize, r: f64) {
         if self.kept && iterations > 0 && self.best.as_ref().is_none_or(|b| r < b.unbalanced) {
             self.best = Some(Iterate {
                 delta: delta.to_vec(),
                 lambda,
-                evaluation: e.clone(),
                 iterations,
                 unbalanced: r,
             });
@@ -278,16 +279,16 @@ impl LeastResidual {
 }
 
 impl Iterate {
-    /// The iterate as a state to commit, in its increment's frame (its breaks counted, no
-    /// settling term).
-    fn into_trial(self, frame: Frame) -> Trial {
-        let breaks = (self.evaluation.responses.iter())
+    /// The iterate as a state to commit, with its f_int and K, in its increment's frame (its
+    /// breaks counted, no settling term).
+    fn into_trial(self, evaluation: Evaluation, frame: Frame) -> Trial {
+        let breaks = (evaluation.responses.iter())
             .filter(|r| r.failure.is_some())
             .count();
         Trial {
             delta: self.delta,
             lambda: self.lambda,
-            evaluation: self.evaluation,
+            evaluation,
             frame,
             iterations: self.iterations,
             unbalanced: self.unbalanced,
@@ -752,19 +753,18 @@ impl BeamTest {
                 let converged = Iterate {
                     delta,
                     lambda,
-                    evaluation,
                     iterations,
                     unbalanced,
                 };
                 return Ok(Trial {
                     settling,
-                    ..converged.into_trial(frame)
+                    ..converged.into_trial(evaluation, frame)
                 });
             }
             if start_residual.is_none() {
                 start_residual = Some(residual.clone());
             }
-            least.offer(&delta, lambda, &evaluation, iterations, unbalanced);
+            least.offer(&delta, lambda, iterations, unbalanced);
             let previous = progress.previous;
             let diverges = matrix == Matrix::SymmetricTangent && evaluation.sliding;
             let failure = if diverges && unbalanced > previous {
@@ -777,7 +777,10 @@ impl BeamTest {
                 None
             };
             if let Some(e) = failure {
-                solver.best_failure = least.best.map(|b| b.into_trial(frame));
+                solver.best_failure = least.best.map(|b| {
+                    let evaluation = lattice.evaluate(&frame, &parts, &b.delta, matrix);
+                    b.into_trial(evaluation, frame)
+                });
                 return Err(e);
             }
             // Modified Newton: K is factored at the first iteration and again only when the
@@ -912,7 +915,7 @@ impl BeamTest {
             external_work: b * self.ledger.external,
             bonds_broken: self.ledger.broken,
             bonds_softening: (self.contacts.history.iter())
-                .filter(|h| h.bonded && h.kappa > onset)
+                .filter(|h| h.is_softening(onset))
                 .count(),
             unbalanced_force_ratio: unbalanced,
             body_horizontal: [0, 1, 2].map(|k| b * on_body[k][0]),

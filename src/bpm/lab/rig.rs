@@ -275,11 +275,7 @@ impl<'a> Rig<'a> {
             [0.5 * (g[0][1] + g[1][0]), g[1][1]],
         ];
         let onset = self.law.softening_onset();
-        let softening = c
-            .history
-            .iter()
-            .filter(|h| h.bonded && h.kappa > onset)
-            .count();
+        let softening = c.history.iter().filter(|h| h.is_softening(onset)).count();
         let peak_kappa = c
             .history
             .iter()
